@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.22)
+project(iterum VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+set(ITERUM_WARNINGS -Wall -Wextra -Wpedantic)
+
+# --- pure libraries: no DDS, no YAML, no I/O ---------------------------------------
+add_library(iterum_plant plant/pmlm_plant.cpp)
+target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
+
+add_library(iterum_learning INTERFACE)
+target_include_directories(iterum_learning INTERFACE ${CMAKE_SOURCE_DIR})
+target_link_libraries(iterum_learning INTERFACE Eigen3::Eigen)
+
+# --- IDL -> C++ at build time (never committed) --------------------------------------
+set(IDL_OUT ${CMAKE_BINARY_DIR}/generated)
+set(IDL_SRC ${CMAKE_SOURCE_DIR}/idl/iterum.idl)
+set(IDL_GEN ${IDL_OUT}/iterum.cxx ${IDL_OUT}/iterumPubSubTypes.cxx ${IDL_OUT}/iterum.h ${IDL_OUT}/iterumPubSubTypes.h)
+add_custom_command(
+  OUTPUT ${IDL_GEN}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${IDL_OUT}
+  COMMAND ${FASTDDSGEN} -replace -d ${IDL_OUT} ${IDL_SRC}
+  DEPENDS ${IDL_SRC}
+  COMMENT "fastddsgen idl/iterum.idl"
+  VERBATIM)
+add_library(iterum_idl ${IDL_OUT}/iterum.cxx ${IDL_OUT}/iterumPubSubTypes.cxx)
+target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
+target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
+
+# --- configuration and roles (no DDS) -------------------------------------------------
+add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp
+                        supervisor/inprocess.cpp)
+target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
+
+# --- DDS nodes and launcher ---------------------------------------------------------------
+add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp)
+target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
+target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
+
+add_executable(iterum apps/iterum.cpp)
+target_link_libraries(iterum PRIVATE iterum_components CLI11::CLI11)
+target_compile_options(iterum PRIVATE ${ITERUM_WARNINGS})
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,164 @@
+// iterum: the command line. The only code that knows every role.
+#include <signal.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "components/config.hpp"
+#include "components/launcher.hpp"
+#include "components/nodes.hpp"
+#include "supervisor/inprocess.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// results/<date>-<time>-<name>, never an existing directory.
+std::string default_out_dir(const std::string& name) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  std::string base = std::string("results/") + stamp + "-" + name;
+  std::string dir = base;
+  for (int i = 2; std::filesystem::exists(dir); ++i) dir = base + "-" + std::to_string(i);
+  return dir;
+}
+
+std::string self_exe() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("iterum") : p.string();
+}
+
+struct Common {
+  std::vector<std::string> sets;
+  int domain = -1;
+};
+
+void add_common(CLI::App* app, Common& c) {
+  app->add_option("--set", c.sets, "override a config value, e.g. --set learning.gain=0.1 (repeatable)");
+  app->add_option("--domain", c.domain, "DDS domain id (overrides dds.domain_id)")->check(CLI::Range(0, 232));
+}
+
+iterum::config::ExperimentConfig load(const std::string& file, const Common& c) {
+  auto sets = c.sets;
+  if (c.domain >= 0) sets.push_back("dds.domain_id=" + std::to_string(c.domain));
+  return iterum::config::load_config(file, iterum::config::parse_overrides(sets));
+}
+
+std::vector<std::string> forwarded_args(const Common& c) {
+  std::vector<std::string> out;
+  for (const auto& s : c.sets) {
+    out.push_back("--set");
+    out.push_back(s);
+  }
+  if (c.domain >= 0) {
+    out.push_back("--domain");
+    out.push_back(std::to_string(c.domain));
+  }
+  return out;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Iterum: learning motion control over DDS (plant, controller and learning supervisor)"};
+  app.require_subcommand(1);
+
+  Common run_common;
+  std::string run_file, run_out, run_mode = "distributed";
+  auto* run = app.add_subcommand("run", "run an experiment (distributed over DDS on localhost by default)");
+  run->add_option("config", run_file, "experiment config (YAML)")->required();
+  run->add_option("--out", run_out, "results directory (default results/<date>-<time>-<name>)");
+  run->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
+      ->check(CLI::IsMember({"distributed", "inprocess"}))
+      ->capture_default_str();
+  add_common(run, run_common);
+
+  Common node_common;
+  std::string node_role, node_file, node_out;
+  std::uint64_t node_run_id = 0;
+  auto* node = app.add_subcommand("node", "run one node of a distributed experiment");
+  node->add_option("role", node_role, "plant, controller or supervisor")
+      ->required()
+      ->check(CLI::IsMember({"plant", "controller", "supervisor"}));
+  node->add_option("--config", node_file, "experiment config (YAML)")->required();
+  node->add_option("--run-id", node_run_id, "run to join (0: the supervisor's, whichever it is)")->capture_default_str();
+  node->add_option("--out", node_out, "supervisor: results directory (default results/<date>-<time>-<name>)");
+  add_common(node, node_common);
+
+  Common check_common;
+  std::string check_file;
+  auto* check = app.add_subcommand("check", "validate a config");
+  check->add_option("config", check_file, "experiment config (YAML)")->required();
+  add_common(check, check_common);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : iterum::nodes::kExitUsage;
+  }
+  install_signal_handlers();
+
+  try {
+    if (*check) {
+      const auto cfg = load(check_file, check_common);
+      std::printf("%s: ok (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
+                  cfg.trials, cfg.samples_per_trial(), cfg.sample_time_s, iterum::config::timing_name(cfg.timing));
+      return 0;
+    }
+    if (*node) {
+      const auto cfg = load(node_file, node_common);
+      iterum::nodes::NodeOptions opt;
+      opt.config = &cfg;
+      opt.run_id = node_run_id;
+      opt.stop = &g_stop;
+      if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
+      if (node_role == "controller") return iterum::nodes::run_controller_node(opt);
+      opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;
+      return iterum::nodes::run_supervisor_node(opt);
+    }
+    // run
+    const auto cfg = load(run_file, run_common);  // validated before anything is created
+    const std::string out = run_out.empty() ? default_out_dir(cfg.name) : run_out;
+    std::printf("iterum: %s, %d trials, %s, %s -> %s\n", cfg.name.c_str(), cfg.trials, run_mode.c_str(),
+                iterum::config::timing_name(cfg.timing), out.c_str());
+    std::fflush(stdout);
+    int rc = 0;
+    if (run_mode == "inprocess") {
+      rc = iterum::supervisor::run_inprocess(cfg, out, g_stop);
+    } else {
+      iterum::launcher::LaunchOptions opt;
+      opt.executable = self_exe();
+      opt.config_path = run_file;
+      opt.node_args = forwarded_args(run_common);
+      opt.out_dir = out;
+      std::random_device rd;
+      opt.run_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1;
+      opt.stop = &g_stop;
+      rc = iterum::launcher::launch_local(opt);
+    }
+    if (rc == 0) std::printf("iterum: done; results in %s\n", out.c_str());
+    return rc;
+  } catch (const iterum::config::ConfigError& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
+    return iterum::nodes::kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
+    return iterum::nodes::kExitFailure;
+  }
+}

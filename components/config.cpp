@@ -1,0 +1,369 @@
+#include "components/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace iterum::config {
+namespace {
+
+// Walks one mapping of the YAML tree, remembers which keys were read, and turns
+// every problem into "FILE:LINE: KEY: what is wrong".
+class Section {
+ public:
+  Section(const std::string& file, YAML::Node node, std::string path)
+      : file_(file), node_(std::move(node)), path_(std::move(path)) {}
+
+  [[noreturn]] void fail_at(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    std::ostringstream os;
+    os << file_;
+    const auto mark = n.Mark();
+    if (mark.line >= 0) {
+      os << ':' << mark.line + 1;
+    } else {
+      os << " (--set)";
+    }
+    os << ": " << full(key) << ": " << what;
+    throw ConfigError(os.str());
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    fail_at(has(key) ? node_[key] : node_, key, what);
+  }
+
+  bool has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
+
+  double number(const std::string& key) { return number_impl(key, nullptr); }
+  double number(const std::string& key, double fallback) { return number_impl(key, &fallback); }
+
+  double positive(const std::string& key) {
+    const double v = number(key);
+    if (!(v > 0.0)) fail(key, "must be positive, got " + scalar_text(key));
+    return v;
+  }
+  double non_negative(const std::string& key, double fallback) {
+    const double v = number(key, fallback);
+    if (v < 0.0) fail(key, "must be >= 0, got " + scalar_text(key));
+    return v;
+  }
+
+  long integer(const std::string& key) { return integer_impl(key, nullptr); }
+  long integer(const std::string& key, long fallback) { return integer_impl(key, &fallback); }
+
+  bool boolean(const std::string& key, bool fallback) {
+    used_.insert(key);
+    if (!has(key)) return fallback;
+    const YAML::Node n = node_[key];
+    if (!n.IsScalar()) fail(key, "expected true or false");
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected true or false, got '" + n.Scalar() + "'");
+    }
+  }
+
+  std::string text(const std::string& key) { return text_impl(key, nullptr); }
+  std::string text(const std::string& key, const std::string& fallback) { return text_impl(key, &fallback); }
+
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed, const std::string* fallback) {
+    const std::string v = fallback ? text(key, *fallback) : text(key);
+    for (const auto& a : allowed) {
+      if (a == v) return v;
+    }
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(key, "'" + v + "' is not one of: " + list);
+  }
+
+  Section child(const std::string& key) {
+    used_.insert(key);
+    if (!has(key)) fail_at(node_, key, "required section is missing");
+    if (!node_[key].IsMap()) fail(key, "expected a mapping (key: value lines)");
+    return Section(file_, node_[key], full(key));
+  }
+  bool has_child(const std::string& key) const { return has(key); }
+
+  // Call after reading: any key not read is unknown (a typo must not pass silently).
+  void done() const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!used_.count(k)) fail_at(kv.first, k, "unknown key");
+    }
+  }
+
+  void mark_used(const std::string& key) { used_.insert(key); }
+
+ private:
+  std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string scalar_text(const std::string& key) const {
+    return node_[key].IsScalar() ? node_[key].Scalar() : std::string("(not a value)");
+  }
+
+  double number_impl(const std::string& key, const double* fallback) {
+    used_.insert(key);
+    if (!has(key)) {
+      if (fallback) return *fallback;
+      fail_at(node_, key, "required value is missing");
+    }
+    const YAML::Node n = node_[key];
+    if (!n.IsScalar()) fail(key, "expected a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(key, "must be finite, got '" + n.Scalar() + "'");
+    return v;
+  }
+
+  long integer_impl(const std::string& key, const long* fallback) {
+    const double fb = fallback ? static_cast<double>(*fallback) : 0.0;
+    const double v = number_impl(key, fallback ? &fb : nullptr);
+    if (std::floor(v) != v || std::abs(v) > 1e15) fail(key, "expected a whole number, got " + scalar_text(key));
+    return static_cast<long>(v);
+  }
+
+  std::string text_impl(const std::string& key, const std::string* fallback) {
+    used_.insert(key);
+    if (!has(key)) {
+      if (fallback) return *fallback;
+      fail_at(node_, key, "required value is missing");
+    }
+    if (!node_[key].IsScalar()) fail(key, "expected a single value");
+    return node_[key].Scalar();
+  }
+
+  const std::string& file_;
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void apply_override(YAML::Node root, const std::string& path, const std::string& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  YAML::Node cur = root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = cur[parts[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      cur[parts[i]] = YAML::Node(YAML::NodeType::Map);  // a section the file left out
+      next = cur[parts[i]];
+    } else if (!next.IsMap()) {
+      throw ConfigError("--set " + path + "=" + value + ": '" + parts[i] + "' is not a section of the config");
+    }
+    cur.reset(next);
+  }
+  cur[parts.back()] = YAML::Load(value);
+}
+
+}  // namespace
+
+int ExperimentConfig::samples_per_trial() const {
+  return static_cast<int>(std::lround(period_s() / sample_time_s)) + 1;
+}
+
+double ExperimentConfig::period_s() const {
+  return trajectory.return_to_start ? 2.0 * trajectory.move_time_s : trajectory.move_time_s;
+}
+
+const char* timing_name(TimingMode m) { return m == TimingMode::kLockstep ? "lockstep" : "realtime"; }
+
+Overrides parse_overrides(const std::vector<std::string>& assignments) {
+  Overrides out;
+  for (const auto& a : assignments) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0 || a.find("..") != std::string::npos || a[0] == '.' ||
+        a[eq - 1] == '.') {
+      throw ConfigError("--set " + a + ": expected KEY.PATH=VALUE");
+    }
+    out.emplace_back(a.substr(0, eq), a.substr(eq + 1));
+  }
+  return out;
+}
+
+ExperimentConfig load_config(const std::string& path, const Overrides& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the config file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string original = buf.str();
+
+  YAML::Node root;
+  try {
+    root = YAML::Load(original);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(path + ":1: the config must be a mapping of sections");
+  for (const auto& [key, value] : overrides) {
+    try {
+      apply_override(root, key, value);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError("--set " + key + "=" + value + ": " + e.msg);
+    }
+  }
+
+  ExperimentConfig c;
+  c.source_file = path;
+  Section top(path, root, "");
+
+  {
+    Section s = top.child("experiment");
+    c.name = s.text("name");
+    c.trials = static_cast<int>(s.integer("trials"));
+    if (c.trials < 1 || c.trials > 100000) s.fail("trials", "must be between 1 and 100000");
+    c.timing = s.choice("timing", {"lockstep", "realtime"}, nullptr) == "lockstep" ? TimingMode::kLockstep
+                                                                                     : TimingMode::kRealtime;
+    c.sample_time_s = s.positive("sample_time_s");
+    const std::string dflt_unit = "um";
+    c.output.unit = s.choice("output_unit", {"um", "mm", "m"}, &dflt_unit);
+    c.output.scale = c.output.unit == "um" ? 1e6 : c.output.unit == "mm" ? 1e3 : 1.0;
+    s.done();
+  }
+  {
+    Section s = top.child("plant");
+    c.plant.type = s.choice("type", {"pmlm"}, nullptr);
+    auto& p = c.plant.pmlm;
+    p.force_constant_N_per_A = s.positive("force_constant_N_per_A");
+    p.resistance_ohm = s.positive("resistance_ohm");
+    p.back_emf_V_s_per_m = s.non_negative("back_emf_V_s_per_m", 0.0);
+    p.mass_kg = s.positive("mass_kg");
+    p.electrical_dynamics = s.boolean("electrical_dynamics", false);
+    p.inductance_H = p.electrical_dynamics ? s.positive("inductance_H") : s.non_negative("inductance_H", 0.0);
+    c.plant.travel_m = s.positive("travel_m");
+    if (s.has_child("friction")) {
+      Section f = s.child("friction");
+      p.coulomb_friction_N = f.non_negative("coulomb_N", 0.0);
+      p.viscous_friction_N_s_per_m = f.non_negative("viscous_N_s_per_m", 0.0);
+      f.done();
+    }
+    s.mark_used("ripple");  // validated per harmonic below
+    c.plant.substeps = static_cast<int>(s.integer("substeps", 1));
+    if (c.plant.substeps < 1 || c.plant.substeps > 1000) s.fail("substeps", "must be between 1 and 1000");
+    if (s.has_child("initial_state")) {
+      Section i = s.child("initial_state");
+      c.plant.initial_state.position_m = i.number("position_m", 0.0);
+      c.plant.initial_state.velocity_m_s = i.number("velocity_m_s", 0.0);
+      i.done();
+    }
+    c.plant.reset_between_trials = s.boolean("reset_between_trials", true);
+    s.done();
+  }
+  {
+    // The ripple is a list of harmonics: [{amplitude_N, period_m, phase_rad}, ...].
+    Section plant(path, root["plant"], "plant");
+    if (plant.has("ripple")) {
+      const YAML::Node list = root["plant"]["ripple"];
+      auto& p = c.plant.pmlm;
+      if (list.IsMap()) {
+        Section r(path, list, "plant.ripple");
+        p.ripple[0] = {r.number("amplitude_N"), r.positive("period_m"), r.number("phase_rad", 0.0)};
+        p.ripple_harmonics = 1;
+        r.done();
+      } else if (list.IsSequence()) {
+        if (list.size() > plant::PmlmParameters::kMaxRippleHarmonics) {
+          plant.fail("ripple", "at most " + std::to_string(plant::PmlmParameters::kMaxRippleHarmonics) +
+                                   " harmonics are supported");
+        }
+        for (std::size_t i = 0; i < list.size(); ++i) {
+          Section r(path, list[i], "plant.ripple[" + std::to_string(i) + "]");
+          if (!list[i].IsMap()) r.fail_at(list[i], "", "expected {amplitude_N, period_m}");
+          p.ripple[i] = {r.number("amplitude_N"), r.positive("period_m"), r.number("phase_rad", 0.0)};
+          r.done();
+        }
+        p.ripple_harmonics = list.size();
+      } else {
+        plant.fail("ripple", "expected a harmonic {amplitude_N, period_m} or a list of them");
+      }
+    }
+  }
+  {
+    Section s = top.child("controller");
+    s.choice("type", {"pd_feedforward"}, nullptr);
+    c.controller.gains.kp_V_per_um = s.number("kp_V_per_um");
+    c.controller.gains.kd_V_s_per_um = s.number("kd_V_s_per_um");
+    if (s.has_child("feedforward")) {
+      Section f = s.child("feedforward");
+      c.controller.model_feedforward = f.boolean("enabled", true);
+      c.controller.feedforward_model.a_per_s = f.number("a_per_s");
+      c.controller.feedforward_model.b_m_per_V_s2 = f.number("b_m_per_V_s2");
+      if (c.controller.feedforward_model.b_m_per_V_s2 == 0.0) f.fail("b_m_per_V_s2", "must not be zero");
+      f.done();
+    } else {
+      c.controller.model_feedforward = false;
+    }
+    s.done();
+  }
+  {
+    Section s = top.child("trajectory");
+    s.choice("type", {"minimum_jerk"}, nullptr);
+    c.trajectory.start_m = s.number("start_m", 0.0);
+    c.trajectory.distance_m = s.number("distance_m");
+    c.trajectory.move_time_s = s.positive("move_time_s");
+    c.trajectory.return_to_start = s.boolean("return_to_start", true);
+    const double lo = std::min(c.trajectory.start_m, c.trajectory.start_m + c.trajectory.distance_m);
+    const double hi = std::max(c.trajectory.start_m, c.trajectory.start_m + c.trajectory.distance_m);
+    if (lo < 0.0 || hi > c.plant.travel_m) {
+      std::ostringstream os;
+      os << "the move from " << c.trajectory.start_m << " m over " << c.trajectory.distance_m
+         << " m leaves the plant's travel [0, " << c.plant.travel_m << "] m (plant.travel_m)";
+      s.fail(s.has("distance_m") ? "distance_m" : "start_m", os.str());
+    }
+    if (c.period_s() / c.sample_time_s > 5e6) s.fail("move_time_s", "more than 5 million samples per trial");
+    if (c.period_s() / c.sample_time_s < 2) s.fail("move_time_s", "a trial must span at least two samples");
+    s.done();
+  }
+  {
+    Section s = top.child("learning");
+    const std::string law = s.choice("law", {"none", "p_type_ilc"}, nullptr);
+    c.learning.law = law == "none" ? LearningLaw::kNone : LearningLaw::kPTypeIlc;
+    if (c.learning.law == LearningLaw::kPTypeIlc) {
+      c.learning.gain = s.number("gain");
+      c.learning.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
+      if (c.learning.shift_steps < 0) s.fail("shift_steps", "must be >= 0");
+    }
+    s.done();
+  }
+  if (top.has_child("supervisor")) {
+    Section s = top.child("supervisor");
+    c.supervisor.artificial_delay_s = s.non_negative("artificial_delay_s", 0.0);
+    s.done();
+  }
+  if (top.has_child("dds")) {
+    Section s = top.child("dds");
+    c.dds.domain_id = static_cast<int>(s.integer("domain_id", 0));
+    if (c.dds.domain_id < 0 || c.dds.domain_id > 232) s.fail("domain_id", "must be between 0 and 232");
+    c.dds.stall_timeout_s = s.number("stall_timeout_s", c.dds.stall_timeout_s);
+    if (!(c.dds.stall_timeout_s > 0)) s.fail("stall_timeout_s", "must be positive");
+    c.dds.trial_timeout_s = s.number("trial_timeout_s", c.dds.trial_timeout_s);
+    if (!(c.dds.trial_timeout_s > 0)) s.fail("trial_timeout_s", "must be positive");
+    c.dds.profiles_file = s.text("profiles_file", "");
+    s.done();
+  }
+  top.done();
+
+  if (overrides.empty()) {
+    c.as_run_yaml = original;
+  } else {
+    YAML::Emitter out;
+    out << root;
+    c.as_run_yaml = "# " + path + " as run, with command-line overrides applied\n" + std::string(out.c_str()) + "\n";
+  }
+  c.digest = fnv1a(c.as_run_yaml);
+  return c;
+}
+
+}  // namespace iterum::config

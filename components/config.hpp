@@ -1,0 +1,99 @@
+// Experiment configuration: one YAML file describes a whole experiment. Loading
+// validates everything up front; any problem is a ConfigError naming file, line and key.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "learning/pd_feedforward.hpp"
+#include "plant/pmlm_plant.hpp"
+
+namespace iterum::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class TimingMode { kLockstep, kRealtime };
+
+struct PlantConfig {
+  std::string type = "pmlm";
+  plant::PmlmParameters pmlm;
+  double travel_m = 0.0;  // usable length of travel
+  int substeps = 1;       // RK4 steps per sample period
+  plant::PmlmState initial_state;
+  bool reset_between_trials = true;
+};
+
+struct ControllerConfig {
+  learning::PdGains gains;
+  bool model_feedforward = true;
+  learning::LinearMotorModel feedforward_model;
+};
+
+struct TrajectoryConfig {
+  double start_m = 0.0;
+  double distance_m = 0.0;
+  double move_time_s = 0.0;
+  bool return_to_start = true;
+};
+
+enum class LearningLaw { kNone, kPTypeIlc };
+
+struct LearningConfig {
+  LearningLaw law = LearningLaw::kNone;
+  double gain = 0.0;
+  int shift_steps = 1;
+};
+
+struct SupervisorConfig {
+  double artificial_delay_s = 0.0;  // fault injection: slow learner (tests, demos)
+};
+
+struct DdsConfig {
+  int domain_id = 0;
+  double stall_timeout_s = 10.0;   // longest wait for the next servo sample
+  double trial_timeout_s = 300.0;  // longest wait for a trial record or learning update
+  std::string profiles_file;       // optional Fast DDS XML profiles
+};
+
+struct OutputConfig {
+  std::string unit = "um";
+  double scale = 1e6;  // metres -> output unit
+};
+
+struct ExperimentConfig {
+  std::string source_file;
+  std::string name;
+  int trials = 0;
+  TimingMode timing = TimingMode::kLockstep;
+  double sample_time_s = 0.0;
+  OutputConfig output;
+  PlantConfig plant;
+  ControllerConfig controller;
+  TrajectoryConfig trajectory;
+  LearningConfig learning;
+  SupervisorConfig supervisor;
+  DdsConfig dds;
+
+  std::string as_run_yaml;      // the configuration as run (overrides applied)
+  std::uint64_t digest = 0;     // FNV-1a of as_run_yaml; nodes refuse a different one
+
+  // Samples per trial, k = 0..N with N = period / h (both ends included).
+  int samples_per_trial() const;
+  double period_s() const;
+};
+
+// "a.b.c=value" overrides, applied before validation (value parsed as YAML).
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+Overrides parse_overrides(const std::vector<std::string>& assignments);  // throws ConfigError
+
+ExperimentConfig load_config(const std::string& path, const Overrides& overrides = {});
+
+const char* timing_name(TimingMode m);
+
+}  // namespace iterum::config

@@ -1,0 +1,51 @@
+#include "components/dds.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+namespace iterum::dds {
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+Participant::Participant(const config::DdsConfig& cfg, const std::string& name) {
+  auto* factory = DomainParticipantFactory::get_instance();
+  const bool xml = !cfg.profiles_file.empty();
+  if (xml && factory->load_XML_profiles_file(cfg.profiles_file) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("cannot load Fast DDS XML profiles from " + cfg.profiles_file);
+  }
+  participant_ = factory->create_participant(static_cast<DomainId_t>(cfg.domain_id), participant_qos(name, xml));
+  if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(cfg.domain_id));
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw DdsError("cannot create DDS publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (participant_) {
+    participant_->delete_contained_entities();
+    DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+Topic* Participant::topic(const char* name, TopicDataType* type) {
+  TypeSupport ts(type);
+  if (!participant_->find_type(ts.get_type_name())) ts.register_type(participant_);
+  auto* desc = participant_->lookup_topicdescription(name);
+  if (desc) return dynamic_cast<Topic*>(desc);
+  Topic* t = participant_->create_topic(name, ts.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (!t) throw DdsError(std::string("cannot create topic ") + name);
+  return t;
+}
+
+DataWriter* Participant::create_writer(const char* name, TopicDataType* type, TopicKind kind) {
+  DataWriter* w = publisher_->create_datawriter(topic(name, type), writer_qos(kind));
+  if (!w) throw DdsError(std::string("cannot create a writer for ") + name);
+  return w;
+}
+
+DataReader* Participant::create_reader(const char* name, TopicDataType* type, TopicKind kind) {
+  DataReader* r = subscriber_->create_datareader(topic(name, type), reader_qos(kind));
+  if (!r) throw DdsError(std::string("cannot create a reader for ") + name);
+  return r;
+}
+
+}  // namespace iterum::dds

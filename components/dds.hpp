@@ -1,0 +1,127 @@
+// Thin typed wrappers over Fast DDS: a participant, and a writer/reader per topic.
+// Nodes use these; QoS comes from qos.hpp only.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "components/config.hpp"
+#include "components/qos.hpp"
+
+namespace iterum::dds {
+
+// Topic names, one place.
+inline constexpr const char* kMeasurementTopic = "iterum/measurement";
+inline constexpr const char* kActuationTopic = "iterum/actuation";
+inline constexpr const char* kTrialRecordTopic = "iterum/trial_record";
+inline constexpr const char* kLearningUpdateTopic = "iterum/learning_update";
+inline constexpr const char* kRunControlTopic = "iterum/run_control";
+inline constexpr const char* kNodeStatusTopic = "iterum/node_status";
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Seconds as a Fast DDS duration.
+inline eprosima::fastrtps::Duration_t duration(double s) {
+  const auto sec = static_cast<int32_t>(s);
+  return {sec, static_cast<uint32_t>((s - sec) * 1e9)};
+}
+
+template <class Msg>
+class Writer {
+ public:
+  Writer() = default;
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
+  bool write(Msg& m) { return w_->write(&m); }
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus s;
+    w_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+  // Waits until every written sample is acknowledged by all matched readers.
+  bool wait_acked(double timeout_s) {
+    return w_->wait_for_acknowledgments(duration(timeout_s)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataWriter* w_ = nullptr;
+};
+
+template <class Msg>
+class Reader {
+ public:
+  Reader() = default;
+  explicit Reader(eprosima::fastdds::dds::DataReader* r) : r_(r) {}
+  // Takes the next valid sample, if any, without blocking.
+  bool take(Msg& m) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r_->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  bool wait(double timeout_s) { return r_->wait_for_unread_message(duration(timeout_s)); }
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+    r_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataReader* r_ = nullptr;
+};
+
+class Participant {
+ public:
+  Participant(const config::DdsConfig& cfg, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class PubSubType>
+  Writer<typename PubSubType::type> writer(const char* topic, TopicKind kind) {
+    return Writer<typename PubSubType::type>(create_writer(topic, new PubSubType(), kind));
+  }
+  template <class PubSubType>
+  Reader<typename PubSubType::type> reader(const char* topic, TopicKind kind) {
+    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), kind));
+  }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TopicDataType* type);
+  eprosima::fastdds::dds::DataWriter* create_writer(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
+                                                    TopicKind kind);
+  eprosima::fastdds::dds::DataReader* create_reader(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
+                                                    TopicKind kind);
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+};
+
+// Polls `ready` every millisecond until it holds, the timeout passes, or stop is set.
+template <class Pred>
+bool wait_until(Pred ready, double timeout_s, const std::atomic<bool>& stop) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!ready()) {
+    if (stop.load() || std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+}  // namespace iterum::dds

@@ -1,0 +1,25 @@
+// Starts the three nodes as child processes on this machine, watches them, and stops
+// them all when one fails, on Ctrl-C, or when the launcher itself dies.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace iterum::launcher {
+
+struct LaunchOptions {
+  std::string executable;               // this binary
+  std::string config_path;
+  std::vector<std::string> node_args;   // passed to every node (e.g. --set k=v)
+  std::string out_dir;
+  std::uint64_t run_id = 0;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+// Returns 0 when every node finished cleanly, 1 (naming the node) when one failed,
+// 130 when interrupted.
+int launch_local(const LaunchOptions& opt);
+
+}  // namespace iterum::launcher

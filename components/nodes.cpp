@@ -1,0 +1,457 @@
+#include "components/nodes.hpp"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <thread>
+
+#include "components/dds.hpp"
+#include "components/roles.hpp"
+#include "iterumPubSubTypes.h"
+#include "supervisor/experiment.hpp"
+
+namespace iterum::nodes {
+namespace msg = iterum::msg;
+using dds::TopicKind;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+class NodeFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+struct Interrupted {};
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Status topic: what this node is doing, for the launcher, other nodes and tools.
+class StatusPublisher {
+ public:
+  StatusPublisher(dds::Participant& p, std::string role)
+      : w_(p.writer<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)), role_(std::move(role)) {}
+  void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text) {
+    msg::NodeStatus s;
+    s.role(role_);
+    s.run_id(run);
+    s.state(state);
+    s.trial(static_cast<uint32_t>(trial));
+    s.message(text);
+    w_.write(s);
+  }
+  void flush() { w_.wait_acked(1.0); }
+
+ private:
+  dds::Writer<msg::NodeStatus> w_;
+  std::string role_;
+};
+
+// Blocks until `take` yields a sample accepted by `accept`; counts the rejected ones.
+template <class Msg, class Accept>
+void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
+              const std::string& what, std::uint64_t& dropped) {
+  const auto t0 = Clock::now();
+  for (;;) {
+    while (reader.take(m)) {
+      if (accept(m)) return;
+      ++dropped;
+    }
+    if (stop.load()) throw Interrupted{};
+    const double left = timeout_s - seconds_since(t0);
+    if (left <= 0) throw NodeFailure("no " + what + " within " + std::to_string(timeout_s) + " s");
+    reader.wait(std::min(left, 0.1));
+  }
+}
+
+// Join the supervisor's run: the RunControl must carry our config's digest.
+msg::RunControl join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped) {
+  msg::RunControl m;
+  const auto& cfg = *opt.config;
+  const std::string digest = std::to_string(cfg.digest);
+  wait_for(
+      rc, m,
+      [&](const msg::RunControl& s) {
+        if (s.command() != msg::RUN_START) return false;
+        if (opt.run_id != 0 && s.run_id() != opt.run_id) return false;
+        if (s.config_digest() != digest) {
+          std::fprintf(stderr, "iterum: ignoring run %llu: configured differently (digest %s, ours %s)\n",
+                       static_cast<unsigned long long>(s.run_id()), s.config_digest().c_str(), digest.c_str());
+          return false;
+        }
+        return true;
+      },
+      cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped);
+  return m;
+}
+
+void require_matched(bool ok, const std::string& what) {
+  if (!ok) throw NodeFailure("DDS discovery did not match " + what);
+}
+
+roles::LearningUpdate to_update(const msg::LearningUpdate& m) {
+  roles::LearningUpdate u;
+  u.apply_to_trial = static_cast<int>(m.apply_to_trial());
+  u.based_on_trial = static_cast<int>(m.based_on_trial());
+  u.reference_offset_m = Eigen::Map<const Eigen::VectorXd>(m.reference_offset_m().data(),
+                                                           static_cast<Eigen::Index>(m.reference_offset_m().size()));
+  u.feedforward_V =
+      Eigen::Map<const Eigen::VectorXd>(m.feedforward_V().data(), static_cast<Eigen::Index>(m.feedforward_V().size()));
+  return u;
+}
+
+void to_message(const roles::LearningUpdate& u, std::uint64_t run, msg::LearningUpdate& m) {
+  m.run_id(run);
+  m.apply_to_trial(static_cast<uint32_t>(u.apply_to_trial));
+  m.based_on_trial(static_cast<uint32_t>(u.based_on_trial));
+  m.reference_offset_m().assign(u.reference_offset_m.data(), u.reference_offset_m.data() + u.reference_offset_m.size());
+  m.feedforward_V().assign(u.feedforward_V.data(), u.feedforward_V.data() + u.feedforward_V.size());
+}
+
+void assign(std::vector<double>& v, const Eigen::VectorXd& x) { v.assign(x.data(), x.data() + x.size()); }
+
+void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& m) {
+  m.run_id(run);
+  m.trial(static_cast<uint32_t>(d.trial));
+  m.applied_update_trial(static_cast<uint32_t>(d.applied_update_trial));
+  m.held_actuations(static_cast<uint32_t>(d.held_actuations));
+  m.wall_time_s(d.wall_time_s);
+  assign(m.reference_m(), d.reference_m);
+  assign(m.reference_offset_m(), d.reference_offset_m);
+  assign(m.position_m(), d.position_m);
+  assign(m.feedforward_V(), d.feedforward_V);
+  assign(m.control_V(), d.control_V);
+}
+
+bool all_finite(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+// A trial record is used only if every channel has the trial's length and is finite.
+bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
+  for (const auto* ch : {&m.reference_m(), &m.reference_offset_m(), &m.position_m(), &m.feedforward_V(), &m.control_V()}) {
+    if (ch->size() != n || !all_finite(*ch)) return false;
+  }
+  auto map = [](const std::vector<double>& v) {
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  };
+  d.trial = static_cast<int>(m.trial());
+  d.applied_update_trial = static_cast<int>(m.applied_update_trial());
+  d.held_actuations = static_cast<int>(m.held_actuations());
+  d.wall_time_s = m.wall_time_s();
+  d.reference_m = map(m.reference_m());
+  d.reference_offset_m = map(m.reference_offset_m());
+  d.position_m = map(m.position_m());
+  d.feedforward_V = map(m.feedforward_V());
+  d.control_V = map(m.control_V());
+  return true;
+}
+
+template <class Body>
+int run_node(const char* role, const NodeOptions& opt, Body body) {
+  std::uint64_t dropped = 0;
+  try {
+    body(dropped);
+    if (dropped) std::fprintf(stderr, "iterum %s: dropped %llu invalid or stale samples\n", role,
+                              static_cast<unsigned long long>(dropped));
+    return kExitOk;
+  } catch (const Interrupted&) {
+    std::fprintf(stderr, "iterum %s: interrupted, stopping\n", role);
+    return kExitInterrupted;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum %s: %s\n", role, e.what());
+    return kExitFailure;
+  }
+  (void)opt;
+}
+
+void sleep_until(const timespec& t) {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
+void add_ns(timespec& t, long ns) {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1'000'000'000L) {
+    t.tv_nsec -= 1'000'000'000L;
+    ++t.tv_sec;
+  }
+}
+double ts_seconds(const timespec& t) { return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec); }
+
+}  // namespace
+
+// Plant: in lockstep, steps when the actuation of the previous step arrives; in real
+// time, steps on the wall clock and holds the last input when an actuation is late.
+int run_plant_node(const NodeOptions& opt) {
+  return run_node("plant", opt, [&](std::uint64_t& dropped) {
+    const auto& cfg = *opt.config;
+    const auto& stop = *opt.stop;
+    dds::Participant part(cfg.dds, "iterum plant");
+    StatusPublisher status(part, "plant");
+    auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
+    auto act_r = part.reader<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
+    auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
+    status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
+
+    const auto run = join_run(rc_r, opt, dropped).run_id();
+    require_matched(dds::wait_until([&] { return meas_w.matched() > 0 && act_r.matched() > 0; },
+                                    cfg.dds.trial_timeout_s, stop),
+                    "the controller");
+    status.publish(run, msg::NODE_RUNNING, 0, "");
+
+    roles::PlantRole plant(cfg);
+    const int n = cfg.samples_per_trial();
+    const bool realtime = cfg.timing == config::TimingMode::kRealtime;
+    const long period_ns = std::lround(cfg.sample_time_s * 1e9);
+    // Real time: after this many consecutive late actuations the controller is presumed
+    // dead; the plant goes to its safe state (zero input) and the run fails.
+    const long max_consecutive_late = std::max(1L, std::lround(cfg.dds.stall_timeout_s / cfg.sample_time_s));
+    msg::Measurement m;
+    msg::Actuation a;
+    m.run_id(run);
+    timespec tick{};
+    clock_gettime(CLOCK_MONOTONIC, &tick);
+    double u = 0.0;
+    long total_held = 0, consecutive_late = 0;
+    double worst_wake_late_s = 0.0;
+
+    for (int trial = 1; trial <= cfg.trials; ++trial) {
+      plant.begin_trial(trial);
+      int held = 0;
+      for (int k = 0; k < n; ++k) {
+        m.trial(static_cast<uint32_t>(trial));
+        m.step(static_cast<uint32_t>(k));
+        m.position_m(plant.measure_m());
+        m.held_actuations(static_cast<uint32_t>(held));
+        if (!meas_w.write(m)) throw NodeFailure("cannot publish a measurement");
+        auto accept = [&](const msg::Actuation& s) {
+          return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) && s.step() == static_cast<uint32_t>(k) &&
+                 std::isfinite(s.control_V());
+        };
+        if (!realtime) {
+          wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
+                   "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
+                   dropped);
+          u = a.control_V();
+        } else {
+          add_ns(tick, period_ns);  // deadline of this step = next tick
+          bool got = false;
+          for (;;) {
+            while (act_r.take(a)) {
+              if (accept(a)) {
+                got = true;
+                break;
+              }
+              ++dropped;  // late actuation of an earlier step: too late to apply
+            }
+            if (got || stop.load()) break;
+            timespec now{};
+            clock_gettime(CLOCK_MONOTONIC, &now);
+            const double left = ts_seconds(tick) - ts_seconds(now);
+            if (left <= 0) break;
+            act_r.wait(left);
+          }
+          if (stop.load()) throw Interrupted{};
+          if (got) {
+            u = a.control_V();
+            consecutive_late = 0;
+          } else {
+            ++held;  // hold the last input, as a drive's DAC would
+            ++total_held;
+            if (++consecutive_late > max_consecutive_late) {
+              u = 0.0;
+              throw NodeFailure("no actuation for " + std::to_string(cfg.dds.stall_timeout_s) +
+                                " s: controller presumed dead, input set to zero (safe state)");
+            }
+          }
+          sleep_until(tick);
+          timespec now{};
+          clock_gettime(CLOCK_MONOTONIC, &now);
+          worst_wake_late_s = std::max(worst_wake_late_s, ts_seconds(now) - ts_seconds(tick));
+        }
+        if (k + 1 < n) plant.apply(u);
+      }
+    }
+    if (realtime) {
+      std::fprintf(stderr, "iterum plant: %ld held actuations of %ld steps, worst wake-up %.3f ms late\n", total_held,
+                   static_cast<long>(n) * cfg.trials, worst_wake_late_s * 1e3);
+    }
+    status.publish(run, msg::NODE_DONE, cfg.trials, "");
+    meas_w.wait_acked(2.0);
+    status.flush();
+  });
+}
+
+// Controller: computes u_k from y_k; at each trial boundary publishes the trial's record
+// and applies the learning update for the next trial (lockstep: waits for it; real time:
+// takes the newest that has arrived).
+int run_controller_node(const NodeOptions& opt) {
+  return run_node("controller", opt, [&](std::uint64_t& dropped) {
+    const auto& cfg = *opt.config;
+    const auto& stop = *opt.stop;
+    dds::Participant part(cfg.dds, "iterum controller");
+    StatusPublisher status(part, "controller");
+    auto meas_r = part.reader<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
+    auto act_w = part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
+    auto rec_w = part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
+    auto upd_r = part.reader<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);
+    auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
+    status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
+
+    const auto run = join_run(rc_r, opt, dropped).run_id();
+    require_matched(dds::wait_until([&] { return act_w.matched() > 0 && meas_r.matched() > 0 && rec_w.matched() > 0; },
+                                    cfg.dds.trial_timeout_s, stop),
+                    "the plant and the supervisor");
+    status.publish(run, msg::NODE_RUNNING, 0, "");
+
+    roles::ControllerRole ctl(cfg);
+    const int n = ctl.samples_per_trial();
+    const bool realtime = cfg.timing == config::TimingMode::kRealtime;
+    msg::LearningUpdate um;
+    auto update_ok = [&](const msg::LearningUpdate& s, uint32_t min_trial) {
+      const auto len_ok = [&](std::size_t len) { return len == 0 || len == static_cast<std::size_t>(n); };
+      return s.run_id() == run && s.apply_to_trial() >= min_trial && len_ok(s.reference_offset_m().size()) &&
+             len_ok(s.feedforward_V().size()) && all_finite(s.reference_offset_m()) && all_finite(s.feedforward_V());
+    };
+    // Trial 1 waits for the supervisor's initial update in both modes: the run is set.
+    wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
+             cfg.dds.trial_timeout_s, stop, "initial learning update from the supervisor", dropped);
+    roles::LearningUpdate update = to_update(um);
+
+    msg::Measurement m;
+    msg::Actuation a;
+    msg::TrialRecord rec;
+    a.run_id(run);
+    for (int trial = 1; trial <= cfg.trials; ++trial) {
+      ctl.begin_trial(trial, update);
+      const auto t0 = Clock::now();
+      uint32_t held = 0;
+      for (int k = 0; k < n; ++k) {
+        wait_for(meas_r, m,
+                 [&](const msg::Measurement& s) {
+                   return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) &&
+                          s.step() == static_cast<uint32_t>(k) && std::isfinite(s.position_m());
+                 },
+                 cfg.dds.stall_timeout_s, stop,
+                 "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
+                 dropped);
+        held = m.held_actuations();
+        a.trial(static_cast<uint32_t>(trial));
+        a.step(static_cast<uint32_t>(k));
+        a.control_V(ctl.step(k, m.position_m()));
+        if (!act_w.write(a)) throw NodeFailure("cannot publish an actuation");
+      }
+      auto& d = ctl.record();
+      d.wall_time_s = seconds_since(t0);
+      d.held_actuations = static_cast<int>(held);
+      to_message(d, run, rec);
+      if (!rec_w.write(rec)) throw NodeFailure("cannot publish the trial record");
+      if (trial == cfg.trials) break;
+      const auto next = static_cast<uint32_t>(trial + 1);
+      if (!realtime) {
+        // Lockstep barrier: trial i+1 starts with the update learned from trial i.
+        wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
+                 cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(next), dropped);
+        update = to_update(um);
+      } else {
+        // Real time: never wait; the newest update that has arrived wins.
+        while (upd_r.take(um)) {
+          if (update_ok(um, 1) && static_cast<int>(um.based_on_trial()) > update.based_on_trial) {
+            update = to_update(um);
+          } else if (!update_ok(um, 1)) {
+            ++dropped;
+          }
+        }
+      }
+    }
+    rec_w.wait_acked(cfg.dds.trial_timeout_s);
+    act_w.wait_acked(2.0);
+    status.publish(run, msg::NODE_DONE, cfg.trials, "");
+    status.flush();
+  });
+}
+
+// Supervisor: owns the run (RunControl), learns between trials, writes the results.
+int run_supervisor_node(const NodeOptions& opt) {
+  return run_node("supervisor", opt, [&](std::uint64_t& dropped) {
+    const auto& cfg = *opt.config;
+    const auto& stop = *opt.stop;
+    const auto t_start = Clock::now();
+    std::uint64_t run = opt.run_id;
+    if (run == 0) run = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32) | 1;
+
+    supervisor::Experiment exp(cfg, opt.out_dir, stdout);
+    dds::Participant part(cfg.dds, "iterum supervisor");
+    StatusPublisher status(part, "supervisor");
+    auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
+    auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);
+    auto rec_r = part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
+
+    msg::RunControl rc;
+    rc.run_id(run);
+    rc.command(msg::RUN_START);
+    rc.trials(static_cast<uint32_t>(cfg.trials));
+    rc.samples_per_trial(static_cast<uint32_t>(cfg.samples_per_trial()));
+    rc.config_digest(std::to_string(cfg.digest));
+    rc_w.write(rc);
+    msg::LearningUpdate um;
+    to_message(exp.initial_update(), run, um);
+    upd_w.write(um);
+    status.publish(run, msg::NODE_RUNNING, 0, "");
+
+    const bool realtime = cfg.timing == config::TimingMode::kRealtime;
+    const auto n = static_cast<std::size_t>(cfg.samples_per_trial());
+    msg::TrialRecord rec;
+    roles::TrialData d, newest;
+    int last_recorded = 0;
+    auto record_ok = [&](const msg::TrialRecord& s) {
+      return s.run_id() == run && static_cast<int>(s.trial()) == last_recorded + 1;
+    };
+    auto learn_and_publish = [&](const roles::TrialData& from) {
+      if (cfg.supervisor.artificial_delay_s > 0) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(cfg.supervisor.artificial_delay_s));
+      }
+      std::string why;
+      auto u = exp.learn(from, from.trial + 1, &why);
+      if (!u) {
+        std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); keeping the last update\n", from.trial,
+                     why.c_str());
+        return;
+      }
+      to_message(*u, run, um);
+      if (!upd_w.write(um)) throw NodeFailure("cannot publish the learning update");
+    };
+
+    while (last_recorded < cfg.trials) {
+      wait_for(rec_r, rec, record_ok, cfg.dds.trial_timeout_s, stop,
+               "trial record " + std::to_string(last_recorded + 1) + " from the controller", dropped);
+      bool have_newest = false;
+      do {  // real time: drain every record that has queued up, learn from the newest
+        if (!record_ok(rec)) {
+          ++dropped;
+          continue;
+        }
+        if (!to_trial(rec, n, d)) throw NodeFailure("trial record " + std::to_string(rec.trial()) + " is malformed");
+        exp.record(d);
+        last_recorded = d.trial;
+        newest = d;
+        have_newest = true;
+      } while (realtime && rec_r.take(rec));
+      if (have_newest && last_recorded < cfg.trials) learn_and_publish(newest);
+    }
+    exp.finish("distributed", seconds_since(t_start), "complete");
+    rc.command(msg::RUN_STOP);
+    rc_w.write(rc);
+    upd_w.wait_acked(2.0);
+    rc_w.wait_acked(2.0);
+    status.publish(run, msg::NODE_DONE, cfg.trials, "");
+    status.flush();
+  });
+}
+
+}  // namespace iterum::nodes

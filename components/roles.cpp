@@ -1,0 +1,73 @@
+#include "components/roles.hpp"
+
+#include <stdexcept>
+
+#include "learning/trajectory.hpp"
+
+namespace iterum::roles {
+
+PlantRole::PlantRole(const config::ExperimentConfig& cfg)
+    : plant_(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps),
+      initial_(cfg.plant.initial_state),
+      reset_(cfg.plant.reset_between_trials) {
+  plant_.reset(initial_);
+}
+
+void PlantRole::begin_trial(int /*trial*/) {
+  if (reset_ || !started_) plant_.reset(initial_);
+  started_ = true;
+}
+
+ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
+    : n_(cfg.samples_per_trial()), pd_(cfg.controller.gains, cfg.sample_time_s) {
+  const auto& t = cfg.trajectory;
+  const learning::MinimumJerkTrajectory traj(t.start_m, t.distance_m, t.move_time_s, t.return_to_start);
+  record_.reference_m.resize(n_);
+  model_feedforward_V_.setZero(n_);
+  for (int k = 0; k < n_; ++k) {
+    const auto p = traj.at(k * cfg.sample_time_s);
+    record_.reference_m[k] = p.position_m;
+    if (cfg.controller.model_feedforward) {
+      model_feedforward_V_[k] =
+          learning::inverse_model_feedforward_V(cfg.controller.feedforward_model, p.velocity_m_s, p.acceleration_m_s2);
+    }
+  }
+  record_.reference_offset_m.setZero(n_);
+  record_.position_m.setZero(n_);
+  record_.feedforward_V.setZero(n_);
+  record_.control_V.setZero(n_);
+}
+
+bool update_fits(const LearningUpdate& u, Eigen::Index n) {
+  return (u.reference_offset_m.size() == 0 || u.reference_offset_m.size() == n) &&
+         (u.feedforward_V.size() == 0 || u.feedforward_V.size() == n);
+}
+
+void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
+  if (!update_fits(update, n_)) throw std::invalid_argument("ControllerRole: learning update has the wrong length");
+  record_.trial = trial;
+  record_.applied_update_trial = update.based_on_trial;
+  record_.held_actuations = 0;
+  record_.wall_time_s = 0.0;
+  if (update.reference_offset_m.size() == n_) {
+    record_.reference_offset_m = update.reference_offset_m;  // same size: no allocation
+  } else {
+    record_.reference_offset_m.setZero();
+  }
+  record_.feedforward_V = model_feedforward_V_;
+  if (update.feedforward_V.size() == n_) record_.feedforward_V += update.feedforward_V;
+  record_.position_m.setZero();
+  record_.control_V.setZero();
+  pd_.reset();
+}
+
+double ControllerRole::step(int k, double position_m) {
+  // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC (+ x_RBF)
+  const double reference = record_.reference_m[k] + record_.reference_offset_m[k];
+  const auto out = pd_.update(reference, position_m, record_.feedforward_V[k]);
+  record_.position_m[k] = position_m;
+  record_.control_V[k] = out.total_V();
+  return out.total_V();
+}
+
+}  // namespace iterum::roles

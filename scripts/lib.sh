@@ -1,0 +1,51 @@
+# Shared set-up for scripts/run and scripts/test: install missing Debian packages,
+# configure and build (Release, into build/). Sourced, not executed.
+set -euo pipefail
+
+ITERUM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${ITERUM_BUILD_DIR:-$ITERUM_ROOT/build}"
+
+# One line per package, with why it is needed.
+ITERUM_PACKAGES=(
+  build-essential      # compiler
+  cmake                # build system
+  libfastrtps-dev      # Fast DDS 2.9 (CMake package fastrtps)
+  libfastcdr-dev       # CDR serialisation used by generated types
+  fastddsgen           # IDL -> C++ at build time
+  libeigen3-dev        # linear algebra of plant/ and learning/
+  libyaml-cpp-dev      # experiment configs (with line numbers for errors)
+  libcli11-dev         # command line of the iterum binary
+  nlohmann-json3-dev   # summary.json
+  libgtest-dev         # unit and integration tests
+  libgmock-dev
+  libbenchmark-dev     # bench target
+  iproute2             # ip netns for multi-host tests
+  procps               # pgrep/ps in process tests
+)
+
+iterum_install_deps() {
+  local missing=()
+  local p
+  for p in "${ITERUM_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "iterum: installing missing Debian packages: ${missing[*]}"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "iterum: need root to install packages (run as root or install them yourself)" >&2
+      exit 1
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+iterum_build() {
+  local jobs
+  jobs="$(nproc 2>/dev/null || echo 2)"
+  if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+    cmake -S "$ITERUM_ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+  fi
+  cmake --build "$BUILD_DIR" -j "$jobs"
+}

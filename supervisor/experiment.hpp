@@ -1,0 +1,44 @@
+// The supervisor's experiment logic: the learning law between trials, the per-trial
+// figures, and the results. Shared by the supervisor node and the in-process runner.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "components/config.hpp"
+#include "components/roles.hpp"
+#include "learning/p_type_ilc.hpp"
+#include "supervisor/results.hpp"
+
+namespace iterum::supervisor {
+
+class Experiment {
+ public:
+  // out_dir empty: no files (used by tests that only need the figures).
+  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* progress);
+
+  roles::LearningUpdate initial_update() const;
+
+  // Figures of a finished trial; writes its files and prints its line.
+  TrialSummary record(const roles::TrialData& data);
+
+  // The update learned from `data` for trial `apply_to_trial`. Returns nullopt (and the
+  // reason in *why) when the learning law rejects the data: the caller keeps the last
+  // good update.
+  std::optional<roles::LearningUpdate> learn(const roles::TrialData& data, int apply_to_trial,
+                                             std::string* why) const;
+
+  void finish(const std::string& mode, double wall_time_s, const std::string& status);
+  const std::vector<TrialSummary>& trials() const { return trials_; }
+
+ private:
+  const config::ExperimentConfig& cfg_;
+  std::unique_ptr<ResultsWriter> writer_;
+  std::FILE* progress_;
+  std::optional<learning::PTypeIlc> ilc_;
+  std::vector<TrialSummary> trials_;
+};
+
+}  // namespace iterum::supervisor

@@ -1,0 +1,120 @@
+#include "supervisor/results.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace iterum::supervisor {
+namespace fs = std::filesystem;
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const fs::path target(path);
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0 &&
+                  ::fsync(::fileno(f)) == 0;
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename to " + target.string() + ": " + std::strerror(errno));
+  }
+}
+
+namespace {
+void append_number(std::string& out, const char* fmt, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  out += buf;
+}
+}  // namespace
+
+ResultsWriter::ResultsWriter(std::string dir, const config::ExperimentConfig& cfg) : dir_(std::move(dir)), cfg_(cfg) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error("cannot create results directory " + dir_ + ": " + ec.message());
+  write_file_atomically(dir_ + "/config.yaml", cfg.as_run_yaml);
+}
+
+void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s) {
+  const double scale = cfg_.output.scale;
+  const std::string& unit = cfg_.output.unit;
+  // Per-sample file: time, reference, adjusted reference, position, error, control.
+  std::string csv;
+  csv.reserve(static_cast<std::size_t>(d.samples()) * 96 + 128);
+  csv += "time_s,reference_" + unit + ",adjusted_reference_" + unit + ",position_" + unit + ",error_" + unit +
+         ",control_V\n";
+  for (Eigen::Index k = 0; k < d.samples(); ++k) {
+    const double r = d.reference_m[k];
+    const double y = d.position_m[k];
+    append_number(csv, "%.10g", static_cast<double>(k) * cfg_.sample_time_s);
+    for (double v : {r * scale, (r + d.reference_offset_m[k]) * scale, y * scale, (r - y) * scale}) {
+      csv += ',';
+      append_number(csv, "%.10g", v);
+    }
+    csv += ',';
+    append_number(csv, "%.10g", d.control_V[k]);
+    csv += '\n';
+  }
+  char name[32];
+  std::snprintf(name, sizeof name, "/trial_%03d.csv", d.trial);
+  write_file_atomically(dir_ + name, csv);
+
+  trials_.push_back(s);
+  // The per-trial table: deterministic figures only (wall time goes to timing.csv).
+  std::string table = "trial,e_max,e_rms,lag_trials,held_actuations\n";
+  std::string timing = "trial,wall_time_s\n";
+  for (const auto& t : trials_) {
+    table += std::to_string(t.trial);
+    table += ',';
+    append_number(table, "%.17g", t.metrics.e_max);
+    table += ',';
+    append_number(table, "%.17g", t.metrics.e_rms);
+    table += ',' + std::to_string(t.lag_trials) + ',' + std::to_string(t.held_actuations) + '\n';
+    timing += std::to_string(t.trial) + ',';
+    append_number(timing, "%.6f", t.wall_time_s);
+    timing += '\n';
+  }
+  write_file_atomically(dir_ + "/trials.csv", table);
+  write_file_atomically(dir_ + "/timing.csv", timing);
+}
+
+void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, const std::string& status) {
+  nlohmann::ordered_json j;
+  j["experiment"] = cfg_.name;
+  j["config_file"] = cfg_.source_file;
+  j["status"] = status;
+  j["mode"] = mode;
+  j["timing"] = config::timing_name(cfg_.timing);
+  j["trials_planned"] = cfg_.trials;
+  j["trials_completed"] = trials_.size();
+  j["sample_time_s"] = cfg_.sample_time_s;
+  j["samples_per_trial"] = cfg_.samples_per_trial();
+  j["unit"] = cfg_.output.unit;
+  auto rows = nlohmann::ordered_json::array();
+  for (const auto& t : trials_) {
+    rows.push_back({{"trial", t.trial},
+                    {"e_max", t.metrics.e_max},
+                    {"e_rms", t.metrics.e_rms},
+                    {"lag_trials", t.lag_trials},
+                    {"held_actuations", t.held_actuations}});
+  }
+  j["per_trial"] = rows;
+  if (!trials_.empty()) {
+    j["first"] = rows.front();
+    j["last"] = rows.back();
+  }
+  j["wall_time_s"] = wall_time_s;
+  write_file_atomically(dir_ + "/summary.json", j.dump(2) + "\n");
+}
+
+}  // namespace iterum::supervisor

@@ -1,0 +1,40 @@
+// Results of a run on disk. Every file is written whole: to a temporary name in the
+// same directory, then renamed, so an interrupted run leaves only complete files.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "components/config.hpp"
+#include "components/roles.hpp"
+#include "learning/metrics.hpp"
+
+namespace iterum::supervisor {
+
+struct TrialSummary {
+  int trial = 0;
+  learning::TrackingMetrics metrics;  // in the config's output unit
+  int lag_trials = 0;                 // trials between the record learned from and this one, minus one
+  int held_actuations = 0;
+  double wall_time_s = 0.0;
+};
+
+// Writes `content` to `path` atomically (temp file + rename). Throws std::runtime_error.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+class ResultsWriter {
+ public:
+  // Creates `dir` (and parents) and writes config.yaml. Throws std::runtime_error.
+  ResultsWriter(std::string dir, const config::ExperimentConfig& cfg);
+
+  const std::string& dir() const { return dir_; }
+  void write_trial(const roles::TrialData& data, const TrialSummary& summary);
+  void write_summary(const std::string& mode, double wall_time_s, const std::string& status);
+
+ private:
+  std::string dir_;
+  const config::ExperimentConfig& cfg_;
+  std::vector<TrialSummary> trials_;
+};
+
+}  // namespace iterum::supervisor

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the pure libraries and the config loader: fast, no processes.
+add_executable(unit_tests
+  pmlm_plant_test.cpp
+  trajectory_test.cpp
+  pd_feedforward_test.cpp
+  p_type_ilc_test.cpp
+  metrics_test.cpp
+  config_test.cpp
+  roles_test.cpp
+  results_test.cpp)
+target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
+target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)
+
+# Integration tests start real processes (build/bin/iterum) with a per-test DDS
+# domain id, so ctest -j never mixes two tests' traffic.
+set(ITERUM_BIN $<TARGET_FILE:iterum>)
+function(iterum_process_test name domain)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} ITERUM_DOMAIN=${domain}
+            ITERUM_SOURCE_DIR=${CMAKE_SOURCE_DIR}
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${name}.sh)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration)
+endfunction()
+iterum_process_test(bad_config 101)
+iterum_process_test(distributed_matches_inprocess 102)
+iterum_process_test(thesis_ch3_ilc 103)
+iterum_process_test(realtime_slow_learner 104)
+iterum_process_test(interrupt_leaves_no_orphans 105)
+iterum_process_test(loopback_only 106)
+iterum_process_test(node_failure_is_reported 107)

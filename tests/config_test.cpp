@@ -1,0 +1,90 @@
+#include "components/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "test_util.hpp"
+
+using iterum::config::ConfigError;
+using iterum::config::load_config;
+using namespace iterum::test;
+
+namespace {
+// Loads a variant of the shipped config and returns the error message.
+std::string error_of(const std::string& from, const std::string& to) {
+  std::filesystem::create_directories(scratch_dir("cfg"));
+  const std::string path = write_text(scratch_dir("cfg") + "/bad.yaml", shipped_config_with(from, to));
+  try {
+    load_config(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, ShippedConfigHoldsSection3_4) {
+  const auto c = load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml");
+  EXPECT_EQ(c.name, "ch3_ilc_pmlm");
+  EXPECT_EQ(c.trials, 20);
+  EXPECT_EQ(c.samples_per_trial(), 15001);  // 6 s at 2.5 kHz, both ends
+  EXPECT_DOUBLE_EQ(c.controller.gains.kp_V_per_um, 0.15);
+  EXPECT_DOUBLE_EQ(c.controller.gains.kd_V_s_per_um, 0.00024);
+  EXPECT_DOUBLE_EQ(c.learning.gain, 0.15);
+  EXPECT_EQ(c.plant.pmlm.ripple_harmonics, 1u);
+  EXPECT_DOUBLE_EQ(c.plant.pmlm.ripple[0].period_m, 0.0712);
+  EXPECT_DOUBLE_EQ(c.plant.pmlm.coulomb_friction_N, 10.0);
+  EXPECT_EQ(c.as_run_yaml, read_text(source_dir() + "/configs/ch3_ilc_pmlm.yaml"));
+}
+
+TEST(Config, UnknownKeyNamesFileLineAndKey) {
+  const std::string msg = error_of("  mass_kg: 5.4", "  mass_kg: 5.4\n  mas_kg: 5.4");
+  EXPECT_NE(msg.find("bad.yaml:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("plant.mas_kg: unknown key"), std::string::npos) << msg;
+}
+
+TEST(Config, WrongTypeNamesTheLine) {
+  const std::string msg = error_of("gain: 0.15", "gain: fast");
+  EXPECT_NE(msg.find("learning.gain: expected a number, got 'fast'"), std::string::npos) << msg;
+  // The gain sits on its own line of the shipped file; the message must name it.
+  const std::string text = shipped_config_with("gain: 0.15", "gain: fast");
+  const auto pos = text.find("gain: fast");
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  EXPECT_NE(msg.find("bad.yaml:" + std::to_string(line) + ":"), std::string::npos) << msg;
+}
+
+TEST(Config, MissingRequiredValue) {
+  const std::string msg = error_of("  mass_kg: 5.4\n", "");
+  EXPECT_NE(msg.find("plant.mass_kg: required value is missing"), std::string::npos) << msg;
+}
+
+TEST(Config, ImpossibleValues) {
+  EXPECT_NE(error_of("sample_time_s: 0.0004", "sample_time_s: -0.001").find("experiment.sample_time_s: must be positive"),
+            std::string::npos);
+  EXPECT_NE(error_of("trials: 20", "trials: 0").find("experiment.trials: must be between"), std::string::npos);
+  EXPECT_NE(error_of("distance_m: 0.3", "distance_m: 3.0").find("trajectory.distance_m: the move"), std::string::npos);
+  EXPECT_NE(error_of("timing: lockstep", "timing: fast").find("experiment.timing: 'fast' is not one of"),
+            std::string::npos);
+}
+
+TEST(Config, YamlSyntaxErrorNamesTheLine) {
+  const std::string msg = error_of("learning:", "learning: [");
+  EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
+
+TEST(Config, OverridesApplyAndAreRecorded) {
+  const auto c = load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                             iterum::config::parse_overrides({"learning.gain=0.1", "dds.domain_id=7"}));
+  EXPECT_DOUBLE_EQ(c.learning.gain, 0.1);
+  EXPECT_EQ(c.dds.domain_id, 7);
+  EXPECT_NE(c.as_run_yaml.find("gain: 0.1"), std::string::npos);
+  EXPECT_THROW(load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml", iterum::config::parse_overrides({"nokey"})),
+               ConfigError);
+  try {
+    load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml", iterum::config::parse_overrides({"learning.gian=1"}));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("learning.gian: unknown key"), std::string::npos) << e.what();
+  }
+}

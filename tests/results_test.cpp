@@ -1,0 +1,55 @@
+#include "supervisor/results.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "test_util.hpp"
+
+using namespace iterum;
+
+TEST(Results, AtomicWriteLeavesNoTemporaryFile) {
+  const std::string dir = test::scratch_dir("atomic");
+  std::filesystem::create_directories(dir);
+  supervisor::write_file_atomically(dir + "/a.txt", "one");
+  supervisor::write_file_atomically(dir + "/a.txt", "two");
+  EXPECT_EQ(test::read_text(dir + "/a.txt"), "two");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+  EXPECT_THROW(supervisor::write_file_atomically(dir + "/missing/a.txt", "x"), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Results, TrialFilesAndTable) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                                 config::parse_overrides({"experiment.sample_time_s=0.5"}));
+  const std::string dir = test::scratch_dir("results");
+  std::filesystem::remove_all(dir);
+  supervisor::ResultsWriter w(dir, cfg);
+  roles::TrialData d;
+  d.trial = 1;
+  const int n = cfg.samples_per_trial();
+  d.reference_m = Eigen::VectorXd::Constant(n, 1e-3);
+  d.reference_offset_m = Eigen::VectorXd::Constant(n, 2e-6);
+  d.position_m = Eigen::VectorXd::Constant(n, 0.99e-3);
+  d.feedforward_V = Eigen::VectorXd::Zero(n);
+  d.control_V = Eigen::VectorXd::Constant(n, 0.5);
+  supervisor::TrialSummary s;
+  s.trial = 1;
+  s.metrics = {10.0, 10.0};
+  w.write_trial(d, s);
+  w.write_summary("inprocess", 1.0, "complete");
+  const std::string table = test::read_text(dir + "/trials.csv");
+  EXPECT_EQ(table.rfind("trial,e_max,e_rms", 0), 0u);
+  EXPECT_NE(table.find("\n1,10,10,0,0\n"), std::string::npos) << table;
+  const std::string trial = test::read_text(dir + "/trial_001.csv");
+  EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V\n", 0), 0u);
+  EXPECT_NE(trial.find("\n0.5,1000,1002,990,10,0.5\n"), std::string::npos) << trial;
+  EXPECT_EQ(test::read_text(dir + "/config.yaml"), cfg.as_run_yaml);
+  EXPECT_NE(test::read_text(dir + "/summary.json").find("\"status\": \"complete\""), std::string::npos);
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include <unistd.h>
+
+namespace iterum::test {
+
+inline std::string source_dir() { return ITERUM_SOURCE_DIR; }
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A scratch directory unique to this process.
+inline std::string scratch_dir(const std::string& name) {
+  return "/tmp/iterum-test-" + std::to_string(::getpid()) + "-" + name;
+}
+
+inline std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The shipped config with one textual substitution applied.
+inline std::string shipped_config_with(const std::string& from, const std::string& to) {
+  std::string text = read_text(source_dir() + "/configs/ch3_ilc_pmlm.yaml");
+  text = std::regex_replace(text, std::regex(from), to, std::regex_constants::format_first_only);
+  return text;
+}
+
+}  // namespace iterum::test
