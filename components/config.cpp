@@ -14,8 +14,10 @@ namespace {
 // every problem into "FILE:LINE: KEY: what is wrong".
 class Section {
  public:
-  Section(const std::string& file, YAML::Node node, std::string path)
-      : file_(file), node_(std::move(node)), path_(std::move(path)) {}
+  // header_line: 0-based line of the key that opens this section, where a missing
+  // key is reported (yaml-cpp marks a mapping at its first entry instead).
+  Section(const std::string& file, YAML::Node node, std::string path, int header_line = -2)
+      : file_(file), node_(std::move(node)), path_(std::move(path)), header_line_(header_line) {}
 
   [[noreturn]] void fail_at(const YAML::Node& n, const std::string& key, const std::string& what) const {
     std::ostringstream os;
@@ -30,7 +32,16 @@ class Section {
     throw ConfigError(os.str());
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    fail_at(has(key) ? node_[key] : node_, key, what);
+    if (!has(key)) fail_missing(key, what);
+    fail_at(node_[key], key, what);
+  }
+  [[noreturn]] void fail_missing(const std::string& key, const std::string& what) const {
+    std::ostringstream os;
+    os << file_;
+    const int line = header_line_ == -2 ? node_.Mark().line : header_line_;
+    if (line >= 0) os << ':' << line + 1;
+    os << ": " << full(key) << ": " << what;
+    throw ConfigError(os.str());
   }
 
   bool has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
@@ -79,9 +90,13 @@ class Section {
 
   Section child(const std::string& key) {
     used_.insert(key);
-    if (!has(key)) fail_at(node_, key, "required section is missing");
+    if (!has(key)) fail_missing(key, "required section is missing");
     if (!node_[key].IsMap()) fail(key, "expected a mapping (key: value lines)");
-    return Section(file_, node_[key], full(key));
+    int line = -1;
+    for (const auto& kv : node_) {
+      if (kv.first.as<std::string>() == key) line = kv.first.Mark().line;
+    }
+    return Section(file_, node_[key], full(key), line);
   }
   bool has_child(const std::string& key) const { return has(key); }
 
@@ -105,7 +120,7 @@ class Section {
     used_.insert(key);
     if (!has(key)) {
       if (fallback) return *fallback;
-      fail_at(node_, key, "required value is missing");
+      fail_missing(key, "required value is missing");
     }
     const YAML::Node n = node_[key];
     if (!n.IsScalar()) fail(key, "expected a number");
@@ -130,7 +145,7 @@ class Section {
     used_.insert(key);
     if (!has(key)) {
       if (fallback) return *fallback;
-      fail_at(node_, key, "required value is missing");
+      fail_missing(key, "required value is missing");
     }
     if (!node_[key].IsScalar()) fail(key, "expected a single value");
     return node_[key].Scalar();
@@ -139,6 +154,7 @@ class Section {
   const std::string& file_;
   YAML::Node node_;
   std::string path_;
+  int header_line_;
   std::set<std::string> used_;
 };
 
@@ -218,7 +234,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
 
   ExperimentConfig c;
   c.source_file = path;
-  Section top(path, root, "");
+  Section top(path, root, "", 0);
 
   {
     Section s = top.child("experiment");

@@ -198,10 +198,20 @@ int run_plant_node(const NodeOptions& opt) {
     auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
 
+    auto status_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
     const auto run = join_run(rc_r, opt, dropped).run_id();
     require_matched(dds::wait_until([&] { return meas_w.matched() > 0 && act_r.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
                     "the controller");
+    // The first measurement waits until the controller holds its first update, so a
+    // real-time run does not start by holding actuations.
+    msg::NodeStatus peer;
+    std::uint64_t other_status = 0;
+    wait_for(status_r, peer,
+             [&](const msg::NodeStatus& s) {
+               return s.role() == "controller" && s.run_id() == run && s.state() == msg::NODE_RUNNING;
+             },
+             cfg.dds.trial_timeout_s, stop, "ready controller", other_status);
     status.publish(run, msg::NODE_RUNNING, 0, "");
 
     roles::PlantRole plant(cfg);
@@ -307,7 +317,6 @@ int run_controller_node(const NodeOptions& opt) {
     require_matched(dds::wait_until([&] { return act_w.matched() > 0 && meas_r.matched() > 0 && rec_w.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
                     "the plant and the supervisor");
-    status.publish(run, msg::NODE_RUNNING, 0, "");
 
     roles::ControllerRole ctl(cfg);
     const int n = ctl.samples_per_trial();
@@ -322,6 +331,7 @@ int run_controller_node(const NodeOptions& opt) {
     wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
              cfg.dds.trial_timeout_s, stop, "initial learning update from the supervisor", dropped);
     roles::LearningUpdate update = to_update(um);
+    status.publish(run, msg::NODE_RUNNING, 0, "");
 
     msg::Measurement m;
     msg::Actuation a;

@@ -20,11 +20,15 @@ void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kin
   switch (kind) {
     case TopicKind::kServo:
       // KEEP_ALL bounded: a writer blocks (max_blocking_time) before it drops anything.
+      // A sample leaves the writer's history only when acknowledged, and acks follow
+      // heartbeats (every 10 ms): at several thousand steps per second on a loaded
+      // machine, a few hundred samples may wait for their ack. 40-byte samples: 4096
+      // of them are 160 KB, preallocated in part.
       h.kind = KEEP_ALL_HISTORY_QOS;
-      limits.max_samples = 256;
+      limits.max_samples = 4096;
       limits.max_instances = 1;
-      limits.max_samples_per_instance = 256;
-      limits.allocated_samples = 32;
+      limits.max_samples_per_instance = 4096;
+      limits.allocated_samples = 512;
       break;
     case TopicKind::kTrialData:
       h.kind = KEEP_ALL_HISTORY_QOS;

@@ -23,7 +23,7 @@ function(iterum_process_test name domain)
     COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} ITERUM_DOMAIN=${domain}
             ITERUM_SOURCE_DIR=${CMAKE_SOURCE_DIR}
             bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${name}.sh)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration SKIP_RETURN_CODE 77)
 endfunction()
 iterum_process_test(bad_config 101)
 iterum_process_test(distributed_matches_inprocess 102)

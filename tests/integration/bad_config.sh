@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Bad input: one clear message naming file, line and key; exit status 2; no output.
+source "$(dirname "$0")/lib.sh"
+
+# case NAME SED-EXPRESSION EXPECTED-KEY-AND-TEXT
+check_case() {
+  local name="$1" expr="$2" expect="$3"
+  local cfg="$WORK/$name.yaml" out="$WORK/out-$name"
+  sed -e "$expr" "$CONFIG" > "$cfg"
+  cmp -s "$cfg" "$CONFIG" && fail "$name: the substitution changed nothing"
+  set +e
+  iterum run "$cfg" --out "$out" --domain "$ITERUM_DOMAIN" > "$WORK/$name.out" 2> "$WORK/$name.err"
+  local rc=$?
+  set -e
+  [ $rc -eq 2 ] || fail "$name: exit status $rc, expected 2 ($(cat "$WORK/$name.err"))"
+  [ ! -e "$out" ] || fail "$name: an output directory was created"
+  local line
+  line="$(grep -n -m1 -- "$4" "$cfg" | cut -d: -f1)"
+  grep -q -- "$name.yaml:$line: $expect" "$WORK/$name.err" ||
+    fail "$name: message does not name file:line:key: $(cat "$WORK/$name.err") (expected $name.yaml:$line: $expect)"
+  [ "$(wc -l < "$WORK/$name.err")" -eq 1 ] || fail "$name: more than one line: $(cat "$WORK/$name.err")"
+  pass "$name: $(cat "$WORK/$name.err")"
+}
+
+check_case unknown_key 's/^  mass_kg: 5.4/  mass_kg: 5.4\n  mass_gk: 5/' "plant.mass_gk: unknown key" "mass_gk"
+check_case wrong_type 's/^  gain: 0.15 /  gain: high /' "learning.gain: expected a number" "gain: high"
+check_case missing_value 's/^  kp_V_per_um: 0.15 .*$//' "controller.kp_V_per_um: required value is missing" "^controller:"
+check_case nonpositive_sample_time 's/sample_time_s: 0.0004/sample_time_s: 0/' "experiment.sample_time_s: must be positive" "sample_time_s: 0 "
+check_case zero_trials 's/trials: 20 /trials: 0 /' "experiment.trials: must be between" "trials: 0 "
+check_case trajectory_beyond_travel 's/distance_m: 0.3 /distance_m: 2.5 /' "trajectory.distance_m: the move" "distance_m: 2.5"
+
+# A node refuses a bad config the same way.
+sed -e 's/trials: 20 /trials: 0 /' "$CONFIG" > "$WORK/node.yaml"
+set +e
+iterum node plant --config "$WORK/node.yaml" --domain "$ITERUM_DOMAIN" 2> "$WORK/node.err"
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "node with a bad config: exit status $rc"
+grep -q "experiment.trials" "$WORK/node.err" || fail "node: $(cat "$WORK/node.err")"
+# A file that does not exist.
+set +e
+iterum run "$WORK/nope.yaml" --out "$WORK/out-nope" 2> "$WORK/nope.err"
+rc=$?
+set -e
+[ $rc -eq 2 ] && [ ! -e "$WORK/out-nope" ] || fail "missing file: exit $rc"
+pass "node and missing-file cases"

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# A dead node is named by the launcher; a hung node is noticed by its peers' timeouts.
+source "$(dirname "$0")/lib.sh"
+args=(--domain "$ITERUM_DOMAIN" --set dds.stall_timeout_s=2)
+find_node() { for _ in $(seq 200); do p="$(pgrep -f -- "iterum node $1 .*--domain $ITERUM_DOMAIN( |\$)" || true)"; [ -n "$p" ] && { echo "$p"; return; }; sleep 0.05; done; }
+
+# 1. The plant is killed mid-run.
+"$ITERUM_BIN" run "$CONFIG" --out "$WORK/dead" "${args[@]}" > "$WORK/dead.log" 2>&1 &
+pid=$!
+plant="$(find_node plant)"
+[ -n "$plant" ] || fail "plant node not found"
+sleep 2
+kill -KILL "$plant"
+set +e; wait "$pid"; rc=$?; set -e
+[ $rc -eq 1 ] || fail "exit status $rc after the plant died: $(cat "$WORK/dead.log")"
+grep -q "node plant failed (killed by signal" "$WORK/dead.log" || fail "plant not named: $(cat "$WORK/dead.log")"
+[ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
+pass "dead plant named"
+
+# 2. The plant hangs (SIGSTOP): the controller notices within its stall timeout.
+"$ITERUM_BIN" run "$CONFIG" --out "$WORK/hung" "${args[@]}" > "$WORK/hung.log" 2>&1 &
+pid=$!
+plant="$(find_node plant)"
+sleep 2
+kill -STOP "$plant"
+set +e; wait "$pid"; rc=$?; set -e
+[ $rc -eq 1 ] || fail "exit status $rc after the plant hung: $(cat "$WORK/hung.log")"
+grep -q "controller: no measurement from the plant" "$WORK/hung.log" || fail "hang not reported: $(cat "$WORK/hung.log")"
+grep -q "node controller failed" "$WORK/hung.log" || fail "controller not named"
+[ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
+pass "hung plant noticed: $(grep -m1 'no measurement' "$WORK/hung.log")"

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Real-time mode with a learner slower than a trial: the plant keeps its 1 kHz clock,
+# the controller never waits for learning, and learning still converges, trials behind.
+source "$(dirname "$0")/lib.sh"
+# 0.5 s trials (0.25 s each way, 20 mm) at 1 kHz; the supervisor sleeps 0.7 s per update,
+# so it learns every second or third trial; K = 0.5 to see convergence in 16 trials.
+args=(--domain "$ITERUM_DOMAIN"
+      --set experiment.timing=realtime --set experiment.trials=16 --set learning.gain=0.5 --set experiment.sample_time_s=0.001
+      --set trajectory.distance_m=0.02 --set trajectory.move_time_s=0.25
+      --set supervisor.artificial_delay_s=0.7)
+iterum run "$CONFIG" --out "$WORK/rt" "${args[@]}" | tee "$WORK/rt.log"
+t="$WORK/rt/trials.csv"
+[ "$(tail -n +2 "$t" | wc -l)" -eq 16 ] || fail "expected 16 trials"
+# The learner lagged: from trial 3 on, the applied update is at least one trial old.
+max_lag="$(column "$t" 4 | sort -n | tail -1)"
+[ "$max_lag" -ge 1 ] || fail "the learner never lagged (max lag $max_lag): the delay was not injected"
+# The servo loop kept its rate: each trial of 501 samples took about 0.501 s.
+awk -F, 'NR > 1 && ($2 < 0.45 || $2 > 0.60) { print "trial " $1 " took " $2 " s, expected ~0.501"; bad = 1 }
+         END { exit bad }' "$WORK/rt/timing.csv" || fail "loop rate"
+# Late actuations (held by the plant) stay rare: under 2 % of samples over the run.
+held="$(column "$t" 5 | awk "{ s += \$1 } END { print s + 0 }")"
+[ "$held" -lt $((16 * 501 / 50)) ] || fail "$held held actuations"
+# Learning converged anyway: the last trial is far better than the first.
+first="$(column "$t" 3 | head -1)"; last="$(column "$t" 3 | tail -1)"
+awk -v f="$first" -v l="$last" 'BEGIN { exit !(l < 0.5 * f) }' || fail "e_rms $first -> $last: no convergence"
+pass "realtime: max lag $max_lag trials, $held held actuations, e_rms $first -> $last"
