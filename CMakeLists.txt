@@ -50,7 +50,8 @@ target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp n
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
-add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp)
+add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
+                              components/realtime.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 

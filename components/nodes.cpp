@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "components/dds.hpp"
+#include "components/realtime.hpp"
 #include "components/roles.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/experiment.hpp"
@@ -25,6 +26,10 @@ class NodeFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 struct Interrupted {};
+
+// Servo nodes' SCHED_FIFO priority in real-time mode: above ordinary processes, below
+// the kernel's own real-time threads (which run at 50 and 99).
+constexpr int kServoPriority = 40;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -191,6 +196,9 @@ int run_plant_node(const NodeOptions& opt) {
   return run_node("plant", opt, [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
+    if (cfg.timing == config::TimingMode::kRealtime) {
+      std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(kServoPriority).c_str());
+    }
     dds::Participant part(cfg.dds, "iterum plant");
     StatusPublisher status(part, "plant");
     auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
@@ -304,6 +312,9 @@ int run_controller_node(const NodeOptions& opt) {
   return run_node("controller", opt, [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
+    if (cfg.timing == config::TimingMode::kRealtime) {
+      std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(kServoPriority).c_str());
+    }
     dds::Participant part(cfg.dds, "iterum controller");
     StatusPublisher status(part, "controller");
     auto meas_r = part.reader<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
