@@ -24,7 +24,7 @@ plant:
   ripple:                    # section 3.4: 8.5 sin(2 pi x / 71200 um)
     amplitude_N: 8.5
     period_m: 0.0712
-  substeps: 8                # thesis silent: RK4, 8 steps per sample (50 us); 4 and 16 agree to 1e-3 um
+  substeps: 8                # thesis silent: RK4, 8 steps per sample (50 us); 4 and 16 agree within 0.01 um
   initial_state:             # thesis silent: at rest at the start of the move
     position_m: 0
     velocity_m_s: 0
