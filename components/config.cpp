@@ -362,6 +362,10 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     Section s = top.child("dds");
     c.dds.domain_id = static_cast<int>(s.integer("domain_id", 0));
     if (c.dds.domain_id < 0 || c.dds.domain_id > 232) s.fail("domain_id", "must be between 0 and 232");
+    const std::string dflt_transport = "shm_udp";
+    c.dds.transport = s.choice("transport", {"shm_udp", "udp"}, &dflt_transport) == "udp"
+                          ? Transport::kUdp
+                          : Transport::kSharedMemoryAndUdp;
     c.dds.stall_timeout_s = s.number("stall_timeout_s", c.dds.stall_timeout_s);
     if (!(c.dds.stall_timeout_s > 0)) s.fail("stall_timeout_s", "must be positive");
     c.dds.trial_timeout_s = s.number("trial_timeout_s", c.dds.trial_timeout_s);

@@ -54,8 +54,11 @@ struct SupervisorConfig {
   double artificial_delay_s = 0.0;  // fault injection: slow learner (tests, demos)
 };
 
+enum class Transport { kSharedMemoryAndUdp, kUdp };
+
 struct DdsConfig {
   int domain_id = 0;
+  Transport transport = Transport::kSharedMemoryAndUdp;  // both restricted to this machine
   double stall_timeout_s = 10.0;   // longest wait for the next servo sample
   double trial_timeout_s = 300.0;  // longest wait for a trial record or learning update
   std::string profiles_file;       // optional Fast DDS XML profiles

@@ -72,7 +72,7 @@ DataReaderQos reader_qos(TopicKind kind) {
   return q;
 }
 
-DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default) {
+DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default, bool shared_memory) {
   DomainParticipantQos q = use_xml_default ? DomainParticipantFactory::get_instance()->get_default_participant_qos()
                                            : PARTICIPANT_QOS_DEFAULT;
   q.name(name);
@@ -84,7 +84,7 @@ DomainParticipantQos participant_qos(const std::string& name, bool use_xml_defau
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   udp->sendBufferSize = 4 * 1024 * 1024;  // large samples: see FASTDDS-NOTES
   udp->receiveBufferSize = 4 * 1024 * 1024;
-  q.transport().user_transports.push_back(shm);
+  if (shared_memory) q.transport().user_transports.push_back(shm);
   q.transport().user_transports.push_back(udp);
   q.transport().send_socket_buffer_size = 4 * 1024 * 1024;
   q.transport().listen_socket_buffer_size = 4 * 1024 * 1024;

@@ -6,6 +6,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
 
+
 namespace iterum::dds {
 
 enum class TopicKind {
@@ -21,6 +22,7 @@ eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind);
 // no discovery or data leaves the machine (Fast DDS' builtin transports would also use
 // the external interface). With a user's XML profiles file, its default participant
 // profile is used unchanged.
-eprosima::fastdds::dds::DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default);
+eprosima::fastdds::dds::DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default,
+                                                             bool shared_memory);
 
 }  // namespace iterum::dds

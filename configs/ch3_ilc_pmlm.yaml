@@ -52,5 +52,6 @@ learning:
 
 dds:
   domain_id: 0
+  transport: shm_udp         # shared memory + UDPv4 on 127.0.0.1 only; "udp": loopback UDP only
   stall_timeout_s: 10        # a node that hears nothing for this long reports the silent peer
   trial_timeout_s: 300

@@ -19,7 +19,8 @@ ITERUM_PACKAGES=(
   libgtest-dev         # unit and integration tests
   libgmock-dev
   libbenchmark-dev     # bench target
-  iproute2             # ip netns for multi-host tests
+  iproute2             # ip netns: tests on interfaces of their own
+  nftables             # packet loss inside a test namespace
   procps               # pgrep/ps in process tests
 )
 
