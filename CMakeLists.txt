@@ -16,6 +16,8 @@ find_package(fastrtps REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Debian ships no CMake config for it
 
 set(ITERUM_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -24,9 +26,10 @@ add_library(iterum_plant plant/pmlm_plant.cpp)
 target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
-add_library(iterum_learning INTERFACE)
-target_include_directories(iterum_learning INTERFACE ${CMAKE_SOURCE_DIR})
-target_link_libraries(iterum_learning INTERFACE Eigen3::Eigen)
+add_library(iterum_learning learning/ripple_spectrum.cpp)
+target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(iterum_learning PUBLIC Eigen3::Eigen PRIVATE PkgConfig::FFTW3)
+target_compile_options(iterum_learning PRIVATE ${ITERUM_WARNINGS})
 
 # --- IDL -> C++ at build time (never committed) --------------------------------------
 set(IDL_OUT ${CMAKE_BINARY_DIR}/generated)

@@ -13,6 +13,8 @@ ITERUM_PACKAGES=(
   libfastcdr-dev       # CDR serialisation used by generated types
   fastddsgen           # IDL -> C++ at build time
   libeigen3-dev        # linear algebra of plant/ and learning/
+  libfftw3-dev         # FFT of the ripple identification (section 2.3)
+  pkg-config           # finds FFTW3 (no CMake package in Debian)
   libyaml-cpp-dev      # experiment configs (with line numbers for errors)
   libcli11-dev         # command line of the iterum binary
   nlohmann-json3-dev   # summary.json

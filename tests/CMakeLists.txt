@@ -10,7 +10,8 @@ add_executable(unit_tests
   metrics_test.cpp
   config_test.cpp
   roles_test.cpp
-  results_test.cpp)
+  results_test.cpp
+  ripple_spectrum_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)
