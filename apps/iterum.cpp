@@ -89,6 +89,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   add_common(run, run_common);
 
+  Common id_common;
+  std::string id_file, id_out;
+  auto* identify = app.add_subcommand("identify", "run a ripple identification (task: identify_ripple, section 2.3)");
+  identify->add_option("config", id_file, "identification config (YAML)")->required();
+  identify->add_option("--out", id_out, "results directory (default results/<date>-<time>-<name>)");
+  identify->add_option("--mode", run_mode, "distributed or inprocess")
+      ->check(CLI::IsMember({"distributed", "inprocess"}))
+      ->capture_default_str();
+  add_common(identify, id_common);
+
   Common node_common;
   std::string node_role, node_file, node_out;
   std::uint64_t node_run_id = 0;
@@ -132,8 +142,17 @@ int main(int argc, char** argv) {
       opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;
       return iterum::nodes::run_supervisor_node(opt);
     }
-    // run
+    if (*identify) {
+      run_file = id_file;
+      run_out = id_out;
+      run_common = id_common;
+    }
+    // run (identify is a run whose config has task: identify_ripple)
     const auto cfg = load(run_file, run_common);  // validated before anything is created
+    if (*identify && cfg.task != iterum::config::Task::kIdentifyRipple) {
+      std::fprintf(stderr, "iterum: %s: experiment.task: identify needs task: identify_ripple\n", run_file.c_str());
+      return iterum::nodes::kExitUsage;
+    }
     const std::string out = run_out.empty() ? default_out_dir(cfg.name) : run_out;
     std::printf("iterum: %s, %d trials, %s, %s -> %s\n", cfg.name.c_str(), cfg.trials, run_mode.c_str(),
                 iterum::config::timing_name(cfg.timing), out.c_str());

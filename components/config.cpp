@@ -158,6 +158,21 @@ class Section {
   std::set<std::string> used_;
 };
 
+// A ripple harmonic: amplitude and either its period or its spatial frequency per mm
+// (the thesis quotes 0.0143 /mm, i.e. a 69.93 mm period).
+plant::RippleHarmonic read_harmonic(Section& r) {
+  plant::RippleHarmonic h;
+  h.amplitude_N = r.number("amplitude_N");
+  if (r.has("period_m") == r.has("spatial_frequency_per_mm")) {
+    r.fail_missing("period_m", "give exactly one of period_m and spatial_frequency_per_mm");
+  }
+  h.period_m = r.has("period_m") ? r.positive("period_m") : 1e-3 / r.positive("spatial_frequency_per_mm");
+  r.mark_used("period_m");
+  r.mark_used("spatial_frequency_per_mm");
+  h.phase_rad = r.number("phase_rad", 0.0);
+  return h;
+}
+
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char c : s) {
@@ -192,6 +207,7 @@ int ExperimentConfig::samples_per_trial() const {
 }
 
 double ExperimentConfig::period_s() const {
+  if (trajectory.type == TrajectoryType::kConstantVelocity) return trajectory.duration_s;
   return trajectory.return_to_start ? 2.0 * trajectory.move_time_s : trajectory.move_time_s;
 }
 
@@ -239,6 +255,8 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   {
     Section s = top.child("experiment");
     c.name = s.text("name");
+    const std::string dflt_task = "track";
+    c.task = s.choice("task", {"track", "identify_ripple"}, &dflt_task) == "track" ? Task::kTrack : Task::kIdentifyRipple;
     c.trials = static_cast<int>(s.integer("trials"));
     if (c.trials < 1 || c.trials > 100000) s.fail("trials", "must be between 1 and 100000");
     c.timing = s.choice("timing", {"lockstep", "realtime"}, nullptr) == "lockstep" ? TimingMode::kLockstep
@@ -286,7 +304,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       auto& p = c.plant.pmlm;
       if (list.IsMap()) {
         Section r(path, list, "plant.ripple");
-        p.ripple[0] = {r.number("amplitude_N"), r.positive("period_m"), r.number("phase_rad", 0.0)};
+        p.ripple[0] = read_harmonic(r);
         p.ripple_harmonics = 1;
         r.done();
       } else if (list.IsSequence()) {
@@ -297,7 +315,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
         for (std::size_t i = 0; i < list.size(); ++i) {
           Section r(path, list[i], "plant.ripple[" + std::to_string(i) + "]");
           if (!list[i].IsMap()) r.fail_at(list[i], "", "expected {amplitude_N, period_m}");
-          p.ripple[i] = {r.number("amplitude_N"), r.positive("period_m"), r.number("phase_rad", 0.0)};
+          p.ripple[i] = read_harmonic(r);
           r.done();
         }
         p.ripple_harmonics = list.size();
@@ -325,21 +343,52 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("trajectory");
-    s.choice("type", {"minimum_jerk"}, nullptr);
-    c.trajectory.start_m = s.number("start_m", 0.0);
-    c.trajectory.distance_m = s.number("distance_m");
-    c.trajectory.move_time_s = s.positive("move_time_s");
-    c.trajectory.return_to_start = s.boolean("return_to_start", true);
-    const double lo = std::min(c.trajectory.start_m, c.trajectory.start_m + c.trajectory.distance_m);
-    const double hi = std::max(c.trajectory.start_m, c.trajectory.start_m + c.trajectory.distance_m);
+    auto& t = c.trajectory;
+    const bool jerk = s.choice("type", {"minimum_jerk", "constant_velocity"}, nullptr) == "minimum_jerk";
+    t.type = jerk ? TrajectoryType::kMinimumJerk : TrajectoryType::kConstantVelocity;
+    t.start_m = s.number("start_m", 0.0);
+    std::string extent_key;
+    double extent = 0.0;
+    if (jerk) {
+      t.distance_m = s.number("distance_m");
+      t.move_time_s = s.positive("move_time_s");
+      t.return_to_start = s.boolean("return_to_start", true);
+      extent_key = "distance_m";
+      extent = t.distance_m;
+    } else {
+      t.velocity_m_s = s.number("velocity_m_s");
+      if (t.velocity_m_s == 0.0) s.fail("velocity_m_s", "must not be zero");
+      t.duration_s = s.positive("duration_s");
+      extent_key = "duration_s";
+      extent = t.velocity_m_s * t.duration_s;
+    }
+    const double lo = std::min(t.start_m, t.start_m + extent);
+    const double hi = std::max(t.start_m, t.start_m + extent);
     if (lo < 0.0 || hi > c.plant.travel_m) {
       std::ostringstream os;
-      os << "the move from " << c.trajectory.start_m << " m over " << c.trajectory.distance_m
+      os << "the move from " << t.start_m << " m over " << extent
          << " m leaves the plant's travel [0, " << c.plant.travel_m << "] m (plant.travel_m)";
-      s.fail(s.has("distance_m") ? "distance_m" : "start_m", os.str());
+      s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
     }
-    if (c.period_s() / c.sample_time_s > 5e6) s.fail("move_time_s", "more than 5 million samples per trial");
-    if (c.period_s() / c.sample_time_s < 2) s.fail("move_time_s", "a trial must span at least two samples");
+    const std::string period_key = jerk ? "move_time_s" : "duration_s";
+    if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
+    if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
+    s.done();
+  }
+  if (top.has_child("identification") || c.task == Task::kIdentifyRipple) {
+    Section s = top.child("identification");
+    auto& id = c.identification;
+    id.spacing_m = s.number("spacing_m", id.spacing_m);
+    if (!(id.spacing_m > 0)) s.fail("spacing_m", "must be positive");
+    id.settle_s = s.non_negative("settle_s", id.settle_s);
+    if (id.settle_s >= c.period_s()) s.fail("settle_s", "leaves nothing of the trial to analyse");
+    id.peaks = static_cast<int>(s.integer("peaks", id.peaks));
+    if (id.peaks < 1 || id.peaks > 20) s.fail("peaks", "must be between 1 and 20");
+    id.zero_pad_factor = static_cast<int>(s.integer("zero_pad_factor", id.zero_pad_factor));
+    if (id.zero_pad_factor < 1 || id.zero_pad_factor > 64) s.fail("zero_pad_factor", "must be between 1 and 64");
+    if (c.task == Task::kIdentifyRipple && c.trajectory.type != TrajectoryType::kConstantVelocity) {
+      s.fail_missing("spacing_m", "identify_ripple needs a constant_velocity trajectory (section 2.3)");
+    }
     s.done();
   }
   {

@@ -35,11 +35,28 @@ struct ControllerConfig {
   learning::LinearMotorModel feedforward_model;
 };
 
+enum class TrajectoryType { kMinimumJerk, kConstantVelocity };
+
 struct TrajectoryConfig {
+  TrajectoryType type = TrajectoryType::kMinimumJerk;
   double start_m = 0.0;
+  // minimum_jerk (2.29)
   double distance_m = 0.0;
   double move_time_s = 0.0;
   bool return_to_start = true;
+  // constant_velocity (section 2.3)
+  double velocity_m_s = 0.0;
+  double duration_s = 0.0;
+};
+
+enum class Task { kTrack, kIdentifyRipple };
+
+// Section 2.3: spectrum of the control signal against position.
+struct IdentificationConfig {
+  double spacing_m = 1e-4;  // uniform position grid the control signal is put on
+  double settle_s = 5.0;    // start-up transient left out of the analysis
+  int peaks = 3;            // dominant frequency and the next ones reported
+  int zero_pad_factor = 8;
 };
 
 enum class LearningLaw { kNone, kPTypeIlc };
@@ -72,6 +89,7 @@ struct OutputConfig {
 struct ExperimentConfig {
   std::string source_file;
   std::string name;
+  Task task = Task::kTrack;
   int trials = 0;
   TimingMode timing = TimingMode::kLockstep;
   double sample_time_s = 0.0;
@@ -79,6 +97,7 @@ struct ExperimentConfig {
   PlantConfig plant;
   ControllerConfig controller;
   TrajectoryConfig trajectory;
+  IdentificationConfig identification;
   LearningConfig learning;
   SupervisorConfig supervisor;
   DdsConfig dds;

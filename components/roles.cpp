@@ -21,11 +21,14 @@ void PlantRole::begin_trial(int /*trial*/) {
 ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
     : n_(cfg.samples_per_trial()), pd_(cfg.controller.gains, cfg.sample_time_s) {
   const auto& t = cfg.trajectory;
-  const learning::MinimumJerkTrajectory traj(t.start_m, t.distance_m, t.move_time_s, t.return_to_start);
+  const learning::MinimumJerkTrajectory jerk(t.start_m, t.distance_m, t.move_time_s > 0 ? t.move_time_s : 1.0,
+                                             t.return_to_start);
+  const learning::ConstantVelocityTrajectory jog(t.start_m, t.velocity_m_s, t.duration_s > 0 ? t.duration_s : 1.0);
   record_.reference_m.resize(n_);
   model_feedforward_V_.setZero(n_);
   for (int k = 0; k < n_; ++k) {
-    const auto p = traj.at(k * cfg.sample_time_s);
+    const double time_s = k * cfg.sample_time_s;
+    const auto p = t.type == config::TrajectoryType::kMinimumJerk ? jerk.at(time_s) : jog.at(time_s);
     record_.reference_m[k] = p.position_m;
     if (cfg.controller.model_feedforward) {
       model_feedforward_V_[k] =

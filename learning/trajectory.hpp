@@ -49,4 +49,23 @@ class MinimumJerkTrajectory {
   bool return_;
 };
 
+// Constant velocity from start for duration (section 2.3's 1 mm/s identification run):
+// the velocity steps at t = 0, as when a drive is jogged.
+class ConstantVelocityTrajectory {
+ public:
+  ConstantVelocityTrajectory(double start_m, double velocity_m_s, double duration_s)
+      : start_m_(start_m), velocity_m_s_(velocity_m_s), duration_s_(duration_s) {
+    if (!(duration_s_ > 0.0)) throw std::invalid_argument("ConstantVelocityTrajectory: duration must be positive");
+  }
+  double period_s() const { return duration_s_; }
+  TrajectoryPoint at(double t_s) const {
+    if (t_s <= 0.0) return {start_m_, 0.0, 0.0};
+    const double t = t_s < duration_s_ ? t_s : duration_s_;
+    return {start_m_ + velocity_m_s_ * t, t_s < duration_s_ ? velocity_m_s_ : 0.0, 0.0};
+  }
+
+ private:
+  double start_m_, velocity_m_s_, duration_s_;
+};
+
 }  // namespace iterum::learning

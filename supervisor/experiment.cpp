@@ -1,5 +1,7 @@
 #include "supervisor/experiment.hpp"
 
+#include "supervisor/identification.hpp"
+
 namespace iterum::supervisor {
 
 Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* progress)
@@ -32,6 +34,14 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
     }
     std::fprintf(progress_, "\n");
     std::fflush(progress_);
+  }
+  if (cfg_.task == config::Task::kIdentifyRipple) {
+    const std::string line =
+        write_identification(writer_ ? writer_->dir() : "", identify_ripple(cfg_.identification, cfg_.sample_time_s, d));
+    if (progress_) {
+      std::fprintf(progress_, "%s\n", line.c_str());
+      std::fflush(progress_);
+    }
   }
   return s;
 }

@@ -40,3 +40,28 @@ TEST(RippleSpectrum, FindsTheThesisRippleAndItsHarmonic) {
   EXPECT_NEAR(s.peaks[1].amplitude, 0.4, 0.05);
   EXPECT_THROW(fft.analyze(Eigen::VectorXd::Zero(5), 3), std::invalid_argument);
 }
+
+// Section 2.3 end to end through the role objects: the 1 mm/s jog of the shipped config.
+#include "components/config.hpp"
+#include "components/roles.hpp"
+#include "supervisor/identification.hpp"
+#include "test_util.hpp"
+
+TEST(RippleIdentification, ShippedConfigFindsPointZeroOneFourThreePerMm) {
+  using namespace iterum;
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch2_identify_ripple.yaml");
+  roles::PlantRole plant(cfg);
+  roles::ControllerRole ctl(cfg);
+  plant.begin_trial(1);
+  ctl.begin_trial(1, roles::LearningUpdate{});
+  for (int k = 0; k < ctl.samples_per_trial(); ++k) {
+    const double u = ctl.step(k, plant.measure_m());
+    if (k + 1 < ctl.samples_per_trial()) plant.apply(u);
+  }
+  const auto s = supervisor::identify_ripple(cfg.identification, cfg.sample_time_s, ctl.record());
+  ASSERT_FALSE(s.peaks.empty());
+  EXPECT_NEAR(s.peaks[0].frequency_per_m * 1e-3, 0.0143, 0.0002);
+  // 8 N of ripple is 8 / (K_f / R) = 1.034 V of control signal.
+  EXPECT_NEAR(s.peaks[0].amplitude, 8.0 / (130.0 / 16.8), 0.05);
+  EXPECT_LT(s.peaks.size() > 1 ? s.peaks[1].amplitude : 0.0, 0.1 * s.peaks[0].amplitude);
+}
