@@ -125,9 +125,15 @@ void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& 
   m.wall_time_s(d.wall_time_s);
   assign(m.reference_m(), d.reference_m);
   assign(m.reference_offset_m(), d.reference_offset_m);
+  assign(m.rbf_offset_m(), d.rbf_offset_m);
   assign(m.position_m(), d.position_m);
+  assign(m.feedback_V(), d.feedback_V);
   assign(m.feedforward_V(), d.feedforward_V);
   assign(m.control_V(), d.control_V);
+  m.parameter_count(static_cast<uint32_t>(d.estimates.cols()));
+  // Row by row (sample by sample), independent of Eigen's storage order.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = d.estimates;
+  m.parameter_estimates().assign(rows.data(), rows.data() + rows.size());
 }
 
 bool all_finite(const std::vector<double>& v) {
@@ -139,9 +145,11 @@ bool all_finite(const std::vector<double>& v) {
 
 // A trial record is used only if every channel has the trial's length and is finite.
 bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
-  for (const auto* ch : {&m.reference_m(), &m.reference_offset_m(), &m.position_m(), &m.feedforward_V(), &m.control_V()}) {
+  for (const auto* ch : {&m.reference_m(), &m.reference_offset_m(), &m.rbf_offset_m(), &m.position_m(),
+                         &m.feedback_V(), &m.feedforward_V(), &m.control_V()}) {
     if (ch->size() != n || !all_finite(*ch)) return false;
   }
+  if (m.parameter_estimates().size() != n * m.parameter_count() || !all_finite(m.parameter_estimates())) return false;
   auto map = [](const std::vector<double>& v) {
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   };
@@ -151,9 +159,13 @@ bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
   d.wall_time_s = m.wall_time_s();
   d.reference_m = map(m.reference_m());
   d.reference_offset_m = map(m.reference_offset_m());
+  d.rbf_offset_m = map(m.rbf_offset_m());
   d.position_m = map(m.position_m());
+  d.feedback_V = map(m.feedback_V());
   d.feedforward_V = map(m.feedforward_V());
   d.control_V = map(m.control_V());
+  d.estimates = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      m.parameter_estimates().data(), static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(m.parameter_count()));
   return true;
 }
 

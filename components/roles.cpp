@@ -36,7 +36,9 @@ ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
     }
   }
   record_.reference_offset_m.setZero(n_);
+  record_.rbf_offset_m.setZero(n_);
   record_.position_m.setZero(n_);
+  record_.feedback_V.setZero(n_);
   record_.feedforward_V.setZero(n_);
   record_.control_V.setZero(n_);
 }
@@ -60,15 +62,17 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   record_.feedforward_V = model_feedforward_V_;
   if (update.feedforward_V.size() == n_) record_.feedforward_V += update.feedforward_V;
   record_.position_m.setZero();
+  record_.feedback_V.setZero();
   record_.control_V.setZero();
   pd_.reset();
 }
 
 double ControllerRole::step(int k, double position_m) {
   // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC (+ x_RBF)
-  const double reference = record_.reference_m[k] + record_.reference_offset_m[k];
+  const double reference = record_.reference_m[k] + record_.reference_offset_m[k] + record_.rbf_offset_m[k];
   const auto out = pd_.update(reference, position_m, record_.feedforward_V[k]);
   record_.position_m[k] = position_m;
+  record_.feedback_V[k] = out.feedback_V;
   record_.control_V[k] = out.total_V();
   return out.total_V();
 }

@@ -26,12 +26,17 @@ struct TrialData {
   int held_actuations = 0;       // real-time mode: late actuations the plant held
   double wall_time_s = 0.0;      // filled in by whoever has a clock
   Eigen::VectorXd reference_m;         // x_d
-  Eigen::VectorXd reference_offset_m;  // x_ILC (+ x_RBF)
+  Eigen::VectorXd reference_offset_m;  // x_ILC: the learned offset the supervisor sent
+  Eigen::VectorXd rbf_offset_m;        // x_RBF: the controller's online RBF output (3.3)
   Eigen::VectorXd position_m;
-  Eigen::VectorXd feedforward_V;
+  Eigen::VectorXd feedback_V;
+  Eigen::VectorXd feedforward_V;       // model or adaptive feedforward plus learned feedforward
   Eigen::VectorXd control_V;
+  Eigen::MatrixXd estimates;           // per sample, online parameter estimates (empty if none)
 
   Eigen::Index samples() const { return position_m.size(); }
+  // x'_d of (3.9): what the feedback controller tracked
+  Eigen::VectorXd adjusted_reference_m() const { return reference_m + reference_offset_m + rbf_offset_m; }
   Eigen::VectorXd error_m() const { return reference_m - position_m; }  // e = x_d - x
 };
 

@@ -52,7 +52,7 @@ struct RbfParameters {
 class RbfNetwork {
  public:
   // The network and its basis sampled at t_k = k * sample_time_s, k = 0..samples-1,
-  // which must lie in [0, T_p]. Weights start at zero (section 3.5.1). Throws
+  // which must lie in [0, T_p + h/2]. Weights start at zero (section 3.5.1). Throws
   // std::invalid_argument on a malformed structure.
   RbfNetwork(const RbfParameters& p, double sample_time_s, Eigen::Index samples_per_trial)
       : p_(p), h_(sample_time_s), n_(samples_per_trial) {
@@ -64,7 +64,10 @@ class RbfNetwork {
     if (!(p_.truncation_spreads > 0.0)) fail("truncation must be > 0 spreads (infinity: none)");
     if (!(h_ > 0.0) || !std::isfinite(h_)) fail("sample time must be positive and finite");
     if (n_ < 1) fail("need at least one sample per trial");
-    if (static_cast<double>(n_ - 1) * h_ > p_.period_s * (1.0 + 1e-9)) fail("the trial's samples run past T_p");
+    // The last sample may sit up to h/2 past T_p, as on the project's grid N = round(T_p / h).
+    if (static_cast<double>(n_ - 1) * h_ > (p_.period_s + 0.5 * h_) * (1.0 + 1e-12)) {
+      fail("the trial's samples run past T_p + h/2");
+    }
     d_ = p_.period_s / (p_.centres - 1);
     inv_two_var_ = 1.0 / (2.0 * p_.spread_s * p_.spread_s);
     cutoff_s_ = p_.truncation_spreads * p_.spread_s;

@@ -48,21 +48,22 @@ ResultsWriter::ResultsWriter(std::string dir, const config::ExperimentConfig& cf
 void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s) {
   const double scale = cfg_.output.scale;
   const std::string& unit = cfg_.output.unit;
-  // Per-sample file: time, reference, adjusted reference, position, error, control.
+  // Per-sample file: time, reference, adjusted reference, position, error, control, then
+  // the parts (Figure 3.12): x_ILC, x_RBF, feedback and feedforward.
   std::string csv;
-  csv.reserve(static_cast<std::size_t>(d.samples()) * 96 + 128);
+  csv.reserve(static_cast<std::size_t>(d.samples()) * 160 + 256);
   csv += "time_s,reference_" + unit + ",adjusted_reference_" + unit + ",position_" + unit + ",error_" + unit +
-         ",control_V\n";
+         ",control_V,x_ilc_" + unit + ",x_rbf_" + unit + ",feedback_V,feedforward_V\n";
   for (Eigen::Index k = 0; k < d.samples(); ++k) {
     const double r = d.reference_m[k];
     const double y = d.position_m[k];
+    const double adjusted = r + d.reference_offset_m[k] + d.rbf_offset_m[k];
     append_number(csv, "%.10g", static_cast<double>(k) * cfg_.sample_time_s);
-    for (double v : {r * scale, (r + d.reference_offset_m[k]) * scale, y * scale, (r - y) * scale}) {
+    for (double v : {r * scale, adjusted * scale, y * scale, (r - y) * scale, d.control_V[k],
+                     d.reference_offset_m[k] * scale, d.rbf_offset_m[k] * scale, d.feedback_V[k], d.feedforward_V[k]}) {
       csv += ',';
       append_number(csv, "%.10g", v);
     }
-    csv += ',';
-    append_number(csv, "%.10g", d.control_V[k]);
     csv += '\n';
   }
   char name[32];

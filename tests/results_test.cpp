@@ -35,8 +35,10 @@ TEST(Results, TrialFilesAndTable) {
   const int n = cfg.samples_per_trial();
   d.reference_m = Eigen::VectorXd::Constant(n, 1e-3);
   d.reference_offset_m = Eigen::VectorXd::Constant(n, 2e-6);
+  d.rbf_offset_m = Eigen::VectorXd::Constant(n, 1e-6);
   d.position_m = Eigen::VectorXd::Constant(n, 0.99e-3);
-  d.feedforward_V = Eigen::VectorXd::Zero(n);
+  d.feedback_V = Eigen::VectorXd::Constant(n, 0.25);
+  d.feedforward_V = Eigen::VectorXd::Constant(n, 0.25);
   d.control_V = Eigen::VectorXd::Constant(n, 0.5);
   supervisor::TrialSummary s;
   s.trial = 1;
@@ -47,8 +49,9 @@ TEST(Results, TrialFilesAndTable) {
   EXPECT_EQ(table.rfind("trial,e_max,e_rms", 0), 0u);
   EXPECT_NE(table.find("\n1,10,10,0,0\n"), std::string::npos) << table;
   const std::string trial = test::read_text(dir + "/trial_001.csv");
-  EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V\n", 0), 0u);
-  EXPECT_NE(trial.find("\n0.5,1000,1002,990,10,0.5\n"), std::string::npos) << trial;
+  EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V,x_ilc_um,x_rbf_um,"
+                        "feedback_V,feedforward_V\n", 0), 0u);
+  EXPECT_NE(trial.find("\n0.5,1000,1003,990,10,0.5,2,1,0.25,0.25\n"), std::string::npos) << trial;
   EXPECT_EQ(test::read_text(dir + "/config.yaml"), cfg.as_run_yaml);
   EXPECT_NE(test::read_text(dir + "/summary.json").find("\"status\": \"complete\""), std::string::npos);
   std::filesystem::remove_all(dir);
