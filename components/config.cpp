@@ -393,12 +393,25 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("learning");
-    const std::string law = s.choice("law", {"none", "p_type_ilc"}, nullptr);
-    c.learning.law = law == "none" ? LearningLaw::kNone : LearningLaw::kPTypeIlc;
-    if (c.learning.law == LearningLaw::kPTypeIlc) {
-      c.learning.gain = s.number("gain");
-      c.learning.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
-      if (c.learning.shift_steps < 0) s.fail("shift_steps", "must be >= 0");
+    const std::string law = s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc"}, nullptr);
+    auto& l = c.learning;
+    l.law = law == "none" ? LearningLaw::kNone
+            : law == "p_type_ilc" ? LearningLaw::kPTypeIlc
+            : law == "rbf" ? LearningLaw::kRbf
+                           : LearningLaw::kRbfIlc;
+    if (l.has_ilc()) {
+      l.gain = s.number("gain");
+      l.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
+      if (l.shift_steps < 0) s.fail("shift_steps", "must be >= 0");
+    }
+    if (l.has_rbf()) {
+      Section r = s.child("rbf");
+      l.rbf.centres = static_cast<int>(r.integer("centres"));
+      if (l.rbf.centres < 2 || l.rbf.centres > 100000) r.fail("centres", "must be between 2 and 100000");
+      l.rbf.spread_s = r.positive("spread_s");
+      l.rbf.gain = r.number("gain");
+      if (!(l.rbf.gain > 0.0 && l.rbf.gain < 1.0)) r.fail("gain", "must lie in (0, 1), as (3.6) requires");
+      r.done();
     }
     s.done();
   }

@@ -59,12 +59,23 @@ struct IdentificationConfig {
   int zero_pad_factor = 8;
 };
 
-enum class LearningLaw { kNone, kPTypeIlc };
+// Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc };
+
+struct RbfConfig {
+  int centres = 101;        // L, spread evenly over [0, T_p]
+  double spread_s = 0.042;  // sigma
+  double gain = 0.015;      // gamma of (3.6)
+};
 
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
-  double gain = 0.0;
+  double gain = 0.0;      // ILC gain K of (3.8)
   int shift_steps = 1;
+  RbfConfig rbf;
+
+  bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
+  bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }
 };
 
 struct SupervisorConfig {

@@ -35,6 +35,14 @@ ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
           learning::inverse_model_feedforward_V(cfg.controller.feedforward_model, p.velocity_m_s, p.acceleration_m_s2);
     }
   }
+  if (cfg.learning.has_rbf()) {
+    learning::RbfParameters p;
+    p.centres = cfg.learning.rbf.centres;
+    p.period_s = cfg.period_s();
+    p.spread_s = cfg.learning.rbf.spread_s;
+    p.gain = cfg.learning.rbf.gain;
+    rbf_.emplace(p, cfg.sample_time_s, n_);
+  }
   record_.reference_offset_m.setZero(n_);
   record_.rbf_offset_m.setZero(n_);
   record_.position_m.setZero(n_);
@@ -61,6 +69,7 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   }
   record_.feedforward_V = model_feedforward_V_;
   if (update.feedforward_V.size() == n_) record_.feedforward_V += update.feedforward_V;
+  record_.rbf_offset_m.setZero();
   record_.position_m.setZero();
   record_.feedback_V.setZero();
   record_.control_V.setZero();
@@ -68,7 +77,13 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
 }
 
 double ControllerRole::step(int k, double position_m) {
-  // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC (+ x_RBF)
+  if (rbf_) {
+    // x_RBF(k) from the weights so far, then (3.6) with this sample's tracking error.
+    record_.rbf_offset_m[k] = rbf_->output_at_sample_m(k);
+    // Only a non-finite error fails, and the nodes never pass a non-finite measurement.
+    (void)rbf_->adapt_at_sample(k, record_.reference_m[k] - position_m);
+  }
+  // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC + x_RBF
   const double reference = record_.reference_m[k] + record_.reference_offset_m[k] + record_.rbf_offset_m[k];
   const auto out = pd_.update(reference, position_m, record_.feedforward_V[k]);
   record_.position_m[k] = position_m;

@@ -6,7 +6,10 @@
 #include <Eigen/Core>
 
 #include "components/config.hpp"
+#include <optional>
+
 #include "learning/pd_feedforward.hpp"
+#include "learning/rbf_network.hpp"
 #include "plant/pmlm_plant.hpp"
 
 namespace iterum::roles {
@@ -73,6 +76,9 @@ class ControllerRole {
  private:
   int n_;
   learning::PdFeedforwardController pd_;
+  // Online RBF of section 3.2.1: adapts per sample (3.6) inside the servo loop, so it
+  // lives here; its weights carry over from trial to trial.
+  std::optional<learning::RbfNetwork> rbf_;
   Eigen::VectorXd model_feedforward_V_;  // inverse-model feedforward along x_d, precomputed
   TrialData record_;
 };

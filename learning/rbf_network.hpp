@@ -27,7 +27,10 @@
 // give the same weights for the same error record, because the increment of (3.6) does
 // not depend on the weights; in closed loop they differ, because per-sample adaptation
 // changes x_RBF while the trial runs. Note that either way the learning per unit time
-// is gamma / h: the sampling time h is part of the learning rate.
+// is gamma / h: the sampling time h is part of the learning rate. Section 3.4's figures
+// imply per-sample adaptation (the error falls within the first cycle); applied once per
+// trial, (3.6) has the per-trial gain gamma 2 pi sigma^2 / (h d), 6.9 at 2.5 kHz with the
+// thesis' values, and diverges (tests/rbf_network_test.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -7,7 +7,7 @@ namespace iterum::supervisor {
 Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* progress)
     : cfg_(cfg), progress_(progress) {
   if (!out_dir.empty()) writer_ = std::make_unique<ResultsWriter>(out_dir, cfg);
-  if (cfg.learning.law == config::LearningLaw::kPTypeIlc) ilc_.emplace(cfg.learning.gain, cfg.learning.shift_steps);
+  if (cfg.learning.has_ilc()) ilc_.emplace(cfg.learning.gain, cfg.learning.shift_steps);
 }
 
 roles::LearningUpdate Experiment::initial_update() const {

@@ -11,7 +11,8 @@ add_executable(unit_tests
   config_test.cpp
   roles_test.cpp
   results_test.cpp
-  ripple_spectrum_test.cpp)
+  ripple_spectrum_test.cpp
+  rbf_network_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)
@@ -34,3 +35,4 @@ iterum_process_test(interrupt_leaves_no_orphans 105)
 iterum_process_test(loopback_only 106)
 iterum_process_test(node_failure_is_reported 107)
 iterum_process_test(lossy_network_repairs_fast 108)
+iterum_process_test(thesis_ch3_rbf_ilc 109)
