@@ -5,7 +5,7 @@ experiment:
   name: ch3_rbf_pmlm
   trials: 20                 # thesis Figures 3.8/3.9 show 20 cycles
   timing: lockstep           # deterministic: bit-identical to --mode inprocess
-  sample_time_s: 0.0004      # thesis silent; 2.5 kHz as in DESIGN.md (0.1-1 ms change e_MAX < 0.1 %)
+  sample_time_s: 0.0005      # thesis silent; 2 kHz: what the RBF-only trial-1 figure implies (REPRODUCTION.md)
   output_unit: um
 
 plant:

@@ -3,46 +3,54 @@
 #include <chrono>
 #include <cstdio>
 
-#include "components/roles.hpp"
-#include "supervisor/experiment.hpp"
-
 namespace iterum::supervisor {
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+}  // namespace
+
+int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::atomic<bool>* stop,
+               roles::TrialData* last) {
+  roles::PlantRole plant(cfg);
+  roles::ControllerRole ctl(cfg);
+  const int n = ctl.samples_per_trial();
+  roles::LearningUpdate update = exp.initial_update();
+  for (int trial = 1; trial <= cfg.trials; ++trial) {
+    if (stop && stop->load()) return trial - 1;
+    const auto t0 = Clock::now();
+    plant.begin_trial(trial);
+    ctl.begin_trial(trial, update);
+    for (int k = 0; k < n; ++k) {
+      const double u = ctl.step(k, plant.measure_m());
+      if (k + 1 < n) plant.apply(u);
+    }
+    auto& d = ctl.record();
+    d.wall_time_s = seconds_since(t0);
+    exp.record(d);
+    if (trial < cfg.trials) {
+      std::string why;
+      if (auto next = exp.learn(d, trial + 1, &why)) {
+        update = std::move(*next);
+      } else {
+        std::fprintf(stderr, "iterum: trial %d not learned from (%s); keeping the last update\n", trial, why.c_str());
+      }
+    }
+  }
+  if (last) *last = ctl.record();
+  return cfg.trials;
+}
 
 int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop) {
-  using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   try {
     Experiment exp(cfg, out_dir, stdout);
-    roles::PlantRole plant(cfg);
-    roles::ControllerRole ctl(cfg);
-    const int n = ctl.samples_per_trial();
-    roles::LearningUpdate update = exp.initial_update();
-    for (int trial = 1; trial <= cfg.trials; ++trial) {
-      if (stop.load()) {
-        exp.finish("inprocess", std::chrono::duration<double>(Clock::now() - t_start).count(), "interrupted");
-        std::fprintf(stderr, "iterum: interrupted after %d trials\n", trial - 1);
-        return 130;
-      }
-      const auto t0 = Clock::now();
-      plant.begin_trial(trial);
-      ctl.begin_trial(trial, update);
-      for (int k = 0; k < n; ++k) {
-        const double u = ctl.step(k, plant.measure_m());
-        if (k + 1 < n) plant.apply(u);
-      }
-      auto& d = ctl.record();
-      d.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-      exp.record(d);
-      if (trial < cfg.trials) {
-        std::string why;
-        if (auto next = exp.learn(d, trial + 1, &why)) {
-          update = std::move(*next);
-        } else {
-          std::fprintf(stderr, "iterum: trial %d not learned from (%s); keeping the last update\n", trial, why.c_str());
-        }
-      }
+    const int done = run_trials(cfg, exp, &stop);
+    if (done < cfg.trials) {
+      exp.finish("inprocess", seconds_since(t_start), "interrupted");
+      std::fprintf(stderr, "iterum: interrupted after %d trials\n", done);
+      return 130;
     }
-    exp.finish("inprocess", std::chrono::duration<double>(Clock::now() - t_start).count(), "complete");
+    exp.finish("inprocess", seconds_since(t_start), "complete");
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iterum: %s\n", e.what());

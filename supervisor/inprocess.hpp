@@ -6,10 +6,18 @@
 #include <string>
 
 #include "components/config.hpp"
+#include "components/roles.hpp"
+#include "supervisor/experiment.hpp"
 
 namespace iterum::supervisor {
 
-// Returns a process exit status (0 ok, 1 failure, 130 interrupted).
+// Runs every trial of cfg through exp; returns the number of trials completed (fewer
+// when stop was set). `last` receives the last trial's record when given.
+int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::atomic<bool>* stop = nullptr,
+               roles::TrialData* last = nullptr);
+
+// run_trials with results in out_dir and progress on stdout. Returns a process exit
+// status (0 ok, 1 failure, 130 interrupted).
 int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop);
 
 }  // namespace iterum::supervisor

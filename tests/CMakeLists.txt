@@ -10,6 +10,7 @@ add_executable(unit_tests
   metrics_test.cpp
   config_test.cpp
   roles_test.cpp
+  thesis_ch3_test.cpp
   results_test.cpp
   ripple_spectrum_test.cpp
   rbf_network_test.cpp)

@@ -28,7 +28,7 @@ TEST(Config, ShippedConfigHoldsSection3_4) {
   const auto c = load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml");
   EXPECT_EQ(c.name, "ch3_ilc_pmlm");
   EXPECT_EQ(c.trials, 20);
-  EXPECT_EQ(c.samples_per_trial(), 15001);  // 6 s at 2.5 kHz, both ends
+  EXPECT_EQ(c.samples_per_trial(), 12001);  // 6 s at 2 kHz, both ends
   EXPECT_DOUBLE_EQ(c.controller.gains.kp_V_per_um, 0.15);
   EXPECT_DOUBLE_EQ(c.controller.gains.kd_V_s_per_um, 0.00024);
   EXPECT_DOUBLE_EQ(c.learning.gain, 0.15);
@@ -60,7 +60,7 @@ TEST(Config, MissingRequiredValue) {
 }
 
 TEST(Config, ImpossibleValues) {
-  EXPECT_NE(error_of("sample_time_s: 0.0004", "sample_time_s: -0.001").find("experiment.sample_time_s: must be positive"),
+  EXPECT_NE(error_of("sample_time_s: 0.0005", "sample_time_s: -0.001").find("experiment.sample_time_s: must be positive"),
             std::string::npos);
   EXPECT_NE(error_of("trials: 20", "trials: 0").find("experiment.trials: must be between"), std::string::npos);
   EXPECT_NE(error_of("distance_m: 0.3", "distance_m: 3.0").find("trajectory.distance_m: the move"), std::string::npos);

@@ -1,63 +1,43 @@
-// The experiment of section 3.4 through the role objects, in microseconds per step:
-// the equations wired as the nodes wire them, checked against the thesis' figures.
+// The role objects as the nodes and the in-process runner wire them.
 #include "components/roles.hpp"
 
 #include <gtest/gtest.h>
 
 #include "components/config.hpp"
-#include "supervisor/experiment.hpp"
+#include "supervisor/inprocess.hpp"
 #include "test_util.hpp"
 
 using namespace iterum;
 
-namespace {
-std::vector<supervisor::TrialSummary> run(const config::ExperimentConfig& cfg) {
-  supervisor::Experiment exp(cfg, "", nullptr);
-  roles::PlantRole plant(cfg);
-  roles::ControllerRole ctl(cfg);
-  roles::LearningUpdate u = exp.initial_update();
-  for (int trial = 1; trial <= cfg.trials; ++trial) {
-    plant.begin_trial(trial);
-    ctl.begin_trial(trial, u);
-    for (int k = 0; k < ctl.samples_per_trial(); ++k) {
-      const double v = ctl.step(k, plant.measure_m());
-      if (k + 1 < ctl.samples_per_trial()) plant.apply(v);
-    }
-    exp.record(ctl.record());
-    if (trial < cfg.trials) u = *exp.learn(ctl.record(), trial + 1, nullptr);
-  }
-  return exp.trials();
-}
-}  // namespace
-
-TEST(Section3_4, StandardControllerTrialOneWithinTwentyPercent) {
-  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
-                                 config::parse_overrides({"experiment.trials=1"}));
-  const auto t = run(cfg);
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_NEAR(t[0].metrics.e_max, 20.49, 0.2 * 20.49) << "thesis e_MAX = 20.49 um";
-  EXPECT_NEAR(t[0].metrics.e_rms, 11.63, 0.2 * 11.63) << "thesis e_RMS = 11.63 um";
-}
-
-TEST(Section3_4, IlcOnlyErmsFallsEveryTrial) {
-  const auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml");
-  const auto t = run(cfg);
-  ASSERT_EQ(t.size(), 20u);
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    EXPECT_LT(t[i].metrics.e_rms, t[i - 1].metrics.e_rms) << "trial " << t[i].trial;
-  }
-  EXPECT_LT(t.back().metrics.e_rms, 0.2 * t.front().metrics.e_rms);
-}
-
-TEST(Roles, DeterministicAndUpdateLengthChecked) {
-  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+TEST(Roles, DeterministicBitForBit) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_rbf_ilc_pmlm.yaml",
                                  config::parse_overrides({"experiment.trials=3", "experiment.sample_time_s=0.002"}));
-  const auto a = run(cfg), b = run(cfg);
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].metrics.e_rms, b[i].metrics.e_rms);  // bit for bit
+  supervisor::Experiment a(cfg, "", nullptr), b(cfg, "", nullptr);
+  ASSERT_EQ(supervisor::run_trials(cfg, a), 3);
+  ASSERT_EQ(supervisor::run_trials(cfg, b), 3);
+  for (std::size_t i = 0; i < a.trials().size(); ++i) {
+    EXPECT_EQ(a.trials()[i].metrics.e_rms, b.trials()[i].metrics.e_rms);  // bit for bit
+    EXPECT_EQ(a.trials()[i].metrics.e_max, b.trials()[i].metrics.e_max);
   }
+}
+
+TEST(Roles, UpdateOfTheWrongLengthIsRefused) {
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml");
   roles::ControllerRole ctl(cfg);
   roles::LearningUpdate wrong;
   wrong.reference_offset_m = Eigen::VectorXd::Zero(7);
   EXPECT_THROW(ctl.begin_trial(1, wrong), std::invalid_argument);
+  EXPECT_FALSE(roles::update_fits(wrong, ctl.samples_per_trial()));
+}
+
+TEST(Roles, OnlineRbfOffsetIsRecordedAndCarriesOver) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_rbf_pmlm.yaml",
+                                 config::parse_overrides({"experiment.trials=2", "experiment.sample_time_s=0.002"}));
+  supervisor::Experiment exp(cfg, "", nullptr);
+  roles::TrialData last;
+  supervisor::run_trials(cfg, exp, nullptr, &last);
+  EXPECT_EQ(last.trial, 2);
+  EXPECT_GT(last.rbf_offset_m.cwiseAbs().maxCoeff(), 1e-6);  // trial 2 starts with trial 1's weights
+  EXPECT_NE(last.rbf_offset_m[0], 0.0);
+  EXPECT_TRUE(last.reference_offset_m.isZero(0.0));  // no ILC in the RBF-only scheme
 }

@@ -25,7 +25,7 @@ check_case() {
 check_case unknown_key 's/^  mass_kg: 5.4/  mass_kg: 5.4\n  mass_gk: 5/' "plant.mass_gk: unknown key" "mass_gk"
 check_case wrong_type 's/^  gain: 0.15 /  gain: high /' "learning.gain: expected a number" "gain: high"
 check_case missing_value 's/^  kp_V_per_um: 0.15 .*$//' "controller.kp_V_per_um: required value is missing" "^controller:"
-check_case nonpositive_sample_time 's/sample_time_s: 0.0004/sample_time_s: 0/' "experiment.sample_time_s: must be positive" "sample_time_s: 0 "
+check_case nonpositive_sample_time 's/sample_time_s: 0.0005/sample_time_s: 0/' "experiment.sample_time_s: must be positive" "sample_time_s: 0 "
 check_case zero_trials 's/trials: 20 /trials: 0 /' "experiment.trials: must be between" "trials: 0 "
 check_case trajectory_beyond_travel 's/distance_m: 0.3 /distance_m: 2.5 /' "trajectory.distance_m: the move" "distance_m: 2.5"
 

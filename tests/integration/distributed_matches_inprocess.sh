@@ -16,6 +16,6 @@ for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm; do
   diff <(strip "$WORK/$name-in/summary.json") <(strip "$WORK/$name-dist/summary.json") || fail "$name: summary.json differs"
   grep -q '"mode": "distributed"' "$WORK/$name-dist/summary.json" || fail "distributed summary does not say so"
   [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -eq 3 ] || fail "expected 3 trials"
-  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -eq 15002 ] || fail "expected 15001 samples + header"
+  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -eq 12002 ] || fail "expected 12001 samples + header"
   pass "$name: distributed == inprocess, bit for bit ($(tail -1 "$WORK/$name-dist/trials.csv"))"
 done

@@ -24,7 +24,7 @@ sleep 0.3
 ls -a "$WORK/int" | grep -q '\.tmp' && fail "temporary file left behind"
 n="$(tail -n +2 "$WORK/int/trials.csv" | wc -l)"
 for f in "$WORK/int"/trial_*.csv; do
-  [ "$(wc -l < "$f")" -eq 15002 ] || fail "$f is incomplete"
+  [ "$(wc -l < "$f")" -eq 12002 ] || fail "$f is incomplete"
 done
 [ "$(ls "$WORK/int"/trial_*.csv | wc -l)" -eq "$n" ] || fail "per-sample files do not match trials.csv"
 pass "SIGINT: exit 130, no orphans, $n complete trials"
