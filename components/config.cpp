@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -109,6 +111,24 @@ class Section {
   }
 
   void mark_used(const std::string& key) { used_.insert(key); }
+
+  // A list of exactly `count` numbers, e.g. [0, 1, 0, 0].
+  std::vector<double> numbers(const std::string& key, std::size_t count) {
+    used_.insert(key);
+    if (!has(key)) fail_missing(key, "required value is missing");
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() != count) fail(key, "expected a list of " + std::to_string(count) + " numbers");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < count; ++i) {
+      try {
+        out.push_back(n[i].as<double>());
+      } catch (const YAML::Exception&) {
+        fail(key, "expected a list of " + std::to_string(count) + " numbers");
+      }
+      if (!std::isfinite(out.back())) fail(key, "must be finite");
+    }
+    return out;
+  }
 
  private:
   std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -294,6 +314,15 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       i.done();
     }
     c.plant.reset_between_trials = s.boolean("reset_between_trials", true);
+    if (s.has_child("measurement_noise")) {
+      Section n = s.child("measurement_noise");
+      c.plant.noise.std_dev_m = n.non_negative("std_dev_m", 0.0);
+      c.plant.noise.resolution_m = n.non_negative("resolution_m", 0.0);
+      const long seed = n.integer("seed", 1);
+      if (seed < 0) n.fail("seed", "must be >= 0");
+      c.plant.noise.seed = static_cast<std::uint64_t>(seed);
+      n.done();
+    }
     s.done();
   }
   {
@@ -326,18 +355,66 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("controller");
-    s.choice("type", {"pd_feedforward"}, nullptr);
-    c.controller.gains.kp_V_per_um = s.number("kp_V_per_um");
-    c.controller.gains.kd_V_s_per_um = s.number("kd_V_s_per_um");
+    s.choice("type", {"pid"}, nullptr);
+    auto& ctl = c.controller;
+    ctl.gains.kp_V_per_um = s.non_negative("kp_V_per_um", 0.0);
+    ctl.gains.ki_V_per_um_s = s.non_negative("ki_V_per_um_s", 0.0);
+    ctl.gains.kd_V_s_per_um = s.non_negative("kd_V_s_per_um", 0.0);
     if (s.has_child("feedforward")) {
       Section f = s.child("feedforward");
-      c.controller.model_feedforward = f.boolean("enabled", true);
-      c.controller.feedforward_model.a_per_s = f.number("a_per_s");
-      c.controller.feedforward_model.b_m_per_V_s2 = f.number("b_m_per_V_s2");
-      if (c.controller.feedforward_model.b_m_per_V_s2 == 0.0) f.fail("b_m_per_V_s2", "must not be zero");
+      const std::string type = f.choice("type", {"none", "inverse_model", "adaptive_ripple"}, nullptr);
+      if (type == "inverse_model") {
+        ctl.feedforward = FeedforwardType::kInverseModel;
+        ctl.feedforward_model.a_per_s = f.number("a_per_s");
+        ctl.feedforward_model.b_m_per_V_s2 = f.number("b_m_per_V_s2");
+        if (ctl.feedforward_model.b_m_per_V_s2 == 0.0) f.fail("b_m_per_V_s2", "must not be zero");
+      } else if (type == "adaptive_ripple") {
+        ctl.feedforward = FeedforwardType::kAdaptiveRipple;
+        auto& a = ctl.adaptive;
+        a.sample_time_s = c.sample_time_s;
+        double per_mm = 0.0;
+        if (f.has("ripple_frequency_per_mm") == f.has("ripple_frequency_from")) {
+          f.fail_missing("ripple_frequency_per_mm", "give exactly one of ripple_frequency_per_mm and ripple_frequency_from");
+        }
+        if (f.has("ripple_frequency_per_mm")) {
+          per_mm = f.positive("ripple_frequency_per_mm");
+          f.mark_used("ripple_frequency_from");
+        } else {
+          // The dominant frequency an identification run found (identification.json),
+          // relative to this config file.
+          std::filesystem::path from = f.text("ripple_frequency_from");
+          f.mark_used("ripple_frequency_per_mm");
+          if (from.is_relative()) from = std::filesystem::path(path).parent_path() / from;
+          std::ifstream js(from);
+          if (!js) f.fail("ripple_frequency_from", "cannot open " + from.string());
+          try {
+            per_mm = nlohmann::json::parse(js).at("dominant_frequency_per_mm").get<double>();
+          } catch (const std::exception&) {
+            f.fail("ripple_frequency_from", from.string() + " has no dominant_frequency_per_mm (not an identification.json?)");
+          }
+          if (!(per_mm > 0)) f.fail("ripple_frequency_from", "identified frequency is not positive");
+        }
+        a.ripple_spatial_frequency_per_m = learning::spatial_frequency_per_m_from_per_mm(per_mm);
+        if (f.has_child("filter")) {
+          Section h = f.child("filter");
+          a.filter.w0_per_s2 = h.positive("w0_per_s2");
+          a.filter.c1_per_s = h.positive("c1_per_s");
+          h.done();
+        }
+        if (f.has("initial_estimate")) {
+          const auto v = f.numbers("initial_estimate", 4);
+          a.initial_estimate << v[0], v[1], v[2], v[3];
+        }
+        a.initial_covariance = f.positive("initial_covariance") * Eigen::Matrix4d::Identity();
+        a.min_gain_estimate_m_per_V_s2 = f.number("min_gain_estimate", a.min_gain_estimate_m_per_V_s2);
+        if (!(a.min_gain_estimate_m_per_V_s2 > 0)) f.fail("min_gain_estimate", "must be positive: b-hat divides (2.18)");
+        if (a.initial_estimate(1) < a.min_gain_estimate_m_per_V_s2) {
+          f.fail("initial_estimate", "b-hat(0) is below min_gain_estimate");
+        }
+        ctl.publish_estimates_every = static_cast<int>(f.integer("publish_every", ctl.publish_estimates_every));
+        if (ctl.publish_estimates_every < 1) f.fail("publish_every", "must be >= 1");
+      }
       f.done();
-    } else {
-      c.controller.model_feedforward = false;
     }
     s.done();
   }

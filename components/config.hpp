@@ -8,7 +8,10 @@
 #include <utility>
 #include <vector>
 
-#include "learning/pd_feedforward.hpp"
+#include "learning/adaptive_ripple_feedforward.hpp"
+#include "learning/inverse_model_feedforward.hpp"
+#include "learning/pid_controller.hpp"
+#include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
 
 namespace iterum::config {
@@ -27,12 +30,21 @@ struct PlantConfig {
   int substeps = 1;       // RK4 steps per sample period
   plant::PmlmState initial_state;
   bool reset_between_trials = true;
+  plant::MeasurementNoiseParameters noise;
+};
+
+enum class FeedforwardType {
+  kNone,
+  kInverseModel,    // fixed inverse of (2.10): section 3.4's standard controller
+  kAdaptiveRipple,  // (2.18) from online RLS estimates (2.21)-(2.28): chapter 2
 };
 
 struct ControllerConfig {
-  learning::PdGains gains;
-  bool model_feedforward = true;
-  learning::LinearMotorModel feedforward_model;
+  learning::PidGains gains;  // PD when ki = 0
+  FeedforwardType feedforward = FeedforwardType::kNone;
+  learning::LinearMotorModel feedforward_model;         // kInverseModel
+  learning::AdaptiveRippleFeedforwardConfig adaptive;   // kAdaptiveRipple
+  int publish_estimates_every = 25;                     // samples between ParameterEstimates
 };
 
 enum class TrajectoryType { kMinimumJerk, kConstantVelocity };

@@ -29,6 +29,7 @@ inline constexpr const char* kTrialRecordTopic = "iterum/trial_record";
 inline constexpr const char* kLearningUpdateTopic = "iterum/learning_update";
 inline constexpr const char* kRunControlTopic = "iterum/run_control";
 inline constexpr const char* kNodeStatusTopic = "iterum/node_status";
+inline constexpr const char* kParameterEstimatesTopic = "iterum/parameter_estimates";
 
 class DdsError : public std::runtime_error {
  public:

@@ -344,6 +344,13 @@ int run_controller_node(const NodeOptions& opt) {
     roles::ControllerRole ctl(cfg);
     const int n = ctl.samples_per_trial();
     const bool realtime = cfg.timing == config::TimingMode::kRealtime;
+    // Online estimates go out as they evolve, decimated, for any DDS tool to watch.
+    auto est_w = part.writer<msg::ParameterEstimatesPubSubType>(dds::kParameterEstimatesTopic, TopicKind::kLatched);
+    msg::ParameterEstimates est;
+    est.run_id(run);
+    for (const auto& name : roles::estimate_names(cfg)) est.names().push_back(name);
+    est.values().resize(est.names().size());
+    const int publish_every = cfg.controller.publish_estimates_every;
     msg::LearningUpdate um;
     auto update_ok = [&](const msg::LearningUpdate& s, uint32_t min_trial) {
       const auto len_ok = [&](std::size_t len) { return len == 0 || len == static_cast<std::size_t>(n); };
@@ -378,6 +385,13 @@ int run_controller_node(const NodeOptions& opt) {
         a.step(static_cast<uint32_t>(k));
         a.control_V(ctl.step(k, m.position_m()));
         if (!act_w.write(a)) throw NodeFailure("cannot publish an actuation");
+        if (ctl.has_estimates() && (k % publish_every == 0 || k + 1 == n)) {
+          const auto& row = ctl.record().estimates.row(k);
+          for (Eigen::Index j = 0; j < row.size(); ++j) est.values()[static_cast<std::size_t>(j)] = row[j];
+          est.trial(static_cast<uint32_t>(trial));
+          est.step(static_cast<uint32_t>(k));
+          est_w.write(est);
+        }
       }
       auto& d = ctl.record();
       d.wall_time_s = seconds_since(t0);

@@ -2,12 +2,11 @@
 
 #include <stdexcept>
 
-#include "learning/trajectory.hpp"
-
 namespace iterum::roles {
 
 PlantRole::PlantRole(const config::ExperimentConfig& cfg)
     : plant_(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps),
+      noise_(cfg.plant.noise),
       initial_(cfg.plant.initial_state),
       reset_(cfg.plant.reset_between_trials) {
   plant_.reset(initial_);
@@ -19,21 +18,27 @@ void PlantRole::begin_trial(int /*trial*/) {
 }
 
 ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
-    : n_(cfg.samples_per_trial()), pd_(cfg.controller.gains, cfg.sample_time_s) {
+    : n_(cfg.samples_per_trial()), pid_(cfg.controller.gains, cfg.sample_time_s) {
   const auto& t = cfg.trajectory;
   const learning::MinimumJerkTrajectory jerk(t.start_m, t.distance_m, t.move_time_s > 0 ? t.move_time_s : 1.0,
                                              t.return_to_start);
   const learning::ConstantVelocityTrajectory jog(t.start_m, t.velocity_m_s, t.duration_s > 0 ? t.duration_s : 1.0);
+  desired_.resize(static_cast<std::size_t>(n_));
   record_.reference_m.resize(n_);
   model_feedforward_V_.setZero(n_);
   for (int k = 0; k < n_; ++k) {
     const double time_s = k * cfg.sample_time_s;
     const auto p = t.type == config::TrajectoryType::kMinimumJerk ? jerk.at(time_s) : jog.at(time_s);
+    desired_[static_cast<std::size_t>(k)] = p;
     record_.reference_m[k] = p.position_m;
-    if (cfg.controller.model_feedforward) {
+    if (cfg.controller.feedforward == config::FeedforwardType::kInverseModel) {
       model_feedforward_V_[k] =
           learning::inverse_model_feedforward_V(cfg.controller.feedforward_model, p.velocity_m_s, p.acceleration_m_s2);
     }
+  }
+  if (cfg.controller.feedforward == config::FeedforwardType::kAdaptiveRipple) {
+    adaptive_.emplace(cfg.controller.adaptive);
+    record_.estimates.setZero(n_, 4);
   }
   if (cfg.learning.has_rbf()) {
     learning::RbfParameters p;
@@ -43,12 +48,18 @@ ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
     p.gain = cfg.learning.rbf.gain;
     rbf_.emplace(p, cfg.sample_time_s, n_);
   }
+  learned_feedforward_V_.setZero(n_);
   record_.reference_offset_m.setZero(n_);
   record_.rbf_offset_m.setZero(n_);
   record_.position_m.setZero(n_);
   record_.feedback_V.setZero(n_);
   record_.feedforward_V.setZero(n_);
   record_.control_V.setZero(n_);
+}
+
+std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg) {
+  if (cfg.controller.feedforward != config::FeedforwardType::kAdaptiveRipple) return {};
+  return {"a_per_s", "b_m_per_V_s2", "A1_m_per_s2", "A2_m_per_s2"};  // θ̂ of section 2.4.2
 }
 
 bool update_fits(const LearningUpdate& u, Eigen::Index n) {
@@ -67,13 +78,24 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   } else {
     record_.reference_offset_m.setZero();
   }
-  record_.feedforward_V = model_feedforward_V_;
-  if (update.feedforward_V.size() == n_) record_.feedforward_V += update.feedforward_V;
+  if (update.feedforward_V.size() == n_) {
+    learned_feedforward_V_ = update.feedforward_V;
+  } else {
+    learned_feedforward_V_.setZero();
+  }
   record_.rbf_offset_m.setZero();
   record_.position_m.setZero();
   record_.feedback_V.setZero();
+  record_.feedforward_V.setZero();
   record_.control_V.setZero();
-  pd_.reset();
+  pid_.reset();
+  if (adaptive_) adaptive_->restart_signals();
+  previous_control_V_ = 0.0;  // the plant starts the trial at rest
+}
+
+Eigen::VectorXd ControllerRole::current_estimates() const {
+  if (!adaptive_) return {};
+  return adaptive_->applied_estimate();
 }
 
 double ControllerRole::step(int k, double position_m) {
@@ -83,13 +105,24 @@ double ControllerRole::step(int k, double position_m) {
     // Only a non-finite error fails, and the nodes never pass a non-finite measurement.
     (void)rbf_->adapt_at_sample(k, record_.reference_m[k] - position_m);
   }
+  double feedforward_V = model_feedforward_V_[k] + learned_feedforward_V_[k];
+  if (adaptive_) {
+    // (2.18): u_ff from the estimates after this sample's RLS step (2.21)-(2.28).
+    const auto out = adaptive_->update(position_m, previous_control_V_, desired_[static_cast<std::size_t>(k)]);
+    if (out.status != learning::FeedforwardStatus::kOk) ++feedforward_rejections_;
+    feedforward_V += out.total_V();
+    record_.estimates.row(k) = adaptive_->applied_estimate().transpose();
+  }
   // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC + x_RBF
   const double reference = record_.reference_m[k] + record_.reference_offset_m[k] + record_.rbf_offset_m[k];
-  const auto out = pd_.update(reference, position_m, record_.feedforward_V[k]);
+  const double feedback_V = pid_.update(reference, position_m).voltage_V;
+  const double u = feedback_V + feedforward_V;
   record_.position_m[k] = position_m;
-  record_.feedback_V[k] = out.feedback_V;
-  record_.control_V[k] = out.total_V();
-  return out.total_V();
+  record_.feedback_V[k] = feedback_V;
+  record_.feedforward_V[k] = feedforward_V;
+  record_.control_V[k] = u;
+  previous_control_V_ = u;
+  return u;
 }
 
 }  // namespace iterum::roles

@@ -8,8 +8,11 @@
 #include "components/config.hpp"
 #include <optional>
 
-#include "learning/pd_feedforward.hpp"
+#include "learning/adaptive_ripple_feedforward.hpp"
+#include "learning/pid_controller.hpp"
 #include "learning/rbf_network.hpp"
+#include "learning/trajectory.hpp"
+#include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
 
 namespace iterum::roles {
@@ -48,12 +51,14 @@ class PlantRole {
  public:
   explicit PlantRole(const config::ExperimentConfig& cfg);
   void begin_trial(int trial);  // resets the state when the config asks for it
-  double measure_m() const { return plant_.position_m(); }
+  // The sensor's reading of the position: call once per sample (noise draws advance).
+  double measure_m() { return noise_.measure(plant_.position_m()); }
   void apply(double control_V) { plant_.step(control_V); }
   const plant::PmlmPlant& model() const { return plant_; }
 
  private:
   plant::PmlmPlant plant_;
+  plant::MeasurementNoise noise_;
   plant::PmlmState initial_;
   bool reset_;
   bool started_ = false;
@@ -73,15 +78,30 @@ class ControllerRole {
   TrialData& record() { return record_; }
   const TrialData& record() const { return record_; }
 
+  // Online estimates (chapter 2's θ̂ = [a b A1 A2]); empty names when there are none.
+  bool has_estimates() const { return adaptive_.has_value(); }
+  Eigen::VectorXd current_estimates() const;
+  int feedforward_rejections() const { return feedforward_rejections_; }
+
  private:
   int n_;
-  learning::PdFeedforwardController pd_;
+  learning::PidController pid_;
+  std::vector<learning::TrajectoryPoint> desired_;
+  // Chapter 2's "smart device" (Figure 2.6): per sample it needs u and x at once, so it
+  // runs inside the servo loop; θ̂ and P carry over from trial to trial.
+  std::optional<learning::AdaptiveRippleFeedforward> adaptive_;
+  double previous_control_V_ = 0.0;
+  int feedforward_rejections_ = 0;
+  Eigen::VectorXd learned_feedforward_V_;
   // Online RBF of section 3.2.1: adapts per sample (3.6) inside the servo loop, so it
   // lives here; its weights carry over from trial to trial.
   std::optional<learning::RbfNetwork> rbf_;
-  Eigen::VectorXd model_feedforward_V_;  // inverse-model feedforward along x_d, precomputed
   TrialData record_;
+  Eigen::VectorXd model_feedforward_V_;  // fixed inverse-model feedforward along x_d
 };
+
+// Names of the online estimates a controller configured so produces (empty: none).
+std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg);
 
 // True when an update fits a trial of n samples (empty vectors mean "none").
 bool update_fits(const LearningUpdate& u, Eigen::Index n);

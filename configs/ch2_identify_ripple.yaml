@@ -27,10 +27,11 @@ plant:
   reset_between_trials: true
 
 controller:
-  type: pd_feedforward       # any stabilising loop will do; the ripple shows in u
+  type: pid                  # a PD; any stabilising loop will do, the ripple shows in u
   kp_V_per_um: 0.02          # softer than ch. 3's 0.15 so 500 Hz is ample (zeta ~ 1.4)
   kd_V_s_per_um: 0.0002
   feedforward:
+    type: inverse_model
     a_per_s: 176.2566        # (2.8)
     b_m_per_V_s2: 1.433      # (2.9)
 

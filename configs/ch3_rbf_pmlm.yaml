@@ -30,10 +30,11 @@ plant:
   reset_between_trials: true # thesis silent; ILC's identical-initial-condition assumption
 
 controller:
-  type: pd_feedforward       # section 3.4 standard controller, u = PD(x'_d - x) + u_ff
+  type: pid                  # section 3.4 standard controller, u = PD(x'_d - x) + u_ff (ki = 0)
   kp_V_per_um: 0.15          # k'_p (Ziegler-Nichols), per um of error
   kd_V_s_per_um: 0.00024     # k'_d, per um/s of error rate (backward difference)
   feedforward:               # inverse of the linear model (2.10), from Table 2.1
+    type: inverse_model
     a_per_s: 176.2566        # (2.8) K_f K_e / (R M)
     b_m_per_V_s2: 1.433      # (2.9) K_f / (R M)
 

@@ -48,7 +48,8 @@ struct RippleModelEstimate {
 enum class FeedforwardStatus {
   kOk,
   kNonFiniteInput,        // x, u or the reference not finite: nothing updated, last output repeated
-  kRlsRejected,           // RLS refused the step (P would lose positive definiteness): estimate held
+  kRlsRejected,           // RLS refused the step (P would lose positive definiteness, or a
+                          // non-finite regressor): estimate and P held
   kGainEstimateRejected,  // RLS estimate non-finite or b̂ below the floor: feedforward on the last accepted one
 };
 
@@ -71,6 +72,13 @@ class AdaptiveRippleFeedforward {
         u_filter_(cfg_.filter, cfg_.sample_time_s, InputHold::kZeroOrder),
         rls_(cfg_.initial_estimate, cfg_.initial_covariance) {
     reset();
+  }
+
+  // A new trial of a repeated motion: the signals start afresh (the filters settle on
+  // the first sample again), what was learned (θ̂, P) carries over.
+  void restart_signals() {
+    started_ = false;
+    last_ = {};
   }
 
   void reset() {

@@ -24,6 +24,7 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
   s.lag_trials = d.trial - 1 - d.applied_update_trial;  // 0 when learning keeps up
   s.held_actuations = d.held_actuations;
   s.wall_time_s = d.wall_time_s;
+  if (d.estimates.rows() > 0) s.final_estimates = d.estimates.row(d.estimates.rows() - 1).transpose();
   trials_.push_back(s);
   if (writer_) writer_->write_trial(d, s);
   if (progress_) {

@@ -69,6 +69,23 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
   char name[32];
   std::snprintf(name, sizeof name, "/trial_%03d.csv", d.trial);
   write_file_atomically(dir_ + name, csv);
+  const auto names = roles::estimate_names(cfg_);
+  if (!names.empty() && d.estimates.rows() == d.samples() && d.estimates.cols() == static_cast<Eigen::Index>(names.size())) {
+    // Figure 2.11's view: the online estimates over the trial.
+    std::string est = "time_s";
+    for (const auto& n : names) est += "," + n;
+    est += '\n';
+    for (Eigen::Index k = 0; k < d.samples(); ++k) {
+      append_number(est, "%.10g", static_cast<double>(k) * cfg_.sample_time_s);
+      for (Eigen::Index j = 0; j < d.estimates.cols(); ++j) {
+        est += ',';
+        append_number(est, "%.10g", d.estimates(k, j));
+      }
+      est += '\n';
+    }
+    std::snprintf(name, sizeof name, "/estimates_%03d.csv", d.trial);
+    write_file_atomically(dir_ + name, est);
+  }
 
   trials_.push_back(s);
   // The per-trial table: deterministic figures only (wall time goes to timing.csv).
@@ -113,6 +130,13 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
   if (!trials_.empty()) {
     j["first"] = rows.front();
     j["last"] = rows.back();
+    const auto names = roles::estimate_names(cfg_);
+    const auto& est = trials_.back().final_estimates;
+    if (!names.empty() && est.size() == static_cast<Eigen::Index>(names.size())) {
+      nlohmann::ordered_json e;
+      for (std::size_t i = 0; i < names.size(); ++i) e[names[i]] = est[static_cast<Eigen::Index>(i)];
+      j["final_estimates"] = e;
+    }
   }
   j["wall_time_s"] = wall_time_s;
   write_file_atomically(dir_ + "/summary.json", j.dump(2) + "\n");

@@ -17,6 +17,7 @@ struct TrialSummary {
   int lag_trials = 0;                 // trials between the record learned from and this one, minus one
   int held_actuations = 0;
   double wall_time_s = 0.0;
+  Eigen::VectorXd final_estimates;    // online estimates at the trial's last sample (if any)
 };
 
 // Writes `content` to `path` atomically (temp file + rename). Throws std::runtime_error.

@@ -5,14 +5,20 @@ include(GoogleTest)
 add_executable(unit_tests
   pmlm_plant_test.cpp
   trajectory_test.cpp
-  pd_feedforward_test.cpp
+  inverse_model_feedforward_test.cpp
+  pid_controller_test.cpp
+  rls_estimator_test.cpp
+  state_variable_filter_test.cpp
+  adaptive_ripple_feedforward_test.cpp
   p_type_ilc_test.cpp
   metrics_test.cpp
   config_test.cpp
   roles_test.cpp
+  thesis_ch2_test.cpp
   thesis_ch3_test.cpp
   results_test.cpp
   ripple_spectrum_test.cpp
+  measurement_noise_test.cpp
   rbf_network_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

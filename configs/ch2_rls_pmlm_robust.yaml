@@ -1,0 +1,61 @@
+# Thesis section 2.5, robustness: the controller still assumes the reduced model and a single
+# ripple harmonic at 0.015 /mm, while the plant is the full electrical model (2.4)-(2.6) with
+# measurement noise and the two-harmonic ripple (2.30). Thesis: error still reduced ~10^-1.
+
+experiment:
+  name: ch2_rls_pmlm_robust
+  trials: 1                  # one 0 -> 0.3 m move, as in Figures 2.9-2.11
+  timing: lockstep
+  sample_time_s: 0.0004      # thesis silent for the simulation; 2.5 kHz as in its experiment (2.6)
+  output_unit: um
+
+plant:
+  type: pmlm                 # section 2.5: K_f 130, K_e 123, R 16.8, M 5.4 -> a = 176.2566, b = 1.433
+  force_constant_N_per_A: 130
+  resistance_ohm: 16.8
+  back_emf_V_s_per_m: 123
+  mass_kg: 5.4
+  inductance_H: 0.0174
+  electrical_dynamics: true  # the full model (2.4)-(2.6): current lags the voltage (tau_e = 1.03 ms)
+  travel_m: 2.054
+  ripple:                    # (2.30): 8 sin(2 pi 0.0143 x) + 0.4 sin(2 pi 0.0286 x), x in mm
+    - amplitude_N: 8
+      spatial_frequency_per_mm: 0.0143
+    - amplitude_N: 0.4
+      spatial_frequency_per_mm: 0.0286
+  substeps: 8
+  initial_state: {position_m: 0, velocity_m_s: 0}
+  reset_between_trials: true
+  measurement_noise:         # thesis silent on the level: section 2.6's 1 um encoder, plus 1 um RMS noise
+    std_dev_m: 1.0e-6
+    resolution_m: 1.0e-6
+    seed: 1
+
+controller:
+  type: pid                  # (2.17); thesis silent for the simulation: section 2.6's gains
+  kp_V_per_um: 0.045         # per um of error, like chapter 3's gains (stable: wn ~ 253 rad/s, zeta ~ 0.63)
+  ki_V_per_um_s: 0.035
+  kd_V_s_per_um: 0.0001
+  feedforward:
+    type: adaptive_ripple    # (2.18) with the estimates of the RLS (2.21)-(2.23) on (2.28)
+    ripple_frequency_per_mm: 0.015    # section 2.5: an FFT error, 0.015 /mm assumed instead of 0.0143
+    filter: {w0_per_s2: 2400, c1_per_s: 110}   # H_f(s) = 2400 / (s^2 + 110 s + 2400)
+    initial_estimate: [0, 1, 0, 0]   # theta(0) = [a b A1 A2]
+    initial_covariance: 100000       # P(0) = 1e5 I
+    min_gain_estimate: 0.1           # b-hat below this (or non-finite) is not used: the last good one is
+    publish_every: 25                # ParameterEstimates on DDS at 100 Hz
+
+trajectory:
+  type: minimum_jerk         # (2.29): 0 -> 0.3 m in 3 s
+  start_m: 0
+  distance_m: 0.3
+  move_time_s: 3
+  return_to_start: false
+
+learning:
+  law: none                  # the learning here is the RLS, per sample, inside the controller
+
+dds:
+  domain_id: 0
+  stall_timeout_s: 10
+  trial_timeout_s: 300
