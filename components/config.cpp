@@ -357,7 +357,8 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     Section s = top.child("controller");
     s.choice("type", {"pid"}, nullptr);
     auto& ctl = c.controller;
-    ctl.gains.kp_V_per_um = s.non_negative("kp_V_per_um", 0.0);
+    ctl.gains.kp_V_per_um = s.number("kp_V_per_um");  // required; ki and kd default to 0
+    if (ctl.gains.kp_V_per_um < 0) s.fail("kp_V_per_um", "must be >= 0");
     ctl.gains.ki_V_per_um_s = s.non_negative("ki_V_per_um_s", 0.0);
     ctl.gains.kd_V_s_per_um = s.non_negative("kd_V_s_per_um", 0.0);
     if (s.has_child("feedforward")) {
