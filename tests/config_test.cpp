@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 
 #include "test_util.hpp"
 
@@ -87,4 +88,22 @@ TEST(Config, OverridesApplyAndAreRecorded) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("learning.gian: unknown key"), std::string::npos) << e.what();
   }
+}
+
+TEST(Config, RippleFrequencyFromAnIdentification) {
+  const std::string dir = scratch_dir("ident");
+  std::filesystem::create_directories(dir);
+  write_text(dir + "/identification.json", "{\"dominant_frequency_per_mm\": 0.0145, \"peaks\": []}\n");
+  std::string text = read_text(source_dir() + "/configs/ch2_rls_pmlm.yaml");
+  text = std::regex_replace(text, std::regex("ripple_frequency_per_mm: 0.0143"), "ripple_frequency_from: identification.json");
+  const auto c = load_config(write_text(dir + "/rls.yaml", text));  // relative to the config's folder
+  EXPECT_DOUBLE_EQ(c.controller.adaptive.ripple_spatial_frequency_per_m, 14.5);
+  write_text(dir + "/identification.json", "{\"peaks\": []}\n");
+  try {
+    load_config(dir + "/rls.yaml");
+    FAIL() << "accepted a file without a dominant frequency";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.feedforward.ripple_frequency_from"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The project's correctness oracle: lockstep over DDS (three processes) is bit-identical
 # to the in-process run, per-trial figures and per-sample CSVs alike: for learning in the
-# supervisor (ILC), in the controller (online RBF), and both.
+# supervisor (ILC), in the controller (online RBF, RLS with a noisy plant), and both.
 source "$(dirname "$0")/lib.sh"
-strip() { grep -v -e '"mode"' -e '"wall_time_s"' "$1"; }
-for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm; do
+strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
+for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
   iterum run "$cfg" --mode inprocess --out "$WORK/$name-in" "${args[@]}" > "$WORK/$name-in.log"
@@ -16,6 +16,9 @@ for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm; do
   diff <(strip "$WORK/$name-in/summary.json") <(strip "$WORK/$name-dist/summary.json") || fail "$name: summary.json differs"
   grep -q '"mode": "distributed"' "$WORK/$name-dist/summary.json" || fail "distributed summary does not say so"
   [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -eq 3 ] || fail "expected 3 trials"
-  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -eq 12002 ] || fail "expected 12001 samples + header"
+  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -gt 7000 ] || fail "expected the whole trial per sample"
+  if [ -f "$WORK/$name-in/estimates_001.csv" ]; then
+    cmp "$WORK/$name-in/estimates_003.csv" "$WORK/$name-dist/estimates_003.csv" || fail "$name: estimates differ"
+  fi
   pass "$name: distributed == inprocess, bit for bit ($(tail -1 "$WORK/$name-dist/trials.csv"))"
 done
