@@ -43,3 +43,5 @@ iterum_process_test(loopback_only 106)
 iterum_process_test(node_failure_is_reported 107)
 iterum_process_test(lossy_network_repairs_fast 108)
 iterum_process_test(thesis_ch3_rbf_ilc 109)
+# Real time is about the wall clock: measured alone, not beside other tests' processes.
+set_tests_properties(realtime_slow_learner PROPERTIES RUN_SERIAL TRUE)
