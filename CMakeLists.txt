@@ -22,8 +22,9 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Debian ships no CMake
 set(ITERUM_WARNINGS -Wall -Wextra -Wpedantic)
 
 # --- pure libraries: no DDS, no YAML, no I/O ---------------------------------------
-add_library(iterum_plant plant/pmlm_plant.cpp)
+add_library(iterum_plant plant/pmlm_plant.cpp plant/lti_plant.cpp)
 target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
 add_library(iterum_learning learning/ripple_spectrum.cpp)
@@ -47,7 +48,7 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- configuration and roles (no DDS) -------------------------------------------------
-add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
+add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp
                         supervisor/inprocess.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})

@@ -14,10 +14,21 @@
 #include "components/config.hpp"
 #include "components/launcher.hpp"
 #include "components/nodes.hpp"
+#include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
+
+// Prints the convergence figures of cfg's learning law; returns the verdict.
+bool print_convergence(const iterum::config::ExperimentConfig& cfg, std::FILE* out) {
+  const auto r = iterum::supervisor::check_convergence(cfg);
+  if (!r.applies) return true;
+  for (const auto& f : r.figures) std::fprintf(out, "  %-48s %.7g  (%s)\n", f.name.c_str(), f.value, f.meaning.c_str());
+  for (const auto& w : r.warnings) std::fprintf(out, "  warning: %s\n", w.c_str());
+  std::fprintf(out, "  verdict: %s\n", r.converges ? "converges" : "does NOT converge");
+  return r.converges;
+}
 extern "C" void on_signal(int) { g_stop.store(true); }
 
 void install_signal_handlers() {
@@ -87,6 +98,8 @@ int main(int argc, char** argv) {
   run->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
       ->check(CLI::IsMember({"distributed", "inprocess"}))
       ->capture_default_str();
+  bool allow_divergent = false;
+  run->add_flag("--allow-divergent", allow_divergent, "run even when the learning law's convergence condition fails");
   add_common(run, run_common);
 
   Common id_common;
@@ -127,9 +140,9 @@ int main(int argc, char** argv) {
   try {
     if (*check) {
       const auto cfg = load(check_file, check_common);
-      std::printf("%s: ok (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
+      std::printf("%s: valid (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
                   cfg.trials, cfg.samples_per_trial(), cfg.sample_time_s, iterum::config::timing_name(cfg.timing));
-      return 0;
+      return print_convergence(cfg, stdout) ? 0 : iterum::nodes::kExitFailure;
     }
     if (*node) {
       const auto cfg = load(node_file, node_common);
@@ -151,6 +164,12 @@ int main(int argc, char** argv) {
     const auto cfg = load(run_file, run_common);  // validated before anything is created
     if (*identify && cfg.task != iterum::config::Task::kIdentifyRipple) {
       std::fprintf(stderr, "iterum: %s: experiment.task: identify needs task: identify_ripple\n", run_file.c_str());
+      return iterum::nodes::kExitUsage;
+    }
+    if (!allow_divergent && !iterum::supervisor::check_convergence(cfg).converges) {
+      std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", run_file.c_str());
+      print_convergence(cfg, stderr);
+      std::fprintf(stderr, "iterum: refusing to run (--allow-divergent runs it anyway)\n");
       return iterum::nodes::kExitUsage;
     }
     const std::string out = run_out.empty() ? default_out_dir(cfg.name) : run_out;

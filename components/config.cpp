@@ -111,6 +111,11 @@ class Section {
   }
 
   void mark_used(const std::string& key) { used_.insert(key); }
+  YAML::Node node_of(const std::string& key) {
+    used_.insert(key);
+    if (!has(key)) fail_missing(key, "required value is missing");
+    return node_[key];
+  }
 
   // A list of exactly `count` numbers, e.g. [0, 1, 0, 0].
   std::vector<double> numbers(const std::string& key, std::size_t count) {
@@ -193,6 +198,62 @@ plant::RippleHarmonic read_harmonic(Section& r) {
   return h;
 }
 
+// plant.type: lti: transfer_function {numerator, denominator} or state_space {A, B, C, D}.
+void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
+  const bool tf = s.has_child("transfer_function"), ss = s.has_child("state_space");
+  if (tf == ss) s.fail_missing("transfer_function", "give exactly one of transfer_function and state_space");
+  auto list = [](Section& sec, const std::string& key) {
+    const YAML::Node n = sec.node_of(key);
+    if (!n.IsSequence() || n.size() == 0) sec.fail(key, "expected a list of numbers");
+    return sec.numbers(key, n.size());
+  };
+  if (tf) {
+    Section t = s.child("transfer_function");
+    plant::TransferFunction f{list(t, "numerator"), list(t, "denominator")};
+    try {
+      lti.model = plant::to_state_space(f);
+    } catch (const std::exception& e) {
+      t.fail("denominator", e.what());
+    }
+    t.done();
+    s.mark_used("state_space");
+  } else {
+    Section m = s.child("state_space");
+    const YAML::Node a = m.node_of("A");
+    if (!a.IsSequence() || a.size() == 0) m.fail("A", "expected a square matrix, a list of rows");
+    const auto n = static_cast<Eigen::Index>(a.size());
+    lti.model.A.resize(n, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!a[static_cast<std::size_t>(i)].IsSequence() || a[static_cast<std::size_t>(i)].size() != static_cast<std::size_t>(n)) {
+        m.fail("A", "expected a square matrix, a list of rows");
+      }
+      for (Eigen::Index j = 0; j < n; ++j) {
+        lti.model.A(i, j) = a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].as<double>();
+      }
+    }
+    m.mark_used("A");
+    const auto b = m.numbers("B", static_cast<std::size_t>(n));
+    const auto cc = m.numbers("C", static_cast<std::size_t>(n));
+    lti.model.B = Eigen::Map<const Eigen::VectorXd>(b.data(), n);
+    lti.model.C = Eigen::Map<const Eigen::RowVectorXd>(cc.data(), n);
+    lti.model.D = m.number("D", 0.0);
+    m.done();
+    s.mark_used("transfer_function");
+  }
+  lti.input_delay_s = s.non_negative("input_delay_s", 0.0);
+  if (s.has_child("output_disturbance")) {
+    Section d = s.child("output_disturbance");  // d(t) = amplitude sin(frequency t)
+    lti.output_disturbance_amplitude = d.number("amplitude");
+    lti.output_disturbance_rad_s = d.number("frequency_rad_s");
+    d.done();
+  }
+  try {
+    plant::LtiPlant probe(lti.model, sample_time_s, plant::LtiPlantOptions{lti.input_delay_s, 0.0, 0, {}, {}});
+  } catch (const std::exception& e) {
+    s.fail_missing("transfer_function", e.what());
+  }
+}
+
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char c : s) {
@@ -227,7 +288,7 @@ int ExperimentConfig::samples_per_trial() const {
 }
 
 double ExperimentConfig::period_s() const {
-  if (trajectory.type == TrajectoryType::kConstantVelocity) return trajectory.duration_s;
+  if (trajectory.type != TrajectoryType::kMinimumJerk) return trajectory.duration_s;
   return trajectory.return_to_start ? 2.0 * trajectory.move_time_s : trajectory.move_time_s;
 }
 
@@ -283,28 +344,34 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
                                                                                      : TimingMode::kRealtime;
     c.sample_time_s = s.positive("sample_time_s");
     const std::string dflt_unit = "um";
-    c.output.unit = s.choice("output_unit", {"um", "mm", "m"}, &dflt_unit);
+    c.output.unit = s.choice("output_unit", {"um", "mm", "m", "1"}, &dflt_unit);
     c.output.scale = c.output.unit == "um" ? 1e6 : c.output.unit == "mm" ? 1e3 : 1.0;
     s.done();
   }
   {
     Section s = top.child("plant");
-    c.plant.type = s.choice("type", {"pmlm"}, nullptr);
-    auto& p = c.plant.pmlm;
-    p.force_constant_N_per_A = s.positive("force_constant_N_per_A");
-    p.resistance_ohm = s.positive("resistance_ohm");
-    p.back_emf_V_s_per_m = s.non_negative("back_emf_V_s_per_m", 0.0);
-    p.mass_kg = s.positive("mass_kg");
-    p.electrical_dynamics = s.boolean("electrical_dynamics", false);
-    p.inductance_H = p.electrical_dynamics ? s.positive("inductance_H") : s.non_negative("inductance_H", 0.0);
-    c.plant.travel_m = s.positive("travel_m");
-    if (s.has_child("friction")) {
-      Section f = s.child("friction");
-      p.coulomb_friction_N = f.non_negative("coulomb_N", 0.0);
-      p.viscous_friction_N_s_per_m = f.non_negative("viscous_N_s_per_m", 0.0);
-      f.done();
+    const bool pmlm = s.choice("type", {"pmlm", "lti"}, nullptr) == "pmlm";
+    c.plant.type = pmlm ? PlantType::kPmlm : PlantType::kLti;
+    if (pmlm) {
+      auto& p = c.plant.pmlm;
+      p.force_constant_N_per_A = s.positive("force_constant_N_per_A");
+      p.resistance_ohm = s.positive("resistance_ohm");
+      p.back_emf_V_s_per_m = s.non_negative("back_emf_V_s_per_m", 0.0);
+      p.mass_kg = s.positive("mass_kg");
+      p.electrical_dynamics = s.boolean("electrical_dynamics", false);
+      p.inductance_H = p.electrical_dynamics ? s.positive("inductance_H") : s.non_negative("inductance_H", 0.0);
+      c.plant.travel_m = s.positive("travel_m");
+      if (s.has_child("friction")) {
+        Section f = s.child("friction");
+        p.coulomb_friction_N = f.non_negative("coulomb_N", 0.0);
+        p.viscous_friction_N_s_per_m = f.non_negative("viscous_N_s_per_m", 0.0);
+        f.done();
+      }
+      s.mark_used("ripple");  // validated per harmonic below
+    } else {
+      read_lti(s, c.plant.lti, c.sample_time_s);
+      c.plant.travel_m = s.number("travel_m", 1e300);  // an abstract output has no travel unless given
     }
-    s.mark_used("ripple");  // validated per harmonic below
     c.plant.substeps = static_cast<int>(s.integer("substeps", 1));
     if (c.plant.substeps < 1 || c.plant.substeps > 1000) s.fail("substeps", "must be between 1 and 1000");
     if (s.has_child("initial_state")) {
@@ -325,7 +392,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     s.done();
   }
-  {
+  if (c.plant.type == PlantType::kPmlm) {
     // The ripple is a list of harmonics: [{amplitude_N, period_m, phase_rad}, ...].
     Section plant(path, root["plant"], "plant");
     if (plant.has("ripple")) {
@@ -355,12 +422,14 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("controller");
-    s.choice("type", {"pid"}, nullptr);
     auto& ctl = c.controller;
-    ctl.gains.kp_V_per_um = s.number("kp_V_per_um");  // required; ki and kd default to 0
-    if (ctl.gains.kp_V_per_um < 0) s.fail("kp_V_per_um", "must be >= 0");
-    ctl.gains.ki_V_per_um_s = s.non_negative("ki_V_per_um_s", 0.0);
-    ctl.gains.kd_V_s_per_um = s.non_negative("kd_V_s_per_um", 0.0);
+    ctl.feedback = s.choice("type", {"pid", "none"}, nullptr) == "pid";
+    if (ctl.feedback) {
+      ctl.gains.kp_V_per_um = s.number("kp_V_per_um");  // required; ki and kd default to 0
+      if (ctl.gains.kp_V_per_um < 0) s.fail("kp_V_per_um", "must be >= 0");
+      ctl.gains.ki_V_per_um_s = s.non_negative("ki_V_per_um_s", 0.0);
+      ctl.gains.kd_V_s_per_um = s.non_negative("kd_V_s_per_um", 0.0);
+    }
     if (s.has_child("feedforward")) {
       Section f = s.child("feedforward");
       const std::string type = f.choice("type", {"none", "inverse_model", "adaptive_ripple"}, nullptr);
@@ -422,8 +491,11 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   {
     Section s = top.child("trajectory");
     auto& t = c.trajectory;
-    const bool jerk = s.choice("type", {"minimum_jerk", "constant_velocity"}, nullptr) == "minimum_jerk";
-    t.type = jerk ? TrajectoryType::kMinimumJerk : TrajectoryType::kConstantVelocity;
+    const std::string ttype = s.choice("type", {"minimum_jerk", "constant_velocity", "sinusoid"}, nullptr);
+    const bool jerk = ttype == "minimum_jerk";
+    t.type = jerk ? TrajectoryType::kMinimumJerk
+             : ttype == "sinusoid" ? TrajectoryType::kSinusoid
+                                   : TrajectoryType::kConstantVelocity;
     t.start_m = s.number("start_m", 0.0);
     std::string extent_key;
     double extent = 0.0;
@@ -433,22 +505,31 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       t.return_to_start = s.boolean("return_to_start", true);
       extent_key = "distance_m";
       extent = t.distance_m;
-    } else {
+    } else if (t.type == TrajectoryType::kConstantVelocity) {
       t.velocity_m_s = s.number("velocity_m_s");
       if (t.velocity_m_s == 0.0) s.fail("velocity_m_s", "must not be zero");
       t.duration_s = s.positive("duration_s");
       extent_key = "duration_s";
       extent = t.velocity_m_s * t.duration_s;
+    } else {
+      t.amplitude = s.number("amplitude");  // start_m is the offset
+      t.duration_s = s.positive("period_s");
+      t.phase_rad = s.number("phase_rad", 0.0);
+      extent_key = "amplitude";
     }
-    const double lo = std::min(t.start_m, t.start_m + extent);
-    const double hi = std::max(t.start_m, t.start_m + extent);
-    if (lo < 0.0 || hi > c.plant.travel_m) {
+    double lo = std::min(t.start_m, t.start_m + extent);
+    double hi = std::max(t.start_m, t.start_m + extent);
+    if (t.type == TrajectoryType::kSinusoid) {
+      lo = t.start_m - std::abs(t.amplitude);
+      hi = t.start_m + std::abs(t.amplitude);
+    }
+    if ((lo < 0.0 && c.plant.type == PlantType::kPmlm) || hi > c.plant.travel_m) {
       std::ostringstream os;
       os << "the move from " << t.start_m << " m over " << extent
          << " m leaves the plant's travel [0, " << c.plant.travel_m << "] m (plant.travel_m)";
       s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
     }
-    const std::string period_key = jerk ? "move_time_s" : "duration_s";
+    const std::string period_key = jerk ? "move_time_s" : t.type == TrajectoryType::kSinusoid ? "period_s" : "duration_s";
     if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
     if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
     s.done();
@@ -471,16 +552,40 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("learning");
-    const std::string law = s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc"}, nullptr);
+    const std::string law =
+        s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control"}, nullptr);
     auto& l = c.learning;
     l.law = law == "none" ? LearningLaw::kNone
             : law == "p_type_ilc" ? LearningLaw::kPTypeIlc
             : law == "rbf" ? LearningLaw::kRbf
-                           : LearningLaw::kRbfIlc;
+            : law == "rbf_ilc" ? LearningLaw::kRbfIlc
+                               : LearningLaw::kRepetitiveControl;
     if (l.has_ilc()) {
       l.gain = s.number("gain");
       l.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
       if (l.shift_steps < 0) s.fail("shift_steps", "must be >= 0");
+      const std::string dflt_target = "reference";
+      l.target = s.choice("target", {"reference", "feedforward"}, &dflt_target) == "reference"
+                     ? LearningTarget::kReference
+                     : LearningTarget::kFeedforward;
+    }
+    if (l.law == LearningLaw::kRepetitiveControl) {
+      l.target = LearningTarget::kFeedforward;
+      Section r = s.child("repetitive");
+      l.rc.gain = r.number("gain");
+      l.rc.usual = r.boolean("usual", false);
+      if (!l.rc.usual) l.rc.assumed_delay_s = r.non_negative("assumed_delay_s", 0.0);
+      if (!l.rc.usual && l.rc.assumed_delay_s >= c.period_s()) {
+        r.fail("assumed_delay_s", "must be shorter than the period (N-bar = T - N >= 0)");
+      }
+      l.rc.initial_input_is_reference = r.choice("initial_input", {"zero", "reference"}, nullptr) == "reference";
+      r.done();
+      if (c.plant.reset_between_trials) {
+        s.fail("law", "repetitive control runs without reset between periods: set plant.reset_between_trials: false");
+      }
+      if (c.timing != TimingMode::kLockstep) {
+        s.fail("law", "(5.3) reads the two previous periods at each boundary: repetitive control needs timing: lockstep");
+      }
     }
     if (l.has_rbf()) {
       Section r = s.child("rbf");

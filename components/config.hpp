@@ -11,6 +11,7 @@
 #include "learning/adaptive_ripple_feedforward.hpp"
 #include "learning/inverse_model_feedforward.hpp"
 #include "learning/pid_controller.hpp"
+#include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
 
@@ -23,9 +24,20 @@ class ConfigError : public std::runtime_error {
 
 enum class TimingMode { kLockstep, kRealtime };
 
+enum class PlantType { kPmlm, kLti };
+
+// An LTI plant of chapters 5-6: transfer function or state space, optional input delay.
+struct LtiConfig {
+  plant::StateSpace model;         // continuous time
+  double input_delay_s = 0.0;
+  double output_disturbance_amplitude = 0.0;  // d(t) = A sin(w t), e.g. (6.4)'s repetitive one
+  double output_disturbance_rad_s = 0.0;
+};
+
 struct PlantConfig {
-  std::string type = "pmlm";
+  PlantType type = PlantType::kPmlm;
   plant::PmlmParameters pmlm;
+  LtiConfig lti;
   double travel_m = 0.0;  // usable length of travel
   int substeps = 1;       // RK4 steps per sample period
   plant::PmlmState initial_state;
@@ -40,6 +52,7 @@ enum class FeedforwardType {
 };
 
 struct ControllerConfig {
+  bool feedback = true;      // false: no feedback law (RC and predictive ILC act on the open loop)
   learning::PidGains gains;  // PD when ki = 0
   FeedforwardType feedforward = FeedforwardType::kNone;
   learning::LinearMotorModel feedforward_model;         // kInverseModel
@@ -47,7 +60,7 @@ struct ControllerConfig {
   int publish_estimates_every = 25;                     // samples between ParameterEstimates
 };
 
-enum class TrajectoryType { kMinimumJerk, kConstantVelocity };
+enum class TrajectoryType { kMinimumJerk, kConstantVelocity, kSinusoid };
 
 struct TrajectoryConfig {
   TrajectoryType type = TrajectoryType::kMinimumJerk;
@@ -58,7 +71,10 @@ struct TrajectoryConfig {
   bool return_to_start = true;
   // constant_velocity (section 2.3)
   double velocity_m_s = 0.0;
-  double duration_s = 0.0;
+  double duration_s = 0.0;  // also the period of a sinusoid trial
+  // sinusoid: offset + amplitude sin(2 pi t / period + phase), one period per trial
+  double amplitude = 0.0;
+  double phase_rad = 0.0;
 };
 
 enum class Task { kTrack, kIdentifyRipple };
@@ -72,7 +88,18 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl };
+
+// What a trial-to-trial law adjusts: the reference (chapters 3, 4) or the input (5, 6).
+enum class LearningTarget { kReference, kFeedforward };
+
+// Chapter 5's RC law (5.3) with the time shift N-bar = T - N of the assumed delay.
+struct RepetitiveConfig {
+  double gain = 0.0;             // gamma
+  double assumed_delay_s = 0.0;  // L-bar of Figure 5.2 (0 with usual: true)
+  bool usual = false;            // N-bar = 0: the usual RC of Figure 5.1
+  bool initial_input_is_reference = false;  // cycle 1's input: the reference itself, or zero
+};
 
 struct RbfConfig {
   int centres = 101;        // L, spread evenly over [0, T_p]
@@ -84,7 +111,9 @@ struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   double gain = 0.0;      // ILC gain K of (3.8)
   int shift_steps = 1;
+  LearningTarget target = LearningTarget::kReference;
   RbfConfig rbf;
+  RepetitiveConfig rc;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }
@@ -106,7 +135,7 @@ struct DdsConfig {
 
 struct OutputConfig {
   std::string unit = "um";
-  double scale = 1e6;  // metres -> output unit
+  double scale = 1e6;  // metres -> output unit ("1": an LTI plant's own unit, unscaled)
 };
 
 struct ExperimentConfig {

@@ -1,35 +1,60 @@
 #include "components/roles.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace iterum::roles {
 
 PlantRole::PlantRole(const config::ExperimentConfig& cfg)
-    : plant_(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps),
-      noise_(cfg.plant.noise),
+    : noise_(cfg.plant.noise),
       initial_(cfg.plant.initial_state),
+      disturbance_amplitude_(cfg.plant.lti.output_disturbance_amplitude),
+      disturbance_rad_s_(cfg.plant.lti.output_disturbance_rad_s),
+      sample_time_s_(cfg.sample_time_s),
       reset_(cfg.plant.reset_between_trials) {
-  plant_.reset(initial_);
+  if (cfg.plant.type == config::PlantType::kPmlm) {
+    pmlm_.emplace(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps);
+    pmlm_->reset(initial_);
+  } else {
+    plant::LtiPlantOptions o;
+    o.input_delay_s = cfg.plant.lti.input_delay_s;
+    lti_.emplace(cfg.plant.lti.model, cfg.sample_time_s, o);
+  }
 }
 
 void PlantRole::begin_trial(int /*trial*/) {
-  if (reset_ || !started_) plant_.reset(initial_);
+  if (reset_ || !started_) {
+    if (pmlm_) pmlm_->reset(initial_);
+    if (lti_) lti_->reset();
+  }
   started_ = true;
+}
+
+double PlantRole::measure_m() {
+  const double truth = pmlm_ ? pmlm_->position_m() : lti_->output();
+  // d(t) at the run's time: a repetitive disturbance need not repeat with the trial.
+  const double d = disturbance_amplitude_ == 0.0
+                       ? 0.0
+                       : disturbance_amplitude_ * std::sin(disturbance_rad_s_ * static_cast<double>(sample_) * sample_time_s_);
+  return noise_.measure(truth + d);
+}
+
+void PlantRole::apply(double control_V) {
+  if (pmlm_) {
+    pmlm_->step(control_V);
+  } else {
+    lti_->step(control_V);
+  }
+  ++sample_;
 }
 
 ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
     : n_(cfg.samples_per_trial()), pid_(cfg.controller.gains, cfg.sample_time_s) {
-  const auto& t = cfg.trajectory;
-  const learning::MinimumJerkTrajectory jerk(t.start_m, t.distance_m, t.move_time_s > 0 ? t.move_time_s : 1.0,
-                                             t.return_to_start);
-  const learning::ConstantVelocityTrajectory jog(t.start_m, t.velocity_m_s, t.duration_s > 0 ? t.duration_s : 1.0);
-  desired_.resize(static_cast<std::size_t>(n_));
+  desired_ = desired_trajectory(cfg);
   record_.reference_m.resize(n_);
   model_feedforward_V_.setZero(n_);
   for (int k = 0; k < n_; ++k) {
-    const double time_s = k * cfg.sample_time_s;
-    const auto p = t.type == config::TrajectoryType::kMinimumJerk ? jerk.at(time_s) : jog.at(time_s);
-    desired_[static_cast<std::size_t>(k)] = p;
+    const auto& p = desired_[static_cast<std::size_t>(k)];
     record_.reference_m[k] = p.position_m;
     if (cfg.controller.feedforward == config::FeedforwardType::kInverseModel) {
       model_feedforward_V_[k] =
@@ -55,6 +80,23 @@ ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
   record_.feedback_V.setZero(n_);
   record_.feedforward_V.setZero(n_);
   record_.control_V.setZero(n_);
+}
+
+std::vector<learning::TrajectoryPoint> desired_trajectory(const config::ExperimentConfig& cfg) {
+  const auto& t = cfg.trajectory;
+  const double period = cfg.period_s();
+  const learning::MinimumJerkTrajectory jerk(t.start_m, t.distance_m, t.move_time_s > 0 ? t.move_time_s : 1.0,
+                                             t.return_to_start);
+  const learning::ConstantVelocityTrajectory jog(t.start_m, t.velocity_m_s, period);
+  const learning::SinusoidTrajectory wave(t.start_m, t.amplitude, period, t.phase_rad);
+  std::vector<learning::TrajectoryPoint> out(static_cast<std::size_t>(cfg.samples_per_trial()));
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double time_s = static_cast<double>(k) * cfg.sample_time_s;
+    out[k] = t.type == config::TrajectoryType::kMinimumJerk ? jerk.at(time_s)
+             : t.type == config::TrajectoryType::kSinusoid  ? wave.at(time_s)
+                                                             : jog.at(time_s);
+  }
+  return out;
 }
 
 std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg) {

@@ -12,6 +12,7 @@
 #include "learning/pid_controller.hpp"
 #include "learning/rbf_network.hpp"
 #include "learning/trajectory.hpp"
+#include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
 
@@ -46,20 +47,23 @@ struct TrialData {
   Eigen::VectorXd error_m() const { return reference_m - position_m; }  // e = x_d - x
 };
 
-// Hardware-interface role: owns the simulated drive.
+// Hardware-interface role: owns the simulated drive (a PMLM, or an LTI plant whose output
+// is in its own unit; the "_m" names below then mean that unit).
 class PlantRole {
  public:
   explicit PlantRole(const config::ExperimentConfig& cfg);
   void begin_trial(int trial);  // resets the state when the config asks for it
-  // The sensor's reading of the position: call once per sample (noise draws advance).
-  double measure_m() { return noise_.measure(plant_.position_m()); }
-  void apply(double control_V) { plant_.step(control_V); }
-  const plant::PmlmPlant& model() const { return plant_; }
+  // The sensor's reading of the output: call once per sample (noise draws advance).
+  double measure_m();
+  void apply(double control_V);
 
  private:
-  plant::PmlmPlant plant_;
+  std::optional<plant::PmlmPlant> pmlm_;
+  std::optional<plant::LtiPlant> lti_;
   plant::MeasurementNoise noise_;
   plant::PmlmState initial_;
+  double disturbance_amplitude_ = 0.0, disturbance_rad_s_ = 0.0, sample_time_s_ = 0.0;
+  long sample_ = 0;  // samples since the start of the run, for d(t)
   bool reset_;
   bool started_ = false;
 };
@@ -99,6 +103,9 @@ class ControllerRole {
   TrialData record_;
   Eigen::VectorXd model_feedforward_V_;  // fixed inverse-model feedforward along x_d
 };
+
+// x_d, its velocity and acceleration at every sample of a trial, k = 0..N.
+std::vector<learning::TrajectoryPoint> desired_trajectory(const config::ExperimentConfig& cfg);
 
 // Names of the online estimates a controller configured so produces (empty: none).
 std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg);

@@ -1,6 +1,7 @@
 // Reference trajectories. Pure functions of time; SI units (m, m/s, m/s^2).
 #pragma once
 
+#include <cmath>
 #include <stdexcept>
 
 namespace iterum::learning {
@@ -66,6 +67,23 @@ class ConstantVelocityTrajectory {
 
  private:
   double start_m_, velocity_m_s_, duration_s_;
+};
+
+// offset + amplitude sin(2 pi t / period + phase): the periodic references of chapters 4
+// and 5 (phase -pi/2 with offset = amplitude starts at rest: amplitude (1 - cos)).
+class SinusoidTrajectory {
+ public:
+  SinusoidTrajectory(double offset, double amplitude, double period_s, double phase_rad)
+      : offset_(offset), amplitude_(amplitude), w_(6.283185307179586476925286766559 / period_s), phase_(phase_rad) {
+    if (!(period_s > 0.0)) throw std::invalid_argument("SinusoidTrajectory: period must be positive");
+  }
+  TrajectoryPoint at(double t_s) const {
+    const double a = w_ * t_s + phase_;
+    return {offset_ + amplitude_ * std::sin(a), amplitude_ * w_ * std::cos(a), -amplitude_ * w_ * w_ * std::sin(a)};
+  }
+
+ private:
+  double offset_, amplitude_, w_, phase_;
 };
 
 }  // namespace iterum::learning

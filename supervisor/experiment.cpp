@@ -1,5 +1,7 @@
 #include "supervisor/experiment.hpp"
 
+#include <cmath>
+
 #include "supervisor/identification.hpp"
 
 namespace iterum::supervisor {
@@ -8,13 +10,33 @@ Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& o
     : cfg_(cfg), progress_(progress) {
   if (!out_dir.empty()) writer_ = std::make_unique<ResultsWriter>(out_dir, cfg);
   if (cfg.learning.has_ilc()) ilc_.emplace(cfg.learning.gain, cfg.learning.shift_steps);
+  if (cfg.learning.law == config::LearningLaw::kRepetitiveControl) {
+    const int period = cfg.samples_per_trial() - 1;  // T: the last sample opens the next period
+    const int assumed = static_cast<int>(std::lround(cfg.learning.rc.assumed_delay_s / cfg.sample_time_s));
+    rc_.emplace(cfg.learning.rc.usual ? learning::RepetitiveControl::usual(cfg.learning.rc.gain, period)
+                                      : learning::RepetitiveControl::delay_compensating(cfg.learning.rc.gain, period,
+                                                                                        assumed));
+  }
+  issued_[0] = initial_update();
 }
 
 roles::LearningUpdate Experiment::initial_update() const {
   roles::LearningUpdate u;
   u.apply_to_trial = 1;
   u.based_on_trial = 0;
+  if (rc_ && cfg_.learning.rc.initial_input_is_reference) {
+    // Section 5.4's first cycle: the reference itself as the input (its figures imply it).
+    const auto xd = roles::desired_trajectory(cfg_);
+    u.feedforward_V.resize(static_cast<Eigen::Index>(xd.size()));
+    for (std::size_t k = 0; k < xd.size(); ++k) u.feedforward_V[static_cast<Eigen::Index>(k)] = xd[k].position_m;
+  }
   return u;
+}
+
+Eigen::VectorXd Experiment::applied_feedforward(const roles::TrialData& d) const {
+  const auto it = issued_.find(d.applied_update_trial);
+  if (it != issued_.end() && it->second.feedforward_V.size() == d.samples()) return it->second.feedforward_V;
+  return Eigen::VectorXd::Zero(d.samples());
 }
 
 TrialSummary Experiment::record(const roles::TrialData& d) {
@@ -28,8 +50,9 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
   trials_.push_back(s);
   if (writer_) writer_->write_trial(d, s);
   if (progress_) {
+    const char* unit = cfg_.output.unit == "1" ? "" : cfg_.output.unit.c_str();  // "1": the plant's own unit
     std::fprintf(progress_, "trial %3d/%d  e_max = %9.4f %s  e_rms = %9.4f %s", s.trial, cfg_.trials, s.metrics.e_max,
-                 cfg_.output.unit.c_str(), s.metrics.e_rms, cfg_.output.unit.c_str());
+                 unit, s.metrics.e_rms, unit);
     if (cfg_.timing == config::TimingMode::kRealtime) {
       std::fprintf(progress_, "  lag = %d  held = %d", s.lag_trials, s.held_actuations);
     }
@@ -48,17 +71,43 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
 }
 
 std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d, int apply_to_trial,
-                                                       std::string* why) const {
+                                                       std::string* why) {
   roles::LearningUpdate u;
   u.apply_to_trial = apply_to_trial;
   u.based_on_trial = d.trial;
-  if (!ilc_) return u;  // law: none
-  u.reference_offset_m.resize(d.samples());
-  const auto status = ilc_->update(d.reference_offset_m, d.error_m(), u.reference_offset_m);
+  const Eigen::Index n = d.samples();
+  auto status = learning::UpdateStatus::kOk;
+  if (ilc_ && cfg_.learning.target == config::LearningTarget::kReference) {
+    u.reference_offset_m.resize(n);  // (3.8) on the reference offset actually applied
+    status = ilc_->update(d.reference_offset_m, d.error_m(), u.reference_offset_m);
+  } else if (ilc_) {
+    u.feedforward_V.resize(n);  // the same law on the learned input
+    status = ilc_->update(applied_feedforward(d), d.error_m(), u.feedforward_V);
+  } else if (rc_) {
+    // (5.3): u_{i+1} from u_{i-1}, e_{i-1} and e_i; e_i(1..T) are samples 1..N of the trial.
+    const Eigen::Index t = n - 1;
+    const Eigen::VectorXd e_i = d.error_m().tail(t);
+    const Eigen::VectorXd u_i = applied_feedforward(d).head(t);
+    if (rc_input_two_back_.size() != t) {  // first boundary: u_{-1} = u_0, e_{-1} = 0
+      rc_input_two_back_ = u_i;
+      rc_error_two_back_.setZero(t);
+    }
+    Eigen::VectorXd next(t);
+    status = rc_->update(rc_input_two_back_, rc_error_two_back_, e_i, next);
+    if (status == learning::UpdateStatus::kOk) {
+      rc_input_two_back_ = u_i;
+      rc_error_two_back_ = e_i;
+      u.feedforward_V.resize(n);
+      u.feedforward_V.head(t) = next;
+      u.feedforward_V[t] = next[t - 1];  // sample N is the next period's first: never applied
+    }
+  }
   if (status != learning::UpdateStatus::kOk) {
     if (why) *why = status == learning::UpdateStatus::kNonFinite ? "non-finite samples" : "wrong record length";
     return std::nullopt;
   }
+  issued_[d.trial] = u;
+  while (!issued_.empty() && issued_.begin()->first + 8 < d.trial) issued_.erase(issued_.begin());
   return u;
 }
 

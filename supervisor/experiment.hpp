@@ -9,7 +9,10 @@
 
 #include "components/config.hpp"
 #include "components/roles.hpp"
+#include <map>
+
 #include "learning/p_type_ilc.hpp"
+#include "learning/repetitive_control.hpp"
 #include "supervisor/results.hpp"
 
 namespace iterum::supervisor {
@@ -27,8 +30,7 @@ class Experiment {
   // The update learned from `data` for trial `apply_to_trial`. Returns nullopt (and the
   // reason in *why) when the learning law rejects the data: the caller keeps the last
   // good update.
-  std::optional<roles::LearningUpdate> learn(const roles::TrialData& data, int apply_to_trial,
-                                             std::string* why) const;
+  std::optional<roles::LearningUpdate> learn(const roles::TrialData& data, int apply_to_trial, std::string* why);
 
   void finish(const std::string& mode, double wall_time_s, const std::string& status);
   const std::vector<TrialSummary>& trials() const { return trials_; }
@@ -37,7 +39,13 @@ class Experiment {
   const config::ExperimentConfig& cfg_;
   std::unique_ptr<ResultsWriter> writer_;
   std::FILE* progress_;
+  // The learned feedforward applied in a trial: what this supervisor sent for it.
+  Eigen::VectorXd applied_feedforward(const roles::TrialData& d) const;
+
   std::optional<learning::PTypeIlc> ilc_;
+  std::optional<learning::RepetitiveControl> rc_;
+  Eigen::VectorXd rc_input_two_back_, rc_error_two_back_;  // u_{i-1}, e_{i-1} of (5.3)
+  std::map<int, roles::LearningUpdate> issued_;            // by the trial they were learned from
   std::vector<TrialSummary> trials_;
 };
 

@@ -44,3 +44,19 @@ rc=$?
 set -e
 [ $rc -eq 2 ] && [ ! -e "$WORK/out-nope" ] || fail "missing file: exit $rc"
 pass "node and missing-file cases"
+
+# A learning law whose convergence condition fails is refused (exit 2, nothing written),
+# unless --allow-divergent; iterum check prints the figures and exits 1.
+usual="$ITERUM_SOURCE_DIR/configs/ch5_rc_usual_delay.yaml"
+set +e
+iterum run "$usual" --out "$WORK/out-usual" --mode inprocess 2> "$WORK/usual.err"
+rc=$?
+iterum check "$usual" > "$WORK/check.out"
+crc=$?
+set -e
+[ $rc -eq 2 ] && [ ! -e "$WORK/out-usual" ] || fail "divergent law: exit $rc: $(cat "$WORK/usual.err")"
+grep -q "does NOT converge" "$WORK/usual.err" || fail "no reason given: $(cat "$WORK/usual.err")"
+[ $crc -eq 1 ] && grep -q "two-cycle factor" "$WORK/check.out" || fail "iterum check: exit $crc"
+iterum run "$usual" --out "$WORK/out-allowed" --mode inprocess --allow-divergent --set experiment.trials=3 > /dev/null
+[ -f "$WORK/out-allowed/trials.csv" ] || fail "--allow-divergent did not run"
+pass "divergent law refused; iterum check exits 1; --allow-divergent runs it"
