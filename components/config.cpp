@@ -200,14 +200,40 @@ plant::RippleHarmonic read_harmonic(Section& r) {
 
 // plant.type: lti: transfer_function {numerator, denominator} or state_space {A, B, C, D}.
 void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
-  const bool tf = s.has_child("transfer_function"), ss = s.has_child("state_space");
-  if (tf == ss) s.fail_missing("transfer_function", "give exactly one of transfer_function and state_space");
+  const bool tf = s.has_child("transfer_function"), ss = s.has_child("state_space"), pz = s.has_child("poles");
+  if (tf + ss + pz != 1) s.fail_missing("transfer_function", "give exactly one of transfer_function, state_space and poles");
   auto list = [](Section& sec, const std::string& key) {
     const YAML::Node n = sec.node_of(key);
     if (!n.IsSequence() || n.size() == 0) sec.fail(key, "expected a list of numbers");
     return sec.numbers(key, n.size());
   };
-  if (tf) {
+  if (pz) {
+    // poles: {gain, list}: gain / prod(s - p); a complex pair as [real, imag] (one member)
+    Section t = s.child("poles");
+    const double gain = t.number("gain");
+    const YAML::Node list = t.node_of("list");
+    if (!list.IsSequence() || list.size() == 0) t.fail("list", "expected a list of poles: numbers or [real, imag] pairs");
+    std::vector<plant::PolePair> poles;
+    for (const auto& p : list) {
+      try {
+        if (p.IsSequence() && p.size() == 2) {
+          poles.push_back({p[0].as<double>(), std::abs(p[1].as<double>())});
+        } else {
+          poles.push_back({p.as<double>(), 0.0});
+        }
+      } catch (const YAML::Exception&) {
+        t.fail("list", "expected a list of poles: numbers or [real, imag] pairs");
+      }
+    }
+    try {
+      lti.model = plant::cascade_state_space(gain, poles);
+    } catch (const std::exception& e) {
+      t.fail("list", e.what());
+    }
+    t.done();
+    s.mark_used("transfer_function");
+    s.mark_used("state_space");
+  } else if (tf) {
     Section t = s.child("transfer_function");
     plant::TransferFunction f{list(t, "numerator"), list(t, "denominator")};
     try {
@@ -217,6 +243,7 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
     }
     t.done();
     s.mark_used("state_space");
+    s.mark_used("poles");
   } else {
     Section m = s.child("state_space");
     const YAML::Node a = m.node_of("A");
@@ -239,6 +266,7 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
     lti.model.D = m.number("D", 0.0);
     m.done();
     s.mark_used("transfer_function");
+    s.mark_used("poles");
   }
   lti.input_delay_s = s.non_negative("input_delay_s", 0.0);
   if (s.has_child("output_disturbance")) {
@@ -491,10 +519,11 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   {
     Section s = top.child("trajectory");
     auto& t = c.trajectory;
-    const std::string ttype = s.choice("type", {"minimum_jerk", "constant_velocity", "sinusoid"}, nullptr);
+    const std::string ttype = s.choice("type", {"minimum_jerk", "constant_velocity", "sinusoid", "step"}, nullptr);
     const bool jerk = ttype == "minimum_jerk";
     t.type = jerk ? TrajectoryType::kMinimumJerk
              : ttype == "sinusoid" ? TrajectoryType::kSinusoid
+             : ttype == "step"     ? TrajectoryType::kStep
                                    : TrajectoryType::kConstantVelocity;
     t.start_m = s.number("start_m", 0.0);
     std::string extent_key;
@@ -511,11 +540,17 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       t.duration_s = s.positive("duration_s");
       extent_key = "duration_s";
       extent = t.velocity_m_s * t.duration_s;
-    } else {
+    } else if (t.type == TrajectoryType::kSinusoid) {
       t.amplitude = s.number("amplitude");  // start_m is the offset
       t.duration_s = s.positive("period_s");
       t.phase_rad = s.number("phase_rad", 0.0);
       extent_key = "amplitude";
+    } else {
+      t.amplitude = s.number("amplitude");  // the step's size
+      t.step_time_s = s.non_negative("step_time_s", 0.0);
+      t.duration_s = s.positive("duration_s");
+      extent_key = "amplitude";
+      extent = t.amplitude;
     }
     double lo = std::min(t.start_m, t.start_m + extent);
     double hi = std::max(t.start_m, t.start_m + extent);
@@ -530,6 +565,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
     }
     const std::string period_key = jerk ? "move_time_s" : t.type == TrajectoryType::kSinusoid ? "period_s" : "duration_s";
+    if (t.type == TrajectoryType::kStep && t.step_time_s >= t.duration_s) s.fail("step_time_s", "must lie within the trial");
     if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
     if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
     s.done();
@@ -553,13 +589,14 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   {
     Section s = top.child("learning");
     const std::string law =
-        s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control"}, nullptr);
+        s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control", "predictive_ilc"}, nullptr);
     auto& l = c.learning;
     l.law = law == "none" ? LearningLaw::kNone
             : law == "p_type_ilc" ? LearningLaw::kPTypeIlc
             : law == "rbf" ? LearningLaw::kRbf
             : law == "rbf_ilc" ? LearningLaw::kRbfIlc
-                               : LearningLaw::kRepetitiveControl;
+            : law == "repetitive_control" ? LearningLaw::kRepetitiveControl
+                                          : LearningLaw::kPredictiveIlc;
     if (l.has_ilc()) {
       l.gain = s.number("gain");
       l.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
@@ -568,6 +605,26 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       l.target = s.choice("target", {"reference", "feedforward"}, &dflt_target) == "reference"
                      ? LearningTarget::kReference
                      : LearningTarget::kFeedforward;
+    }
+    if (l.law == LearningLaw::kPredictiveIlc) {
+      l.target = LearningTarget::kFeedforward;
+      if (c.plant.type != PlantType::kLti) s.fail("law", "predictive ILC needs an LTI plant (plant.type: lti)");
+      Section r = s.child("predictive");
+      auto& pr = l.predictive;
+      pr.horizon = static_cast<int>(r.integer("horizon"));
+      if (pr.horizon < 1) r.fail("horizon", "must be >= 1");
+      pr.gamma = r.positive("gamma");
+      const std::string dflt_solver = "dense";
+      pr.riccati = r.choice("solver", {"dense", "riccati"}, &dflt_solver) == "riccati";
+      pr.observer_gain = r.non_negative("observer_gain", 0.0);
+      if (r.has_child("nominal_model")) {
+        Section m = r.child("nominal_model");
+        read_lti(m, pr.nominal, c.sample_time_s);
+        m.done();
+      } else {
+        pr.nominal = c.plant.lti;  // the exact model
+      }
+      r.done();
     }
     if (l.law == LearningLaw::kRepetitiveControl) {
       l.target = LearningTarget::kFeedforward;

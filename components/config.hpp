@@ -60,7 +60,7 @@ struct ControllerConfig {
   int publish_estimates_every = 25;                     // samples between ParameterEstimates
 };
 
-enum class TrajectoryType { kMinimumJerk, kConstantVelocity, kSinusoid };
+enum class TrajectoryType { kMinimumJerk, kConstantVelocity, kSinusoid, kStep };
 
 struct TrajectoryConfig {
   TrajectoryType type = TrajectoryType::kMinimumJerk;
@@ -75,6 +75,8 @@ struct TrajectoryConfig {
   // sinusoid: offset + amplitude sin(2 pi t / period + phase), one period per trial
   double amplitude = 0.0;
   double phase_rad = 0.0;
+  // step: start_m until step_time_s, start_m + amplitude from then on, for duration_s
+  double step_time_s = 0.0;
 };
 
 enum class Task { kTrack, kIdentifyRipple };
@@ -88,7 +90,16 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc };
+
+// Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
+struct PredictiveConfig {
+  int horizon = 4;          // h
+  double gamma = 0.05;      // input weight
+  bool riccati = false;     // structured O(N) solve instead of the dense lifted inverse
+  LtiConfig nominal;        // the model the law is designed on (default: the plant's own)
+  double observer_gain = 0.0;  // > 0: the observer variant (6.21)-(6.23)
+};
 
 // What a trial-to-trial law adjusts: the reference (chapters 3, 4) or the input (5, 6).
 enum class LearningTarget { kReference, kFeedforward };
@@ -114,6 +125,7 @@ struct LearningConfig {
   LearningTarget target = LearningTarget::kReference;
   RbfConfig rbf;
   RepetitiveConfig rc;
+  PredictiveConfig predictive;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

@@ -26,6 +26,7 @@ void PlantRole::begin_trial(int /*trial*/) {
   if (reset_ || !started_) {
     if (pmlm_) pmlm_->reset(initial_);
     if (lti_) lti_->reset();
+    sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
   }
   started_ = true;
 }
@@ -92,9 +93,15 @@ std::vector<learning::TrajectoryPoint> desired_trajectory(const config::Experime
   std::vector<learning::TrajectoryPoint> out(static_cast<std::size_t>(cfg.samples_per_trial()));
   for (std::size_t k = 0; k < out.size(); ++k) {
     const double time_s = static_cast<double>(k) * cfg.sample_time_s;
-    out[k] = t.type == config::TrajectoryType::kMinimumJerk ? jerk.at(time_s)
-             : t.type == config::TrajectoryType::kSinusoid  ? wave.at(time_s)
-                                                             : jog.at(time_s);
+    switch (t.type) {
+      case config::TrajectoryType::kMinimumJerk: out[k] = jerk.at(time_s); break;
+      case config::TrajectoryType::kSinusoid: out[k] = wave.at(time_s); break;
+      case config::TrajectoryType::kConstantVelocity: out[k] = jog.at(time_s); break;
+      case config::TrajectoryType::kStep:  // a set-point (section 6.4), compared by sample index
+        out[k] = {t.start_m + (k >= static_cast<std::size_t>(std::lround(t.step_time_s / cfg.sample_time_s)) ? t.amplitude : 0.0),
+                  0.0, 0.0};
+        break;
+    }
   }
   return out;
 }

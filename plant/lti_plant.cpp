@@ -45,6 +45,42 @@ double SampledSignal::at(std::int64_t k, double time_s) const {
   return k < n ? samples[static_cast<Eigen::Index>(k)] : 0.0;
 }
 
+StateSpace cascade_state_space(double gain, const std::vector<PolePair>& poles) {
+  if (poles.empty()) fail("a cascade needs at least one pole");
+  if (!std::isfinite(gain) || gain == 0.0) fail("gain must be finite and non-zero");
+  Eigen::Index n = 0;
+  for (const auto& p : poles) {
+    if (!std::isfinite(p.real) || !std::isfinite(p.imag)) fail("poles must be finite");
+    n += p.imag == 0.0 ? 1 : 2;
+  }
+  StateSpace ss;
+  ss.A = Eigen::MatrixXd::Zero(n, n);
+  ss.B = Eigen::VectorXd::Zero(n);
+  ss.C = Eigen::RowVectorXd::Zero(n);
+  Eigen::Index at = 0, previous_output = -1;  // state that carries the previous section's output
+  for (const auto& p : poles) {
+    const Eigen::Index input_row = p.imag == 0.0 ? at : at + 1;
+    if (previous_output < 0) {
+      ss.B[input_row] = 1.0;
+    } else {
+      ss.A(input_row, previous_output) = 1.0;
+    }
+    if (p.imag == 0.0) {  // x' = p x + in, out = x
+      ss.A(at, at) = p.real;
+      previous_output = at;
+      at += 1;
+    } else {  // x1' = x2, x2' = -(re^2 + im^2) x1 + 2 re x2 + in, out = x1
+      ss.A(at, at + 1) = 1.0;
+      ss.A(at + 1, at) = -(p.real * p.real + p.imag * p.imag);
+      ss.A(at + 1, at + 1) = 2.0 * p.real;
+      previous_output = at;
+      at += 2;
+    }
+  }
+  ss.C[previous_output] = gain;
+  return ss;
+}
+
 StateSpace to_state_space(const TransferFunction& tf) {
   if (tf.denominator.empty()) fail("denominator must not be empty");
   if (!all_finite(tf.denominator) || !all_finite(tf.numerator)) fail("coefficients must be finite");

@@ -64,6 +64,15 @@ struct StateSpace {
 // an improper or all-zero numerator, or non-finite coefficients.
 StateSpace to_state_space(const TransferFunction& tf);
 
+// gain / prod(s - p) with no zeros, as a cascade of first-order sections (real poles) and
+// second-order sections (a complex pair given by one member): well scaled where the
+// companion form of a high-gain plant such as (6.45) has coefficients of 1e11.
+struct PolePair {
+  double real = 0.0;
+  double imag = 0.0;  // 0: a real pole
+};
+StateSpace cascade_state_space(double gain, const std::vector<PolePair>& poles);
+
 // A signal added to the plant, sample k at t_k = k h (k counted from the last reset):
 // of_time(t_k) if set, else samples[k] (zero past the end, or cyclic if periodic), else 0.
 // of_time must not allocate if step() is to stay allocation-free.

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <complex>
 
+#include "learning/lifted_model.hpp"
+#include "learning/predictive_ilc.hpp"
 #include "learning/repetitive_control.hpp"
 #include "plant/lti_plant.hpp"
 
@@ -60,11 +62,94 @@ ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg) {
   return r;
 }
 
+// The lifted map u(0..N-1) -> y(r..r+N-1) of an LTI plant (delay as states), r its
+// relative degree.
+learning::LiftedModel lifted_of(const config::LtiConfig& lti, const config::ExperimentConfig& cfg, int* r,
+                                double* first_markov = nullptr) {
+  plant::LtiPlantOptions o;
+  o.input_delay_s = lti.input_delay_s;
+  const plant::LtiPlant p(lti.model, cfg.sample_time_s, o);
+  const plant::StateSpace d = p.delay_free_realisation();
+  Eigen::VectorXd g(cfg.samples_per_trial());
+  p.markov_parameters(g);
+  int rel = 0;
+  while (rel < g.size() && std::abs(g[rel]) <= 1e-12 * g.cwiseAbs().maxCoeff()) ++rel;
+  if (r) *r = rel;
+  if (first_markov) *first_markov = rel < g.size() ? g[rel] : 0.0;
+  learning::LiftedModelOptions lo;
+  lo.relative_degree = rel;
+  return learning::LiftedModel::time_invariant(d.A, Eigen::MatrixXd(d.B), Eigen::MatrixXd(d.C),
+                                               Eigen::MatrixXd::Constant(1, 1, d.D), cfg.samples_per_trial() - rel, lo);
+}
+
+// Chapter 6: Theorem 6.1's closed-loop matrix E (6.24) on the nominal model, E = I - G L
+// with the true plant, and Theorem 6.2's admissible model error phi.
+ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) {
+  ConvergenceReport r;
+  r.applies = true;
+  const auto& pr = cfg.learning.predictive;
+  if (cfg.samples_per_trial() > 2001) {
+    r.warnings.push_back("trial longer than 2000 samples: the dense lifted check is skipped");
+    return r;
+  }
+  const auto nominal = lifted_of(pr.nominal, cfg, nullptr);
+  const auto truth = lifted_of(cfg.plant.lti, cfg, nullptr);
+  const learning::PredictiveIlc law(nominal, pr.horizon, pr.gamma);
+  const double rho_nominal = learning::spectral_radius(learning::closed_loop_matrix(nominal.G(), pr.horizon, pr.gamma));
+  const double rho_true = learning::spectral_radius(learning::closed_loop_matrix(truth.G(), law));
+  r.figures.push_back({"theorem 6.1 spectral radius of E (nominal)", rho_nominal, "(6.24) on the design model; < 1"});
+  r.figures.push_back({"spectral radius of I - G_plant L", rho_true, "the loop the run will have; < 1 required"});
+  const auto bound = learning::theorem_6_2_bound(nominal.G(), pr.horizon, pr.gamma, learning::MatrixNorm::kSpectral);
+  const double model_error = learning::matrix_norm(truth.G() - nominal.G(), learning::MatrixNorm::kSpectral);
+  r.figures.push_back({"||G_plant - G_nominal|| (spectral)", model_error, "the model error"});
+  r.figures.push_back({"theorem 6.2 admissible phi (spectral, with b)", bound.phi_upper_with_b,
+                       "sufficient: model error below it certifies convergence"});
+  r.converges = rho_true < 1.0;
+  if (model_error >= bound.phi_upper_with_b && r.converges) {
+    r.warnings.push_back("the model error exceeds theorem 6.2's bound: not certified, though E's spectrum converges");
+  }
+  return r;
+}
+
+// P-type ILC on the input of an LTI plant: the lifted error map I - K G (shift aligned);
+// lower triangular, so its spectral radius is |1 - K g_r|; its 2-norm < 1 is monotonic.
+ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) {
+  ConvergenceReport r;
+  r.applies = true;
+  if (cfg.plant.type != config::PlantType::kLti || cfg.learning.target != config::LearningTarget::kFeedforward ||
+      cfg.controller.feedback) {
+    r.applies = false;  // the closed loop of a nonlinear motor: not checked yet
+    return r;
+  }
+  int rel = 0;
+  double g_r = 0.0;
+  const auto lifted = lifted_of(cfg.plant.lti, cfg, &rel, &g_r);
+  if (cfg.learning.shift_steps != rel) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "shift_steps = %d but the plant's relative degree is %d: the law reads the wrong sample",
+                  cfg.learning.shift_steps, rel);
+    r.warnings.push_back(buf);
+  }
+  const double rho = std::abs(1.0 - cfg.learning.gain * g_r);
+  r.figures.push_back({"spectral radius |1 - K g_r|", rho, "lifted error map; < 1 required"});
+  if (cfg.samples_per_trial() <= 2001) {
+    const Eigen::MatrixXd E = Eigen::MatrixXd::Identity(lifted.G().rows(), lifted.G().cols()) - cfg.learning.gain * lifted.G();
+    r.figures.push_back({"||I - K G|| (spectral)", learning::matrix_norm(E, learning::MatrixNorm::kSpectral),
+                         "< 1: monotonic convergence"});
+  }
+  r.converges = rho < 1.0 && cfg.learning.shift_steps == rel;
+  return r;
+}
+
 }  // namespace
 
 ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) {
-  if (cfg.learning.law == config::LearningLaw::kRepetitiveControl) return check_repetitive(cfg);
-  return {};
+  switch (cfg.learning.law) {
+    case config::LearningLaw::kRepetitiveControl: return check_repetitive(cfg);
+    case config::LearningLaw::kPredictiveIlc: return check_predictive(cfg);
+    case config::LearningLaw::kPTypeIlc: return check_p_type(cfg);
+    default: return {};
+  }
 }
 
 }  // namespace iterum::supervisor

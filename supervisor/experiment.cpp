@@ -17,6 +17,34 @@ Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& o
                                       : learning::RepetitiveControl::delay_compensating(cfg.learning.rc.gain, period,
                                                                                         assumed));
   }
+  if (cfg.learning.law == config::LearningLaw::kPredictiveIlc) {
+    const auto& pr = cfg.learning.predictive;
+    plant::LtiPlantOptions o;
+    o.input_delay_s = pr.nominal.input_delay_s;
+    const plant::LtiPlant nominal(pr.nominal.model, cfg.sample_time_s, o);
+    const plant::StateSpace d = nominal.delay_free_realisation();  // discrete, delay as states
+    Eigen::VectorXd g(cfg.samples_per_trial());
+    nominal.markov_parameters(g);
+    relative_degree_ = 0;
+    while (relative_degree_ < g.size() && std::abs(g[relative_degree_]) <= 1e-12 * g.cwiseAbs().maxCoeff()) {
+      ++relative_degree_;
+    }
+    if (relative_degree_ == 0 || relative_degree_ >= cfg.samples_per_trial()) {
+      throw std::invalid_argument("predictive ILC: the nominal model's relative degree does not fit the trial");
+    }
+    learning::LiftedModelOptions lo;
+    lo.relative_degree = relative_degree_;
+    lo.build_dense = !pr.riccati;
+    lifted_.emplace(learning::LiftedModel::time_invariant(d.A, Eigen::MatrixXd(d.B), Eigen::MatrixXd(d.C),
+                                                          Eigen::MatrixXd::Constant(1, 1, d.D),
+                                                          cfg.samples_per_trial() - relative_degree_, lo));
+    const auto solver = pr.riccati ? learning::PredictiveIlcSolver::kRiccati : learning::PredictiveIlcSolver::kDense;
+    if (pr.observer_gain > 0) {
+      pilc_observer_.emplace(*lifted_, pr.horizon, pr.gamma, pr.observer_gain, solver);
+    } else {
+      pilc_.emplace(*lifted_, pr.horizon, pr.gamma, solver);
+    }
+  }
   issued_[0] = initial_update();
 }
 
@@ -83,6 +111,17 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
   } else if (ilc_) {
     u.feedforward_V.resize(n);  // the same law on the learned input
     status = ilc_->update(applied_feedforward(d), d.error_m(), u.feedforward_V);
+  } else if (pilc_ || pilc_observer_) {
+    // (6.20): u_{i+1} = u_i + L e_i on the lifted window; samples past it keep the last input.
+    const Eigen::Index len = n - relative_degree_;
+    const Eigen::VectorXd u_i = applied_feedforward(d).head(len);
+    const Eigen::VectorXd e_i = d.error_m().segment(relative_degree_, len);
+    Eigen::VectorXd next(len);
+    status = pilc_ ? pilc_->update(u_i, e_i, next) : pilc_observer_->update(u_i, e_i, next);
+    if (status == learning::UpdateStatus::kOk) {
+      u.feedforward_V = Eigen::VectorXd::Constant(n, next[len - 1]);
+      u.feedforward_V.head(len) = next;
+    }
   } else if (rc_) {
     // (5.3): u_{i+1} from u_{i-1}, e_{i-1} and e_i; e_i(1..T) are samples 1..N of the trial.
     const Eigen::Index t = n - 1;

@@ -12,6 +12,7 @@
 #include <map>
 
 #include "learning/p_type_ilc.hpp"
+#include "learning/predictive_ilc.hpp"
 #include "learning/repetitive_control.hpp"
 #include "supervisor/results.hpp"
 
@@ -46,6 +47,12 @@ class Experiment {
   std::optional<learning::RepetitiveControl> rc_;
   Eigen::VectorXd rc_input_two_back_, rc_error_two_back_;  // u_{i-1}, e_{i-1} of (5.3)
   std::map<int, roles::LearningUpdate> issued_;            // by the trial they were learned from
+  // Chapter 6: (6.20) on the lifted nominal model, precomputed once; the lifted window
+  // maps u(0..N-1) to y(r..r+N-1), r the relative degree.
+  std::optional<learning::LiftedModel> lifted_;
+  std::optional<learning::PredictiveIlc> pilc_;
+  std::optional<learning::PredictiveIlcObserver> pilc_observer_;
+  int relative_degree_ = 1;
   std::vector<TrialSummary> trials_;
 };
 

@@ -17,11 +17,14 @@ add_executable(unit_tests
   thesis_ch2_test.cpp
   thesis_ch3_test.cpp
   thesis_ch5_test.cpp
+  thesis_ch6_test.cpp
   results_test.cpp
   ripple_spectrum_test.cpp
   measurement_noise_test.cpp
   lti_plant_test.cpp
   repetitive_control_test.cpp
+  lifted_model_test.cpp
+  predictive_ilc_test.cpp
   rbf_network_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -298,4 +300,17 @@ TEST(LtiPlant, RejectsInvalidModelsLoudly) {
   LtiPlantOptions bad_samples;
   bad_samples.input_disturbance.samples = Eigen::VectorXd::Constant(2, nan);
   EXPECT_THROW(LtiPlant(kFirstOrder, 0.1, bad_samples), std::invalid_argument);
+}
+
+TEST(CascadeStateSpace, MatchesTheTransferFunctionOfSection6_4) {
+  // (6.45): 2.144e11 / ((s + 125)(s + 1138)((s + 383)^2 + 1135^2)): DC gain and poles.
+  const auto ss = iterum::plant::cascade_state_space(2.144e11, {{-125, 0}, {-1138, 0}, {-383, 1135}});
+  ASSERT_EQ(ss.A.rows(), 4);
+  const double dc = -(ss.C * ss.A.inverse() * ss.B)(0) + ss.D;
+  EXPECT_NEAR(dc, 2.144e11 / (125.0 * 1138.0 * (383.0 * 383.0 + 1135.0 * 1135.0)), 1e-12);
+  const Eigen::VectorXcd eig = ss.A.eigenvalues();
+  double re_sum = 0;
+  for (Eigen::Index i = 0; i < eig.size(); ++i) re_sum += eig[i].real();
+  EXPECT_NEAR(re_sum, -125 - 1138 - 2 * 383, 1e-6);
+  EXPECT_THROW(iterum::plant::cascade_state_space(1.0, {}), std::invalid_argument);
 }

@@ -4,7 +4,7 @@
 # supervisor (ILC), in the controller (online RBF, RLS with a noisy plant), and both.
 source "$(dirname "$0")/lib.sh"
 strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
-for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust; do
+for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
   iterum run "$cfg" --mode inprocess --out "$WORK/$name-in" "${args[@]}" > "$WORK/$name-in.log"
@@ -16,7 +16,7 @@ for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robus
   diff <(strip "$WORK/$name-in/summary.json") <(strip "$WORK/$name-dist/summary.json") || fail "$name: summary.json differs"
   grep -q '"mode": "distributed"' "$WORK/$name-dist/summary.json" || fail "distributed summary does not say so"
   [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -eq 3 ] || fail "expected 3 trials"
-  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -gt 400 ] || fail "expected the whole trial per sample"
+  [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -gt 200 ] || fail "expected the whole trial per sample"
   if [ -f "$WORK/$name-in/estimates_001.csv" ]; then
     cmp "$WORK/$name-in/estimates_003.csv" "$WORK/$name-dist/estimates_003.csv" || fail "$name: estimates differ"
   fi

@@ -1,0 +1,36 @@
+# Thesis section 6.4, injection-moulding ram (6.45): pure P-type ILC on the input, gain 0.5 (Figures 6.5-6.7);
+# scenario: model error: the law is designed on the nominal (6.46) (Figure 6.2).
+# Note: the P-type uses no model, so this scenario equals the one without model error.
+
+experiment:
+  name: ch6_pure_ilc_model_error
+  trials: 20
+  timing: lockstep
+  sample_time_s: 0.005       # section 6.4: T = 0.005 s, zero-order hold
+  output_unit: "1"
+
+plant:
+  type: lti
+  poles:                     # (6.45): 2.144e11 / ((s + 125)(s + 1138)((s + 383)^2 + 1135^2))
+    gain: 2.144e11
+    list: [-125, -1138, [-383, 1135]]
+  reset_between_trials: true  # cycle-to-cycle learning from the same initial state
+
+controller:
+  type: none                 # pure feedforward learning (Remark 6.1)
+
+trajectory:
+  type: step                 # thesis silent; a unit set-point from rest, y_d = 1 from the first sample on
+  start_m: 0
+  amplitude: 1
+  step_time_s: 0.005
+  duration_s: 1.0            # N = 200 samples: one period of sin(0.0314 t)
+
+learning:
+  law: p_type_ilc
+  target: feedforward        # the input, as the predictive law
+  gain: 0.5                  # Figures 6.5-6.7
+  shift_steps: 1             # aligned with the plant's relative degree (1 after ZOH)
+
+dds:
+  domain_id: 0
