@@ -25,6 +25,8 @@ add_executable(unit_tests
   repetitive_control_test.cpp
   lifted_model_test.cpp
   predictive_ilc_test.cpp
+  lpm_plant_test.cpp
+  pid_autotuner_test.cpp
   rbf_network_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,174 @@
+#include "learning/pid_autotuner.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace iterum::learning {
+namespace {
+
+// exp(M) by scaling and squaring with a Taylor series; for the small, well-scaled
+// matrices here (norm halved to <= 0.5, 20 terms) the truncation error is < 1e-22.
+Eigen::Matrix4d expm(const Eigen::Matrix4d& m) {
+  int squarings = 0;
+  double norm = m.cwiseAbs().rowwise().sum().maxCoeff();
+  while (norm > 0.5) {
+    norm /= 2.0;
+    ++squarings;
+  }
+  const Eigen::Matrix4d x = m / std::ldexp(1.0, squarings);
+  Eigen::Matrix4d term = Eigen::Matrix4d::Identity(), sum = Eigen::Matrix4d::Identity();
+  for (int k = 1; k <= 20; ++k) {
+    term = (term * x / k).eval();
+    sum += term;
+  }
+  for (int s = 0; s < squarings; ++s) sum = (sum * sum).eval();
+  return sum;
+}
+
+void require_positive(double v, const char* what) {
+  if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive and finite");
+}
+
+}  // namespace
+
+EstimatorFilter::EstimatorFilter(double wn, double zeta, double h) {
+  require_positive(wn, "EstimatorFilter: natural frequency");
+  require_positive(zeta, "EstimatorFilter: damping ratio");
+  require_positive(h, "EstimatorFilter: sample time");
+  // ż0 = z1, ż1 = z2, ż2 = -ω² z1 - 2ζω z2 + ω² u: z1 = H_f u (thesis (4.16)), z0 its
+  // integral, z2 its derivative. Exact ZOH: exp([[A B];[0 0]] h) = [[A_d B_d];[0 1]].
+  Eigen::Matrix4d aug = Eigen::Matrix4d::Zero();
+  aug(0, 1) = 1.0;
+  aug(1, 2) = 1.0;
+  aug(2, 1) = -wn * wn;
+  aug(2, 2) = -2.0 * zeta * wn;
+  aug(2, 3) = wn * wn;
+  const Eigen::Matrix4d e = expm(aug * h);
+  ad_ = e.topLeftCorner<3, 3>();
+  bd_ = e.topRightCorner<3, 1>();
+}
+
+PidAutotuner::PidAutotuner(const PidAutotunerConfig& config)
+    : cfg_(config),
+      prototype_(config.filter_natural_frequency_rad_s, config.filter_damping_ratio, config.sample_time_s) {
+  if (!(cfg_.max_condition_number >= 1.0)) throw std::invalid_argument("PidAutotuner: condition limit must be >= 1");
+}
+
+PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
+                               const Eigen::Ref<const Eigen::VectorXd>& delta_u_V) const {
+  return fit(e_um, delta_u_V, 0, e_um.size());
+}
+
+PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
+                               const Eigen::Ref<const Eigen::VectorXd>& delta_u_V, Eigen::Index first,
+                               Eigen::Index count) const {
+  PidFitResult r;
+  const Eigen::Index n = e_um.size();
+  if (delta_u_V.size() != n) {
+    r.status = PidFitStatus::kSizeMismatch;
+    return r;
+  }
+  if (first < 0 || count <= 0 || first + count > n) {
+    r.status = PidFitStatus::kEmptyWindow;
+    return r;
+  }
+  if (!e_um.head(first + count).allFinite() || !delta_u_V.head(first + count).allFinite()) {
+    r.status = PidFitStatus::kNonFinite;
+    return r;
+  }
+  const double h = cfg_.sample_time_s;
+  const bool sampled = cfg_.regressor_form == RegressorForm::kSampledPid;
+
+  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); called twice
+  // (normal equations, then residual) so nothing of length N is stored.
+  EstimatorFilter fe = prototype_, fi = prototype_, fd = prototype_, fu = prototype_;
+  double integral_um_s = 0.0, previous_e_um = 0.0;
+  auto begin_pass = [&]() {
+    fe.reset();
+    fi.reset();
+    fd.reset();
+    fu.reset();
+    integral_um_s = 0.0;
+    previous_e_um = 0.0;
+  };
+  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) {
+    const double e = e_um[k];
+    fe.update(e);
+    fu.update(delta_u_V[k]);
+    if (sampled) {
+      integral_um_s += h * e;
+      const double diff_um_s = k > 0 ? (e - previous_e_um) / h : 0.0;
+      previous_e_um = e;
+      fi.update(integral_um_s);
+      fd.update(diff_um_s);
+      phi << fe.output(), fi.output(), fd.output();
+    } else {
+      phi << fe.output(), fe.integral(), fe.derivative();  // (4.10)
+    }
+    return fu.output();  // Δu_f of (4.8)
+  };
+
+  Eigen::Matrix3d ptp = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d ptu = Eigen::Vector3d::Zero();
+  double utu = 0.0;
+  Eigen::Vector3d phi;
+  begin_pass();
+  for (Eigen::Index k = 0; k < first + count; ++k) {
+    const double u = regressor(k, phi);
+    if (k < first) continue;
+    ptp.noalias() += phi * phi.transpose();
+    ptu += phi * u;
+    utu += u * u;
+  }
+  r.samples_used = count;
+  r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
+
+  // (4.12) with column equilibration: θ = D (D ΦᵀΦ D)⁻¹ D ΦᵀU, D = diag(ΦᵀΦ)^-1/2.
+  const Eigen::Vector3d diag = ptp.diagonal();
+  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
+    r.status = PidFitStatus::kIllConditioned;
+    r.condition_number = std::numeric_limits<double>::infinity();
+    return r;
+  }
+  const Eigen::Vector3d d = diag.cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix3d scaled = d.asDiagonal() * ptp * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scaled, Eigen::EigenvaluesOnly);
+  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(2);
+  r.condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!(r.condition_number <= cfg_.max_condition_number)) {
+    r.status = PidFitStatus::kIllConditioned;
+    return r;
+  }
+  const Eigen::Vector3d theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
+  if (!theta.allFinite()) {
+    r.status = PidFitStatus::kIllConditioned;
+    return r;
+  }
+
+  double sum_sq = 0.0;
+  begin_pass();
+  for (Eigen::Index k = 0; k < first + count; ++k) {
+    const double u = regressor(k, phi);
+    if (k < first) continue;
+    const double res = u - phi.dot(theta);
+    sum_sq += res * res;
+  }
+  r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
+  r.pid2 = {theta(0), theta(1), theta(2)};
+  r.status = PidFitStatus::kOk;
+  return r;
+}
+
+FinalPid combine_pid1_pid2(const PidTheta& pid1, const PidTheta& pid2) {
+  FinalPid f;
+  f.gains = {pid1.kp_V_per_um + pid2.kp_V_per_um, pid1.ki_V_per_um_s + pid2.ki_V_per_um_s,
+             pid1.kd_V_s_per_um + pid2.kd_V_s_per_um};  // (4.13)
+  const bool negative = f.gains.kp_V_per_um < 0.0 || f.gains.ki_V_per_um_s < 0.0 || f.gains.kd_V_s_per_um < 0.0;
+  f.status = negative ? FinalPidStatus::kNegativeGain : FinalPidStatus::kOk;
+  return f;
+}
+
+}  // namespace iterum::learning
