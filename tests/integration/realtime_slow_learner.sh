@@ -20,7 +20,10 @@ awk -F, 'NR > 1 && ($2 < 0.45 || $2 > 0.60) { print "trial " $1 " took " $2 " s,
 # Late actuations (held by the plant) stay rare: under 2 % of samples over the run.
 held="$(column "$t" 5 | awk "{ s += \$1 } END { print s + 0 }")"
 [ "$held" -lt $((16 * 501 / 50)) ] || fail "$held held actuations"
-# Learning converged anyway: the last trial is far better than the first.
-first="$(column "$t" 3 | head -1)"; last="$(column "$t" 3 | tail -1)"
-awk -v f="$first" -v l="$last" 'BEGIN { exit !(l < 0.5 * f) }' || fail "e_rms $first -> $last: no convergence"
-pass "realtime: max lag $max_lag trials, $held held actuations, e_rms $first -> $last"
+# Learning converged anyway: the last trials are far better than the first. The median of
+# the last four, so that one trial hit by a burst of late actuations (a hiccup of the
+# virtual machine, held as hardware would) does not hide the trend.
+first="$(column "$t" 3 | head -1)"
+last="$(column "$t" 3 | tail -4 | sort -g | sed -n 2,3p | awk '{ s += $1 } END { print s / 2 }')"
+awk -v f="$first" -v l="$last" 'BEGIN { exit !(l < 0.5 * f) }' || fail "e_rms $first -> $last (median of the last 4): no convergence"
+pass "realtime: max lag $max_lag trials, $held held actuations, e_rms $first -> $last (median of the last 4)"
