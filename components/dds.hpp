@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -67,11 +68,15 @@ class Reader {
  public:
   Reader() = default;
   explicit Reader(eprosima::fastdds::dds::DataReader* r) : r_(r) {}
-  // Takes the next valid sample, if any, without blocking.
-  bool take(Msg& m) {
+  // Takes the next valid sample, if any, without blocking; *received_ns (if given) is when
+  // it reached this participant, on the system clock (CLOCK_REALTIME), in nanoseconds.
+  bool take(Msg& m, std::int64_t* received_ns = nullptr) {
     eprosima::fastdds::dds::SampleInfo info;
     while (r_->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return true;
+      if (info.valid_data) {
+        if (received_ns) *received_ns = info.reception_timestamp.to_ns();
+        return true;
+      }
     }
     return false;
   }

@@ -2,6 +2,8 @@
 
 #include <time.h>
 
+#include <cstdint>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -270,20 +272,32 @@ int run_plant_node(const NodeOptions& opt) {
           u = a.control_V();
         } else {
           add_ns(tick, period_ns);  // deadline of this step = next tick
+          // The deadline on the system clock too: DDS stamps receptions with it, so an
+          // actuation that arrived in time counts as in time even when this thread was
+          // scheduled late (the simulated drive would have latched it on arrival).
+          timespec mono{}, real{};
+          clock_gettime(CLOCK_MONOTONIC, &mono);
+          clock_gettime(CLOCK_REALTIME, &real);
+          const auto deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
+                                        static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
           bool got = false;
-          for (;;) {
-            while (act_r.take(a)) {
-              if (accept(a)) {
+          std::int64_t received_ns = 0;
+          for (bool last_look = false;;) {
+            while (act_r.take(a, &received_ns)) {
+              if (accept(a) && (!last_look || received_ns <= deadline_real_ns)) {
                 got = true;
                 break;
               }
               ++dropped;  // late actuation of an earlier step: too late to apply
             }
-            if (got || stop.load()) break;
+            if (got || stop.load() || last_look) break;
             timespec now{};
             clock_gettime(CLOCK_MONOTONIC, &now);
             const double left = ts_seconds(tick) - ts_seconds(now);
-            if (left <= 0) break;
+            if (left <= 0) {
+              last_look = true;  // one more look: what arrived before the deadline still counts
+              continue;
+            }
             act_r.wait(left);
           }
           if (stop.load()) throw Interrupted{};
