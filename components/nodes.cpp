@@ -172,7 +172,7 @@ bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
 }
 
 template <class Body>
-int run_node(const char* role, const NodeOptions& opt, Body body) {
+int run_node(const char* role, Body body) {
   std::uint64_t dropped = 0;
   try {
     body(dropped);
@@ -186,7 +186,6 @@ int run_node(const char* role, const NodeOptions& opt, Body body) {
     std::fprintf(stderr, "iterum %s: %s\n", role, e.what());
     return kExitFailure;
   }
-  (void)opt;
 }
 
 void sleep_until(const timespec& t) {
@@ -207,7 +206,7 @@ double ts_seconds(const timespec& t) { return static_cast<double>(t.tv_sec) + 1e
 // Plant: in lockstep, steps when the actuation of the previous step arrives; in real
 // time, steps on the wall clock and holds the last input when an actuation is late.
 int run_plant_node(const NodeOptions& opt) {
-  return run_node("plant", opt, [&](std::uint64_t& dropped) {
+  return run_node("plant", [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
@@ -335,7 +334,7 @@ int run_plant_node(const NodeOptions& opt) {
 // and applies the learning update for the next trial (lockstep: waits for it; real time:
 // takes the newest that has arrived).
 int run_controller_node(const NodeOptions& opt) {
-  return run_node("controller", opt, [&](std::uint64_t& dropped) {
+  return run_node("controller", [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
@@ -439,7 +438,7 @@ int run_controller_node(const NodeOptions& opt) {
 
 // Supervisor: owns the run (RunControl), learns between trials, writes the results.
 int run_supervisor_node(const NodeOptions& opt) {
-  return run_node("supervisor", opt, [&](std::uint64_t& dropped) {
+  return run_node("supervisor", [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     const auto t_start = Clock::now();
