@@ -365,7 +365,8 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     Section s = top.child("experiment");
     c.name = s.text("name");
     const std::string dflt_task = "track";
-    c.task = s.choice("task", {"track", "identify_ripple"}, &dflt_task) == "track" ? Task::kTrack : Task::kIdentifyRipple;
+    const std::string task = s.choice("task", {"track", "identify_ripple", "tune_pid"}, &dflt_task);
+    c.task = task == "track" ? Task::kTrack : task == "identify_ripple" ? Task::kIdentifyRipple : Task::kTunePid;
     c.trials = static_cast<int>(s.integer("trials"));
     if (c.trials < 1 || c.trials > 100000) s.fail("trials", "must be between 1 and 100000");
     c.timing = s.choice("timing", {"lockstep", "realtime"}, nullptr) == "lockstep" ? TimingMode::kLockstep
@@ -378,9 +379,32 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("plant");
-    const bool pmlm = s.choice("type", {"pmlm", "lti"}, nullptr) == "pmlm";
-    c.plant.type = pmlm ? PlantType::kPmlm : PlantType::kLti;
-    if (pmlm) {
+    const std::string ptype = s.choice("type", {"pmlm", "lti", "lpm"}, nullptr);
+    const bool pmlm = ptype == "pmlm";
+    c.plant.type = pmlm ? PlantType::kPmlm : ptype == "lti" ? PlantType::kLti : PlantType::kLpm;
+    if (c.plant.type == PlantType::kLpm) {
+      // (4.14): M x'' = -c x' + k_u u - f_fric(x') - f_ripple(x), Table 4.1's stage
+      auto& q = c.plant.lpm;
+      q.mass_kg = s.positive("mass_kg");
+      q.damping_N_s_per_m = s.non_negative("damping_N_s_per_m", 0.0);
+      q.force_gain_N_per_V = s.positive("force_gain_N_per_V");
+      q.travel_m = s.positive("travel_m");
+      c.plant.travel_m = q.travel_m;
+      if (s.has_child("friction")) {
+        Section f = s.child("friction");
+        q.coulomb_friction_N = f.non_negative("coulomb_N", 0.0);
+        q.viscous_friction_N_s_per_m = f.non_negative("viscous_N_s_per_m", 0.0);
+        f.done();
+      }
+      if (s.has_child("ripple")) {
+        Section r = s.child("ripple");
+        q.ripple_amplitude_N = r.number("amplitude_N");
+        q.ripple_period_m = r.positive("period_m");
+        r.done();
+      } else {
+        q.ripple_amplitude_N = 0.0;
+      }
+    } else if (pmlm) {
       auto& p = c.plant.pmlm;
       p.force_constant_N_per_A = s.positive("force_constant_N_per_A");
       p.resistance_ohm = s.positive("resistance_ohm");

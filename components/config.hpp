@@ -11,6 +11,7 @@
 #include "learning/adaptive_ripple_feedforward.hpp"
 #include "learning/inverse_model_feedforward.hpp"
 #include "learning/pid_controller.hpp"
+#include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
@@ -24,7 +25,7 @@ class ConfigError : public std::runtime_error {
 
 enum class TimingMode { kLockstep, kRealtime };
 
-enum class PlantType { kPmlm, kLti };
+enum class PlantType { kPmlm, kLti, kLpm };
 
 // An LTI plant of chapters 5-6: transfer function or state space, optional input delay.
 struct LtiConfig {
@@ -38,6 +39,7 @@ struct PlantConfig {
   PlantType type = PlantType::kPmlm;
   plant::PmlmParameters pmlm;
   LtiConfig lti;
+  plant::LpmParameters lpm;  // (4.14); its own noise is unused: measurement_noise below
   double travel_m = 0.0;  // usable length of travel
   int substeps = 1;       // RK4 steps per sample period
   plant::PmlmState initial_state;
@@ -79,7 +81,7 @@ struct TrajectoryConfig {
   double step_time_s = 0.0;
 };
 
-enum class Task { kTrack, kIdentifyRipple };
+enum class Task { kTrack, kIdentifyRipple, kTunePid };
 
 // Section 2.3: spectrum of the control signal against position.
 struct IdentificationConfig {

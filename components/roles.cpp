@@ -15,6 +15,9 @@ PlantRole::PlantRole(const config::ExperimentConfig& cfg)
   if (cfg.plant.type == config::PlantType::kPmlm) {
     pmlm_.emplace(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps);
     pmlm_->reset(initial_);
+  } else if (cfg.plant.type == config::PlantType::kLpm) {
+    lpm_.emplace(cfg.plant.lpm, cfg.sample_time_s, cfg.plant.substeps);
+    lpm_->reset({initial_.position_m, initial_.velocity_m_s});
   } else {
     plant::LtiPlantOptions o;
     o.input_delay_s = cfg.plant.lti.input_delay_s;
@@ -25,6 +28,7 @@ PlantRole::PlantRole(const config::ExperimentConfig& cfg)
 void PlantRole::begin_trial(int /*trial*/) {
   if (reset_ || !started_) {
     if (pmlm_) pmlm_->reset(initial_);
+    if (lpm_) lpm_->reset({initial_.position_m, initial_.velocity_m_s});
     if (lti_) lti_->reset();
     sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
   }
@@ -32,7 +36,7 @@ void PlantRole::begin_trial(int /*trial*/) {
 }
 
 double PlantRole::measure_m() {
-  const double truth = pmlm_ ? pmlm_->position_m() : lti_->output();
+  const double truth = pmlm_ ? pmlm_->position_m() : lpm_ ? lpm_->position_m() : lti_->output();
   // d(t) at the run's time: a repetitive disturbance need not repeat with the trial.
   const double d = disturbance_amplitude_ == 0.0
                        ? 0.0
@@ -43,6 +47,8 @@ double PlantRole::measure_m() {
 void PlantRole::apply(double control_V) {
   if (pmlm_) {
     pmlm_->step(control_V);
+  } else if (lpm_) {
+    lpm_->step(control_V);
   } else {
     lti_->step(control_V);
   }

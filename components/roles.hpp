@@ -12,6 +12,7 @@
 #include "learning/pid_controller.hpp"
 #include "learning/rbf_network.hpp"
 #include "learning/trajectory.hpp"
+#include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
@@ -60,6 +61,7 @@ class PlantRole {
  private:
   std::optional<plant::PmlmPlant> pmlm_;
   std::optional<plant::LtiPlant> lti_;
+  std::optional<plant::LpmPlant> lpm_;
   plant::MeasurementNoise noise_;
   plant::PmlmState initial_;
   double disturbance_amplitude_ = 0.0, disturbance_rad_s_ = 0.0, sample_time_s_ = 0.0;

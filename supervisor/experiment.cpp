@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "supervisor/identification.hpp"
+#include "supervisor/tuning.hpp"
 
 namespace iterum::supervisor {
 
@@ -86,6 +87,13 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
     }
     std::fprintf(progress_, "\n");
     std::fflush(progress_);
+  }
+  if (cfg_.task == config::Task::kTunePid && d.trial == cfg_.trials) {
+    const std::string line = write_tuning(writer_ ? writer_->dir() : "", tune_pid(cfg_, d));
+    if (progress_) {
+      std::fprintf(progress_, "%s\n", line.c_str());
+      std::fflush(progress_);
+    }
   }
   if (cfg_.task == config::Task::kIdentifyRipple) {
     const std::string line =
