@@ -50,6 +50,7 @@ target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- configuration and roles (no DDS) -------------------------------------------------
 add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp
+                        supervisor/report.cpp
                         supervisor/inprocess.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})

@@ -18,6 +18,7 @@ ITERUM_PACKAGES=(
   libyaml-cpp-dev      # experiment configs (with line numbers for errors)
   libcli11-dev         # command line of the iterum binary
   nlohmann-json3-dev   # summary.json
+  gnuplot-nox          # the plots of every run's report (a run without it only warns)
   libgtest-dev         # unit and integration tests
   libgmock-dev
   libbenchmark-dev     # bench target

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "supervisor/identification.hpp"
+#include "supervisor/report.hpp"
 #include "supervisor/tuning.hpp"
 
 namespace iterum::supervisor {
@@ -159,7 +160,10 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
 }
 
 void Experiment::finish(const std::string& mode, double wall_time_s, const std::string& status) {
-  if (writer_) writer_->write_summary(mode, wall_time_s, status);
+  if (!writer_) return;
+  writer_->write_summary(mode, wall_time_s, status);
+  // Plots and report.md/html from the files just written; a missing gnuplot only warns.
+  write_report(writer_->dir());
 }
 
 }  // namespace iterum::supervisor

@@ -1,0 +1,50 @@
+// The per-run report: plots (gnuplot, PNG and SVG) and report.md / report.html, written
+// into a finished (or interrupted) results directory from the files already in it.
+//
+// Plots need gnuplot on the machine (Debian: gnuplot-nox). Without it the report is
+// written without plots and one warning line says so: a report never fails a run.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace iterum::supervisor {
+
+// One figure of the thesis next to ours (REPRODUCTION.md's rows), e.g. {"e_max, trial 20", 1.5, 1.5066, "um"}.
+struct ThesisFigure {
+  std::string label;
+  double thesis = 0.0;
+  double ours = 0.0;
+  std::string unit;  // shown as is; optional
+};
+
+struct ReportInputs {
+  // Each empty field is taken from the directory's summary.json (the unit, failing that,
+  // from trial_NNN.csv's header).
+  std::string experiment;
+  std::string config_file;
+  std::string mode;    // "distributed", "inprocess"
+  std::string timing;  // "lockstep", "realtime"
+  std::string unit;    // "um", "mm", "m" or "1"
+  std::vector<ThesisFigure> thesis_figures;
+  // A name looked up on PATH, or a path. Never passed to a shell.
+  std::string gnuplot_executable = "gnuplot";
+  std::FILE* warnings = stderr;  // one line per warning; nullptr: silent
+};
+
+struct ReportStatus {
+  bool written = false;               // report.md and report.html are on disk
+  bool plotted = false;               // gnuplot ran and produced every plot it was asked for
+  std::vector<std::string> plots;     // plot files written, relative to the results directory
+  std::vector<std::string> warnings;  // also printed, one line each, on ReportInputs::warnings
+};
+
+// Writes into `results_dir`: report.gp (the gnuplot script; `cd DIR && gnuplot report.gp`
+// redraws every plot), convergence / tracking_error / learned_signals / estimates .png and
+// .svg (those the data allows), report.md and report.html (PNGs embedded, stands alone).
+// Every file is written whole (temporary name, then rename). Never throws: a problem is a
+// warning in the returned status.
+ReportStatus write_report(const std::string& results_dir, const ReportInputs& in = {});
+
+}  // namespace iterum::supervisor
