@@ -69,3 +69,10 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Benchmarks (BENCHMARKS.md): `cmake --build build --target bench` builds and runs them.
+add_subdirectory(bench)
+add_custom_target(bench
+  COMMAND learning_updates_bench --benchmark_repetitions=5 --benchmark_min_time=0.2
+  DEPENDS learning_updates_bench
+  USES_TERMINAL)

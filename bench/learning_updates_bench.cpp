@@ -1,0 +1,551 @@
+// Issue 8, "learning updates per trial length": the per-trial computation of every
+// learning law, for trial lengths N = 200, 2000, 15000 and 60000 samples, with the memory it
+// needs. Method, how to run and the figures: BENCHMARKS.md.
+//
+// What is timed (one benchmark iteration = one trial's learning):
+//   PType/update             PTypeIlc::update (3.8), gain 0.5, shift 1
+//   RBF/adapt_trial          RbfNetwork::adapt_trial (3.6) summed over a recorded trial, L = 101
+//   RBF/online_trial         N x (output_at_sample_m + adapt_at_sample): the online variant's
+//                            per-sample work over one trial (it runs in the servo loop)
+//   RC/update                RepetitiveControl::update (5.3), period T = N, N-bar = N/2
+//   PILC_riccati/construct   LiftedModel (no dense G) + PredictiveIlc(kRiccati): once per run
+//   PILC_riccati/update      PredictiveIlc::update (6.20), h = 4, gamma = 0.05, ram (6.45)
+//   PILC_dense/construct     LiftedModel with dense G + PredictiveIlc(kDense); N <= 2000 only
+//   PILC_dense/update        the same law's update (an N x N matrix-vector product)
+//
+// Memory. Before the benchmarks run, every law's objects are built once on their own and
+// the growth of the process' resident set is read from /proc/self/status:
+//   setup_peak_bytes = VmHWM after the build - VmRSS before it, with the high-water mark
+//                      reset to the current RSS just before the build (echo 5 >
+//                      /proc/self/clear_refs): the peak while constructing (for dense
+//                      predictive ILC this includes G, a G'G + gamma I and its factor);
+//   resident_bytes   = VmRSS with the objects alive, after one update - VmRSS before: what
+//                      the law keeps between trials.
+// "Objects" are the law and the trial vectors it reads and writes (input, error, next).
+// glibc's mmap threshold is fixed at 64 KiB (mallopt), so every large block is fresh
+// mmapped memory that is counted when touched and returned when freed; blocks below
+// 64 KiB may reuse freed heap and be under-counted by that much at most.
+// The figures are attached to each benchmark as counters (constant over repetitions).
+//
+// Startup check: Riccati == dense to 1e-9 relative at N = 2000 (the unit tests check
+// N = 200), on a random error and on the unit step's error; exit 1 if it fails.
+//
+// After the run a Markdown table of medians (over --benchmark_repetitions) is printed with
+// the ratios of BENCHMARKS.md, all from this run. Defaults when not given on the command
+// line: --benchmark_repetitions=5 --benchmark_min_time=0.2.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "learning/lifted_model.hpp"
+#include "learning/p_type_ilc.hpp"
+#include "learning/predictive_ilc.hpp"
+#include "learning/rbf_network.hpp"
+#include "learning/repetitive_control.hpp"
+#include "plant/lti_plant.hpp"
+
+namespace {
+
+using namespace iterum;
+using Eigen::VectorXd;
+
+constexpr double kSamplePeriodS = 0.4e-3;  // the thesis' 2.5 kHz: the trial lasts N x 0.4 ms
+constexpr double kRamSampleS = 0.005;      // section 6.4's sampling of the ram (6.45)
+constexpr int kHorizon = 4;                // section 6.4
+constexpr double kGamma = 0.05;            // section 6.4
+const std::vector<int> kLengths = {200, 2000, 15000, 60000};
+const std::vector<int> kDenseLengths = {200, 2000};  // dense N x N at 15000 would be 1.8 GB
+
+// ---- memory ---------------------------------------------------------------------------
+
+long status_kib(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  const std::string k = std::string(key) + ":";
+  while (std::getline(f, line)) {
+    if (line.compare(0, k.size(), k) == 0) return std::stol(line.substr(k.size()));
+  }
+  return -1;
+}
+
+bool reset_peak_rss() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+  f.flush();
+  return static_cast<bool>(f);
+}
+
+struct Memory {
+  double setup_peak_bytes = 0.0;
+  double resident_bytes = 0.0;
+};
+std::map<std::string, Memory> g_memory;  // key: "<family>/<N>"
+bool g_peak_reset_works = true;
+
+// Builds the objects with make(), runs one update with them, and records the RSS growth.
+template <class Make>
+auto measure(const std::string& key, Make make) {
+  const long before = status_kib("VmRSS");
+  g_peak_reset_works = reset_peak_rss() && g_peak_reset_works;
+  auto objects = make();
+  objects->run();
+  const long peak = status_kib("VmHWM"), after = status_kib("VmRSS");
+  Memory m;
+  m.setup_peak_bytes = 1024.0 * static_cast<double>(std::max(peak, after) - before);
+  m.resident_bytes = 1024.0 * static_cast<double>(after - before);
+  g_memory[key] = m;
+  return objects;
+}
+
+void set_memory_counters(benchmark::State& state, const std::string& key) {
+  const auto it = g_memory.find(key);
+  if (it == g_memory.end()) return;
+  state.counters["setup_peak_bytes"] =
+      benchmark::Counter(it->second.setup_peak_bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+  state.counters["resident_bytes"] =
+      benchmark::Counter(it->second.resident_bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+}
+
+// ---- trial data ------------------------------------------------------------------------
+
+// A smooth error record with a little deterministic "noise" (the cost does not depend on it).
+VectorXd error_record(Eigen::Index n, double scale) {
+  std::mt19937_64 g(7);
+  std::uniform_real_distribution<double> d(-0.05, 0.05);
+  VectorXd e(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    e[k] = scale * (std::sin(6.283185307179586 * static_cast<double>(k) / static_cast<double>(n)) + d(g));
+  }
+  return e;
+}
+
+// ---- the laws' objects -------------------------------------------------------------------
+
+struct PTypeObjects {
+  explicit PTypeObjects(int n) : ilc(0.5, 1), u(VectorXd::Zero(n)), e(error_record(n, 1e-6)), next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(ilc.update(u, e, next)); }
+  learning::PTypeIlc ilc;
+  VectorXd u, e, next;
+};
+
+learning::RbfParameters rbf_parameters(int n) {
+  learning::RbfParameters p;
+  p.centres = 101;                                       // section 3.4
+  p.period_s = n * kSamplePeriodS;                       // the trial at 2.5 kHz (6 s at N = 15000)
+  p.spread_s = learning::RbfNetwork::rule_of_thumb_spread_s(p.centres, p.period_s);  // 0.042 s at 6 s
+  return p;
+}
+
+struct RbfObjects {
+  explicit RbfObjects(int n) : net(rbf_parameters(n), kSamplePeriodS, n), e(error_record(n, 1e-6)) {}
+  void run() { benchmark::DoNotOptimize(net.adapt_trial(e)); }
+  // One trial of the online variant: the output that enters sample k's reference, then (3.6)
+  // with that sample's error.
+  double run_online() {
+    double sink = 0.0;
+    for (Eigen::Index k = 0; k < e.size(); ++k) {
+      sink += net.output_at_sample_m(k);
+      net.adapt_at_sample(k, e[k]);
+    }
+    return sink;
+  }
+  learning::RbfNetwork net;
+  VectorXd e;
+};
+
+struct RcObjects {
+  explicit RcObjects(int n)
+      : rc(learning::RepetitiveControl::delay_compensating(0.4, n, n / 2)),
+        u_two_back(VectorXd::Zero(n)),
+        e_two_back(error_record(n, 1e-3)),
+        e_last(error_record(n, 1e-3)),
+        next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(rc.update(u_two_back, e_two_back, e_last, next)); }
+  learning::RepetitiveControl rc;
+  VectorXd u_two_back, e_two_back, e_last, next;
+};
+
+// The ram (6.45) as the project builds it for ch6 (supervisor/experiment.cpp): exact ZOH,
+// delay-free discrete realisation, lifted over N samples.
+const plant::StateSpace& ram_discrete() {
+  static const plant::StateSpace d =
+      plant::LtiPlant(plant::cascade_state_space(2.144e11, {{-125, 0}, {-1138, 0}, {-383, 1135}}), kRamSampleS)
+          .delay_free_realisation();
+  return d;
+}
+
+learning::PredictiveIlc build_law(int n, learning::PredictiveIlcSolver solver) {
+  const plant::StateSpace& d = ram_discrete();
+  learning::LiftedModelOptions o;
+  o.build_dense = solver == learning::PredictiveIlcSolver::kDense;
+  const learning::LiftedModel model = learning::LiftedModel::time_invariant(
+      d.A, Eigen::MatrixXd(d.B), Eigen::MatrixXd(d.C), Eigen::MatrixXd::Constant(1, 1, d.D), n, o);
+  return learning::PredictiveIlc(model, kHorizon, kGamma, solver);  // keeps the structure only
+}
+
+struct PilcObjects {
+  PilcObjects(int n, learning::PredictiveIlcSolver solver)
+      : law(build_law(n, solver)), u(VectorXd::Zero(law.input_size())), e(error_record(law.error_size(), 1e-2)),
+        next(VectorXd::Zero(law.input_size())) {}
+  void run() { benchmark::DoNotOptimize(law.update(u, e, next)); }
+  learning::PredictiveIlc law;
+  VectorXd u, e, next;
+};
+
+// Built once (in the memory pass) and reused by the update benchmarks and the check.
+std::map<std::pair<int, int>, std::unique_ptr<PilcObjects>> g_pilc;  // (solver, N)
+
+PilcObjects& pilc(int n, learning::PredictiveIlcSolver solver) {
+  auto& slot = g_pilc[{static_cast<int>(solver), n}];
+  if (!slot) slot = std::make_unique<PilcObjects>(n, solver);
+  return *slot;
+}
+
+const char* solver_name(learning::PredictiveIlcSolver s) {
+  return s == learning::PredictiveIlcSolver::kDense ? "PILC_dense" : "PILC_riccati";
+}
+
+std::string key(const std::string& family, int n) { return family + "/" + std::to_string(n); }
+
+// ---- benchmarks ----------------------------------------------------------------------------
+
+void bm_ptype(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  PTypeObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("PType", n));
+}
+
+void bm_rbf_trial(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  RbfObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("RBF", n));
+}
+
+void bm_rbf_online(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  RbfObjects o(n);
+  for (auto _ : state) benchmark::DoNotOptimize(o.run_online());
+  set_memory_counters(state, key("RBF", n));
+}
+
+void bm_rc(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  RcObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("RC", n));
+}
+
+void bm_pilc_construct(benchmark::State& state, learning::PredictiveIlcSolver solver) {
+  const int n = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    learning::PredictiveIlc law = build_law(n, solver);
+    benchmark::DoNotOptimize(law);
+  }
+  set_memory_counters(state, key(solver_name(solver), n));
+}
+
+void bm_pilc_update(benchmark::State& state, learning::PredictiveIlcSolver solver) {
+  const int n = static_cast<int>(state.range(0));
+  PilcObjects& o = pilc(n, solver);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key(solver_name(solver), n));
+}
+
+// ---- memory pass and check ---------------------------------------------------------------
+
+void memory_pass() {
+  mallopt(M_MMAP_THRESHOLD, 64 * 1024);  // fixed threshold: large blocks always mmapped
+  // Warm-up, discarded: the first build of each kind touches code and static data pages
+  // (counted in VmRSS too) that are not the law's memory.
+  for (int i = 0; i < 2; ++i) {
+    measure("warm-up", [] { return std::make_unique<PTypeObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<RbfObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<RcObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kRiccati); });
+    measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kDense); });
+  }
+  g_memory.erase("warm-up");
+  for (int n : kLengths) {
+    measure(key("PType", n), [n] { return std::make_unique<PTypeObjects>(n); });
+    measure(key("RBF", n), [n] { return std::make_unique<RbfObjects>(n); });
+    measure(key("RC", n), [n] { return std::make_unique<RcObjects>(n); });
+    g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kRiccati), n}] = measure(
+        key("PILC_riccati", n), [n] { return std::make_unique<PilcObjects>(n, learning::PredictiveIlcSolver::kRiccati); });
+  }
+  for (int n : kDenseLengths) {
+    g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kDense), n}] = measure(
+        key("PILC_dense", n), [n] { return std::make_unique<PilcObjects>(n, learning::PredictiveIlcSolver::kDense); });
+  }
+}
+
+// Riccati == dense to 1e-9 relative at N = 2000 (tests/predictive_ilc_test.cpp: N = 200).
+bool check_riccati_equals_dense(int n) {
+  const PilcObjects& dense = pilc(n, learning::PredictiveIlcSolver::kDense);
+  const PilcObjects& riccati = pilc(n, learning::PredictiveIlcSolver::kRiccati);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  VectorXd random(dense.law.error_size());
+  for (Eigen::Index k = 0; k < random.size(); ++k) random[k] = d(g);
+  const VectorXd step = VectorXd::Ones(dense.law.error_size());  // first trial of section 6.4: e = 1 - 0
+  bool ok = true;
+  for (const auto& [what, e] : {std::pair<const char*, const VectorXd&>{"random error", random},
+                                std::pair<const char*, const VectorXd&>{"unit-step error", step}}) {
+    VectorXd du_dense(dense.law.input_size()), du_riccati(dense.law.input_size());
+    const bool ran = dense.law.increment(e, du_dense) == learning::UpdateStatus::kOk &&
+                     riccati.law.increment(e, du_riccati) == learning::UpdateStatus::kOk;
+    const double rel = ran ? (du_riccati - du_dense).norm() / du_dense.norm() : INFINITY;
+    const bool pass = rel < 1e-9;
+    std::printf("check: Riccati == dense at N = %d, %s: relative difference %.2e (limit 1e-9) %s\n", n, what, rel,
+                pass ? "ok" : "FAILED");
+    ok = ok && pass;
+  }
+  return ok;
+}
+
+// ---- results table -----------------------------------------------------------------------
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+struct Result {
+  std::vector<double> real_s, cpu_s;  // per repetition, seconds per iteration
+  double median_real_aggregate_s = -1.0, median_cpu_aggregate_s = -1.0;
+  double median() const { return median_real_aggregate_s >= 0.0 ? median_real_aggregate_s : median_of(real_s); }
+  double median_cpu() const { return median_cpu_aggregate_s >= 0.0 ? median_cpu_aggregate_s : median_of(cpu_s); }
+};
+
+class TableReporter : public benchmark::ConsoleReporter {
+ public:
+  explicit TableReporter(OutputOptions options) : benchmark::ConsoleReporter(options) {}
+  void ReportRuns(const std::vector<Run>& runs) override {
+    benchmark::ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.error_occurred) continue;
+      Result& res = results_[r.run_name.function_name + "/" + r.run_name.args];
+      const double unit = benchmark::GetTimeUnitMultiplier(r.time_unit);
+      const double real = r.GetAdjustedRealTime() / unit, cpu = r.GetAdjustedCPUTime() / unit;
+      if (r.run_type == Run::RT_Iteration) {
+        res.real_s.push_back(real);
+        res.cpu_s.push_back(cpu);
+      } else if (r.aggregate_name == "median") {
+        res.median_real_aggregate_s = real;
+        res.median_cpu_aggregate_s = cpu;
+      }
+    }
+  }
+  const Result* find(const std::string& name) const {
+    const auto it = results_.find(name);
+    return it == results_.end() ? nullptr : &it->second;
+  }
+  std::size_t repetitions() const {
+    std::size_t r = 0;
+    for (const auto& kv : results_) r = std::max(r, kv.second.real_s.size());
+    return r;
+  }
+
+ private:
+  std::map<std::string, Result> results_;
+};
+
+std::string time_text(double s) {
+  char b[32];
+  if (std::isnan(s)) return "-";
+  if (s < 1e-3) {
+    std::snprintf(b, sizeof b, "%.1f µs", s * 1e6);
+  } else if (s < 1.0) {
+    std::snprintf(b, sizeof b, "%.2f ms", s * 1e3);
+  } else {
+    std::snprintf(b, sizeof b, "%.2f s", s);
+  }
+  return b;
+}
+
+// Below 64 KiB the method cannot tell (heap reuse under the mmap threshold, 4 KiB pages).
+constexpr double kMemoryResolutionBytes = 64.0 * 1024.0;
+
+std::string bytes_text(double v) {
+  char b[32];
+  if (v < kMemoryResolutionBytes) return "< 64 KiB";
+  if (v < 1024.0 * 1024.0) {
+    std::snprintf(b, sizeof b, "%.0f KiB", v / 1024.0);
+  } else {
+    std::snprintf(b, sizeof b, "%.1f MiB", v / (1024.0 * 1024.0));
+  }
+  return b;
+}
+
+std::string percent_text(double f) {
+  char b[32];
+  if (std::isnan(f)) return "-";
+  if (f < 1e-4) {
+    std::snprintf(b, sizeof b, "%.1e %%", f * 100.0);
+  } else {
+    std::snprintf(b, sizeof b, "%.4f %%", f * 100.0);
+  }
+  return b;
+}
+
+void print_table(const TableReporter& rep) {
+  struct Row {
+    const char* name;      // benchmark family
+    const char* memory;    // memory key family
+    const char* label;
+    bool per_trial;        // a per-trial update (the 1 % target applies)
+  };
+  const Row rows[] = {
+      {"PType/update", "PType", "P-type ILC update (3.8)", true},
+      {"RBF/adapt_trial", "RBF", "RBF L=101 adapt_trial (batch)", true},
+      {"RBF/online_trial", "RBF", "RBF L=101 online, N samples", true},
+      {"RC/update", "RC", "repetitive control update (5.3)", true},
+      {"PILC_riccati/update", "PILC_riccati", "predictive ILC update, Riccati", true},
+      {"PILC_riccati/construct", "PILC_riccati", "predictive ILC construct, Riccati", false},
+      {"PILC_dense/update", "PILC_dense", "predictive ILC update, dense", true},
+      {"PILC_dense/construct", "PILC_dense", "predictive ILC construct, dense", false},
+  };
+  const double target_bytes = 100e6;
+  std::printf("\n## Medians of %zu repetitions; trial duration = N x 0.4 ms (2.5 kHz)\n\n", rep.repetitions());
+  std::printf("| law | N | wall | CPU | trial | wall / trial | setup peak RSS | resident RSS | N = 15000 target |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  for (const Row& row : rows) {
+    for (int n : kLengths) {
+      const Result* r = rep.find(std::string(row.name) + "/" + std::to_string(n));
+      if (!r) continue;
+      const double t = r->median(), trial = n * kSamplePeriodS, f = t / trial;
+      const auto mem = g_memory.find(key(row.memory, n));
+      const Memory m = mem == g_memory.end() ? Memory{} : mem->second;
+      std::string verdict = "";
+      if (n == 15000 && row.per_trial) {
+        const bool ok = f < 0.01 && m.setup_peak_bytes < target_bytes;
+        verdict = ok ? "met" : "NOT met";
+      } else if (!row.per_trial) {
+        verdict = "(once per run)";
+      }
+      std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s |\n", row.label, n, time_text(t).c_str(),
+                  time_text(r->median_cpu()).c_str(), time_text(trial).c_str(), percent_text(f).c_str(),
+                  bytes_text(m.setup_peak_bytes).c_str(), bytes_text(m.resident_bytes).c_str(), verdict.c_str());
+    }
+  }
+  if (rep.find("PILC_dense/update/200") || rep.find("PILC_dense/update/2000")) {
+    std::printf("| predictive ILC update, dense | 15000 | not run | | 6.00 s | | G alone: 1.8 GB | | NOT met |\n");
+  }
+  // The online RBF runs in the servo loop: its per-sample cost against the 0.4 ms sample.
+  std::string online;
+  for (int n : kLengths) {
+    const Result* r = rep.find("RBF/online_trial/" + std::to_string(n));
+    if (!r) continue;
+    char b[96];
+    std::snprintf(b, sizeof b, "%sN = %d: %.1f ns (%s of 0.4 ms)", online.empty() ? "" : "; ", n, 1e9 * r->median() / n,
+                  percent_text(r->median() / n / kSamplePeriodS).c_str());
+    online += b;
+  }
+  std::printf("\n");
+  if (!online.empty()) std::printf("RBF online, per sample (wall): %s\n", online.c_str());
+  for (int n : kDenseLengths) {
+    const std::string sn = std::to_string(n);
+    const Result* ru = rep.find("PILC_riccati/update/" + sn);
+    const Result* du = rep.find("PILC_dense/update/" + sn);
+    const Result* rc = rep.find("PILC_riccati/construct/" + sn);
+    const Result* dc = rep.find("PILC_dense/construct/" + sn);
+    const auto rm = g_memory.find(key("PILC_riccati", n)), dm = g_memory.find(key("PILC_dense", n));
+    std::string parts;
+    char b[96];
+    auto add = [&parts](const char* text) { parts += (parts.empty() ? " " : ", ") + std::string(text); };
+    if (ru && du) {
+      std::snprintf(b, sizeof b, "update %.3g", ru->median() / du->median());
+      add(b);
+    }
+    if (rc && dc) {
+      std::snprintf(b, sizeof b, "construct %.3g", rc->median() / dc->median());
+      add(b);
+    }
+    if (rm != g_memory.end() && dm != g_memory.end() && rm->second.resident_bytes >= kMemoryResolutionBytes &&
+        dm->second.resident_bytes >= kMemoryResolutionBytes) {
+      std::snprintf(b, sizeof b, "setup peak RSS %.3g, resident RSS %.3g",
+                    rm->second.setup_peak_bytes / dm->second.setup_peak_bytes,
+                    rm->second.resident_bytes / dm->second.resident_bytes);
+      add(b);
+    }
+    if (!parts.empty()) std::printf("Riccati / dense at N = %d (wall medians, this run):%s\n", n, parts.c_str());
+  }
+  if (!g_peak_reset_works) std::printf("note: /proc/self/clear_refs not writable: setup peak is VmHWM since start\n");
+}
+
+bool has_flag(int argc, char** argv, const std::string& flag) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]).rfind(flag, 0) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  std::string reps = "--benchmark_repetitions=5", min_time = "--benchmark_min_time=0.2";
+  if (!has_flag(argc, argv, "--benchmark_repetitions")) args.push_back(&reps[0]);
+  if (!has_flag(argc, argv, "--benchmark_min_time")) args.push_back(&min_time[0]);
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 2;
+
+  memory_pass();
+  if (!check_riccati_equals_dense(2000)) return 1;
+
+  using S = learning::PredictiveIlcSolver;
+  auto lengths = [](benchmark::internal::Benchmark* b, const std::vector<int>& ns) {
+    for (int n : ns) b->Arg(n);
+  };
+  lengths(benchmark::RegisterBenchmark("PType/update", bm_ptype)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("RBF/adapt_trial", bm_rbf_trial)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("RBF/online_trial", bm_rbf_online)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("RC/update", bm_rc)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("PILC_riccati/update", bm_pilc_update, S::kRiccati)->Unit(benchmark::kMicrosecond),
+          kLengths);
+  lengths(benchmark::RegisterBenchmark("PILC_riccati/construct", bm_pilc_construct, S::kRiccati)
+              ->Unit(benchmark::kMillisecond),
+          kLengths);
+  lengths(benchmark::RegisterBenchmark("PILC_dense/update", bm_pilc_update, S::kDense)->Unit(benchmark::kMicrosecond),
+          kDenseLengths);
+  lengths(
+      benchmark::RegisterBenchmark("PILC_dense/construct", bm_pilc_construct, S::kDense)->Unit(benchmark::kMillisecond),
+      kDenseLengths);
+
+  // The library picks colour for its own reporter only; do the same for ours.
+  TableReporter reporter(isatty(fileno(stdout)) ? benchmark::ConsoleReporter::OO_ColorTabular
+                                                : benchmark::ConsoleReporter::OO_Tabular);
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  print_table(reporter);
+  benchmark::Shutdown();
+  return 0;
+}
