@@ -106,14 +106,21 @@ int launch_local(const LaunchOptions& opt) {
 
   for (;;) {
     reap(children, false);
+    // The node to blame: one that died of a signal before one that gave up waiting for it
+    // (both can be seen in the same pass when the launcher was slow to look).
+    const Child* failed = nullptr;
     for (const auto& c : children) {
-      if (!c.running && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) {
-        const bool interrupted = opt.stop->load();
-        if (!interrupted) std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(),
-                                       describe(c.status).c_str());
-        stop_all(children);
-        return interrupted ? 130 : 1;
+      if (c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
+      if (!failed || (WIFSIGNALED(c.status) && !WIFSIGNALED(failed->status))) failed = &c;
+    }
+    if (failed) {
+      const bool interrupted = opt.stop->load();
+      if (!interrupted) {
+        std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", failed->role.c_str(),
+                     describe(failed->status).c_str());
       }
+      stop_all(children);
+      return interrupted ? 130 : 1;
     }
     if (!any_running(children)) return 0;
     if (opt.stop->load()) {
