@@ -4,6 +4,9 @@
 #include <complex>
 
 #include "learning/lifted_model.hpp"
+#include "learning/pid_controller.hpp"
+#include "plant/lpm_plant.hpp"
+#include "plant/pmlm_plant.hpp"
 #include "learning/predictive_ilc.hpp"
 #include "learning/repetitive_control.hpp"
 #include "plant/lti_plant.hpp"
@@ -111,14 +114,92 @@ ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) {
   return r;
 }
 
+// P-type ILC on the reference of a motor's feedback loop (chapters 3, 4): the loop's linear
+// part (friction, ripple and any RBF left out), its response g to a unit reference offset
+// (the lifted map is lower-triangular Toeplitz in g), |1 - K g[shift]| (spectral radius) and
+// the long-trial monotonic factor sup_w |1 - K e^{j w shift h} G(e^{j w h})|.
+ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
+  ConvergenceReport r;
+  r.applies = true;
+  const double h = cfg.sample_time_s;
+  const int n = cfg.samples_per_trial();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  learning::PidController pid(cfg.controller.gains, h);
+  const double offset_m = 1e-6;  // a unit (um) impulse: linear, so its size does not matter
+  // At sample 1, not 0: the PID's first sample has no derivative, so the map is Toeplitz
+  // (shift-invariant) only from sample 1 on.
+  const int at = 1;
+  if (cfg.plant.type == config::PlantType::kPmlm) {
+    plant::PmlmParameters lin = cfg.plant.pmlm;
+    lin.coulomb_friction_N = lin.viscous_friction_N_s_per_m = 0.0;
+    lin.ripple_harmonics = 0;
+    plant::PmlmPlant p(lin, h, cfg.plant.substeps);
+    for (int k = 0; k < n; ++k) {
+      y[k] = p.position_m();
+      p.step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
+    }
+  } else if (cfg.plant.type == config::PlantType::kLpm) {
+    plant::LpmParameters lin = cfg.plant.lpm;
+    lin.coulomb_friction_N = lin.viscous_friction_N_s_per_m = lin.ripple_amplitude_N = 0.0;
+    plant::LpmPlant p(lin, h, cfg.plant.substeps);
+    for (int k = 0; k < n; ++k) {
+      y[k] = p.position_m();
+      p.step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
+    }
+  } else {
+    r.applies = false;
+    return r;
+  }
+  const Eigen::VectorXd g = y.tail(n - at) / offset_m;
+  const int shift = cfg.learning.shift_steps;
+  const double peak = g.cwiseAbs().maxCoeff();
+  int first = 0;
+  while (first < g.size() && std::abs(g[first]) <= 1e-12 * peak) ++first;
+  if (first != shift) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "shift_steps = %d but the loop's first response is %d samples after the offset", shift,
+                  first);
+    r.warnings.push_back(buf);
+  }
+  const double rho = std::abs(1.0 - cfg.learning.gain * (shift < g.size() ? g[shift] : 0.0));
+  r.figures.push_back({"spectral radius |1 - K g[shift]|", rho, "lifted error map of (3.8) on the linear loop; < 1 required"});
+  // Truncate g where the stable loop's response has died out.
+  Eigen::Index len = g.size();
+  while (len > 1 && std::abs(g[len - 1]) <= 1e-9 * peak) --len;
+  double worst = 0.0, worst_w = 0.0;
+  const int points = 1024;
+  for (int i = 1; i <= points; ++i) {
+    const double w = 3.14159265358979323846 / h * i / points;
+    std::complex<double> gz = 0.0;
+    for (Eigen::Index j = 0; j < len; ++j) gz += g[j] * std::polar(1.0, -w * h * static_cast<double>(j));
+    const double f = std::abs(1.0 - cfg.learning.gain * std::polar(1.0, w * h * shift) * gz);
+    if (f > worst) {
+      worst = f;
+      worst_w = w;
+    }
+  }
+  r.figures.push_back({"sup |1 - K e^{jw shift h} G|", worst, "< 1: monotonic convergence on long trials"});
+  r.converges = rho < 1.0;
+  if (worst >= 1.0) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "not monotonic: the error near %.0f rad/s grows by %.4f per trial (no Q-filter); "
+                  "it converges asymptotically, but a long run can grow first", worst_w, worst);
+    r.warnings.push_back(buf);
+  }
+  if (cfg.learning.has_rbf()) r.warnings.push_back("the online RBF is left out of the check (time-varying)");
+  return r;
+}
+
 // P-type ILC on the input of an LTI plant: the lifted error map I - K G (shift aligned);
 // lower triangular, so its spectral radius is |1 - K g_r|; its 2-norm < 1 is monotonic.
 ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) {
   ConvergenceReport r;
   r.applies = true;
-  if (cfg.plant.type != config::PlantType::kLti || cfg.learning.target != config::LearningTarget::kFeedforward ||
-      cfg.controller.feedback) {
-    r.applies = false;  // the closed loop of a nonlinear motor: not checked yet
+  if (cfg.learning.target == config::LearningTarget::kReference && cfg.controller.feedback) {
+    return check_p_type_reference(cfg);
+  }
+  if (cfg.plant.type != config::PlantType::kLti || cfg.controller.feedback) {
+    r.applies = false;  // the input of a motor's feedback loop: not checked yet
     return r;
   }
   int rel = 0;
@@ -147,7 +228,8 @@ ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) {
   switch (cfg.learning.law) {
     case config::LearningLaw::kRepetitiveControl: return check_repetitive(cfg);
     case config::LearningLaw::kPredictiveIlc: return check_predictive(cfg);
-    case config::LearningLaw::kPTypeIlc: return check_p_type(cfg);
+    case config::LearningLaw::kPTypeIlc:
+    case config::LearningLaw::kRbfIlc: return check_p_type(cfg);
     default: return {};
   }
 }

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "components/config.hpp"
+#include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"
 
@@ -100,4 +101,16 @@ TEST(Section3_4_3, HalfSizedNetworkMeetsTheFullOneWithinFortyEightCycles) {
     if (l51[i].metrics.e_max <= l101[19].metrics.e_max && l51[i].metrics.e_rms <= l101[19].metrics.e_rms) first = i + 1;
   }
   EXPECT_GT(first, 0) << "L = 51 never met L = 101's trial-20 figures";
+}
+
+TEST(Section3_4, IlcConvergenceCheckOnTheLinearLoop) {
+  // (3.8) on the sampled PD loop: g[1] ~ b (k_p + k_d / h) h^2 / 2 = 1.433 (1.5e5 + 4.8e5) 2.5e-7 / 2
+  // = 0.113 (m per m of offset, the loop's first response), so |1 - K g[1]| ~ 0.983.
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml");
+  const auto r = supervisor::check_convergence(cfg);
+  ASSERT_TRUE(r.applies);
+  EXPECT_TRUE(r.converges);
+  EXPECT_NEAR(r.figures[0].value, 1 - 0.15 * 0.113, 0.001);
+  EXPECT_GT(r.figures[1].value, 1.0);  // no Q-filter: not monotonic at high frequency (warned)
+  EXPECT_FALSE(r.warnings.empty());
 }
