@@ -269,11 +269,12 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
     s.mark_used("poles");
   }
   lti.input_delay_s = s.non_negative("input_delay_s", 0.0);
-  if (s.has_child("output_disturbance")) {
-    Section d = s.child("output_disturbance");  // d(t) = amplitude sin(frequency t)
-    lti.output_disturbance_amplitude = d.number("amplitude");
-    lti.output_disturbance_rad_s = d.number("frequency_rad_s");
-    d.done();
+  if (s.has("initial_state")) {
+    const YAML::Node x0 = s.node_of("initial_state");
+    lti.initial_state = s.numbers("initial_state", x0.IsSequence() ? x0.size() : 0);
+    if (static_cast<Eigen::Index>(lti.initial_state.size()) != lti.model.A.rows()) {
+      s.fail("initial_state", "expected " + std::to_string(lti.model.A.rows()) + " numbers, one per state");
+    }
   }
   try {
     plant::LtiPlant probe(lti.model, sample_time_s, plant::LtiPlantOptions{lti.input_delay_s, 0.0, 0, {}, {}});
@@ -426,11 +427,28 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     c.plant.substeps = static_cast<int>(s.integer("substeps", 1));
     if (c.plant.substeps < 1 || c.plant.substeps > 1000) s.fail("substeps", "must be between 1 and 1000");
-    if (s.has_child("initial_state")) {
+    if (c.plant.type != PlantType::kLti && s.has_child("initial_state")) {
       Section i = s.child("initial_state");
       c.plant.initial_state.position_m = i.number("position_m", 0.0);
       c.plant.initial_state.velocity_m_s = i.number("velocity_m_s", 0.0);
       i.done();
+    }
+    auto disturbance = [&s](const std::string& key, Disturbance& d) {
+      if (!s.has_child(key)) return;
+      Section x = s.child(key);  // amplitude sin(frequency_rad_s t)
+      d.amplitude = x.number("amplitude");
+      d.frequency_rad_s = x.number("frequency_rad_s");
+      x.done();
+    };
+    disturbance("output_disturbance", c.plant.output_disturbance);
+    disturbance("input_disturbance", c.plant.input_disturbance);
+    if (s.has_child("initial_state_error")) {
+      Section e = s.child("initial_state_error");
+      c.plant.initial_state_error.std_dev_m = e.non_negative("std_dev", 0.0);
+      const long seed = e.integer("seed", 1);
+      if (seed < 0) e.fail("seed", "must be >= 0");
+      c.plant.initial_state_error.seed = static_cast<std::uint64_t>(seed);
+      e.done();
     }
     c.plant.reset_between_trials = s.boolean("reset_between_trials", true);
     if (s.has_child("measurement_noise")) {

@@ -31,8 +31,14 @@ enum class PlantType { kPmlm, kLti, kLpm };
 struct LtiConfig {
   plant::StateSpace model;         // continuous time
   double input_delay_s = 0.0;
-  double output_disturbance_amplitude = 0.0;  // d(t) = A sin(w t), e.g. (6.4)'s repetitive one
-  double output_disturbance_rad_s = 0.0;
+  std::vector<double> initial_state;  // x0 (empty: zero)
+};
+
+// A sinusoidal disturbance A sin(w t), t the time since the plant was last reset (the
+// trial, for ILC; the run, for RC): e.g. section 6.4's repetitive sin(0.0314 t).
+struct Disturbance {
+  double amplitude = 0.0;
+  double frequency_rad_s = 0.0;
 };
 
 struct PlantConfig {
@@ -45,6 +51,11 @@ struct PlantConfig {
   plant::PmlmState initial_state;
   bool reset_between_trials = true;
   plant::MeasurementNoiseParameters noise;
+  Disturbance output_disturbance;  // added to the measured output
+  Disturbance input_disturbance;   // added to the input the plant receives
+  // Initial-state error: at every reset, Gaussian noise of this spread on the position
+  // (motors) or on every state (LTI), seeded.
+  plant::MeasurementNoiseParameters initial_state_error;
 };
 
 enum class FeedforwardType {

@@ -7,50 +7,64 @@ namespace iterum::roles {
 
 PlantRole::PlantRole(const config::ExperimentConfig& cfg)
     : noise_(cfg.plant.noise),
+      initial_error_(cfg.plant.initial_state_error),
       initial_(cfg.plant.initial_state),
-      disturbance_amplitude_(cfg.plant.lti.output_disturbance_amplitude),
-      disturbance_rad_s_(cfg.plant.lti.output_disturbance_rad_s),
+      output_disturbance_(cfg.plant.output_disturbance),
+      input_disturbance_(cfg.plant.input_disturbance),
       sample_time_s_(cfg.sample_time_s),
       reset_(cfg.plant.reset_between_trials) {
   if (cfg.plant.type == config::PlantType::kPmlm) {
     pmlm_.emplace(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps);
-    pmlm_->reset(initial_);
   } else if (cfg.plant.type == config::PlantType::kLpm) {
     lpm_.emplace(cfg.plant.lpm, cfg.sample_time_s, cfg.plant.substeps);
-    lpm_->reset({initial_.position_m, initial_.velocity_m_s});
   } else {
     plant::LtiPlantOptions o;
     o.input_delay_s = cfg.plant.lti.input_delay_s;
     lti_.emplace(cfg.plant.lti.model, cfg.sample_time_s, o);
+    initial_lti_ = Eigen::VectorXd::Zero(cfg.plant.lti.model.A.rows());
+    for (std::size_t i = 0; i < cfg.plant.lti.initial_state.size(); ++i) {
+      initial_lti_[static_cast<Eigen::Index>(i)] = cfg.plant.lti.initial_state[i];
+    }
   }
+  reset_state();
+}
+
+void PlantRole::reset_state() {
+  // initial_error_.measure(x) is x plus the configured spread (x itself when none).
+  if (pmlm_) pmlm_->reset({initial_error_.measure(initial_.position_m), initial_.velocity_m_s, 0.0});
+  if (lpm_) lpm_->reset({initial_error_.measure(initial_.position_m), initial_.velocity_m_s});
+  if (lti_) {
+    Eigen::VectorXd x0 = initial_lti_;
+    for (Eigen::Index i = 0; i < x0.size(); ++i) x0[i] = initial_error_.measure(x0[i]);
+    lti_->reset(x0);
+  }
+  sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
 }
 
 void PlantRole::begin_trial(int /*trial*/) {
-  if (reset_ || !started_) {
-    if (pmlm_) pmlm_->reset(initial_);
-    if (lpm_) lpm_->reset({initial_.position_m, initial_.velocity_m_s});
-    if (lti_) lti_->reset();
-    sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
-  }
+  if (reset_ && started_) reset_state();
   started_ = true;
 }
 
+namespace {
+double sinusoid(const config::Disturbance& d, long sample, double h) {
+  return d.amplitude == 0.0 ? 0.0 : d.amplitude * std::sin(d.frequency_rad_s * static_cast<double>(sample) * h);
+}
+}  // namespace
+
 double PlantRole::measure_m() {
   const double truth = pmlm_ ? pmlm_->position_m() : lpm_ ? lpm_->position_m() : lti_->output();
-  // d(t) at the run's time: a repetitive disturbance need not repeat with the trial.
-  const double d = disturbance_amplitude_ == 0.0
-                       ? 0.0
-                       : disturbance_amplitude_ * std::sin(disturbance_rad_s_ * static_cast<double>(sample_) * sample_time_s_);
-  return noise_.measure(truth + d);
+  return noise_.measure(truth + sinusoid(output_disturbance_, sample_, sample_time_s_));
 }
 
 void PlantRole::apply(double control_V) {
+  const double u = control_V + sinusoid(input_disturbance_, sample_, sample_time_s_);
   if (pmlm_) {
-    pmlm_->step(control_V);
+    pmlm_->step(u);
   } else if (lpm_) {
-    lpm_->step(control_V);
+    lpm_->step(u);
   } else {
-    lti_->step(control_V);
+    lti_->step(u);
   }
   ++sample_;
 }

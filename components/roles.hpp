@@ -62,10 +62,15 @@ class PlantRole {
   std::optional<plant::PmlmPlant> pmlm_;
   std::optional<plant::LtiPlant> lti_;
   std::optional<plant::LpmPlant> lpm_;
+  void reset_state();
+
   plant::MeasurementNoise noise_;
+  plant::MeasurementNoise initial_error_;  // initial-state error drawn at each reset
   plant::PmlmState initial_;
-  double disturbance_amplitude_ = 0.0, disturbance_rad_s_ = 0.0, sample_time_s_ = 0.0;
-  long sample_ = 0;  // samples since the start of the run, for d(t)
+  Eigen::VectorXd initial_lti_;
+  config::Disturbance output_disturbance_, input_disturbance_;
+  double sample_time_s_ = 0.0;
+  long sample_ = 0;  // samples since the plant was last reset, for the disturbances
   bool reset_;
   bool started_ = false;
 };
