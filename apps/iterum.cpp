@@ -112,6 +112,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   add_common(identify, id_common);
 
+  Common tune_common;
+  std::string tune_file, tune_out;
+  auto* tune = app.add_subcommand("tune", "run a PID auto-tuning (task: tune_pid, chapter 4's three phases)");
+  tune->add_option("config", tune_file, "tuning config (YAML)")->required();
+  tune->add_option("--out", tune_out, "results directory (default results/<date>-<time>-<name>)");
+  tune->add_option("--mode", run_mode, "distributed or inprocess")
+      ->check(CLI::IsMember({"distributed", "inprocess"}))
+      ->capture_default_str();
+  add_common(tune, tune_common);
+
   Common node_common;
   std::string node_role, node_file, node_out;
   std::uint64_t node_run_id = 0;
@@ -160,10 +170,19 @@ int main(int argc, char** argv) {
       run_out = id_out;
       run_common = id_common;
     }
+    if (*tune) {
+      run_file = tune_file;
+      run_out = tune_out;
+      run_common = tune_common;
+    }
     // run (identify is a run whose config has task: identify_ripple)
     const auto cfg = load(run_file, run_common);  // validated before anything is created
     if (*identify && cfg.task != iterum::config::Task::kIdentifyRipple) {
       std::fprintf(stderr, "iterum: %s: experiment.task: identify needs task: identify_ripple\n", run_file.c_str());
+      return iterum::nodes::kExitUsage;
+    }
+    if (*tune && cfg.task != iterum::config::Task::kTunePid) {
+      std::fprintf(stderr, "iterum: %s: experiment.task: tune needs task: tune_pid\n", run_file.c_str());
       return iterum::nodes::kExitUsage;
     }
     if (!allow_divergent && !iterum::supervisor::check_convergence(cfg).converges) {

@@ -612,6 +612,29 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
     s.done();
   }
+  if (top.has_child("tuning") || c.task == Task::kTunePid) {
+    Section s = top.child("tuning");
+    auto& t = c.tuning;
+    t.ilc_trials = static_cast<int>(s.integer("ilc_trials"));
+    if (t.ilc_trials < 1 || t.ilc_trials + TuningConfig::kValidationTrials != c.trials) {
+      s.fail("ilc_trials", "experiment.trials must be ilc_trials + 3 (the tuned PID alone, then PID1 and the tuned "
+                           "PID on the step sequence)");
+    }
+    const YAML::Node steps = s.node_of("steps_m");
+    t.steps_m = s.numbers("steps_m", steps.IsSequence() ? steps.size() : 0);
+    if (t.steps_m.empty()) s.fail("steps_m", "expected a list of set-points");
+    for (double v : t.steps_m) {
+      if (v < 0 || v > c.plant.travel_m) s.fail("steps_m", "a set-point leaves the plant's travel");
+    }
+    t.step_hold_s = s.positive("step_hold_s");
+    if (s.has("fit_window_s")) {
+      const auto w = s.numbers("fit_window_s", 2);
+      if (!(w[0] >= 0 && w[1] > w[0] && w[1] <= c.period_s())) s.fail("fit_window_s", "expected [from, to] within the trial");
+      t.fit_from_s = w[0];
+      t.fit_to_s = w[1];
+    }
+    s.done();
+  }
   if (top.has_child("identification") || c.task == Task::kIdentifyRipple) {
     Section s = top.child("identification");
     auto& id = c.identification;
@@ -647,6 +670,9 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       l.target = s.choice("target", {"reference", "feedforward"}, &dflt_target) == "reference"
                      ? LearningTarget::kReference
                      : LearningTarget::kFeedforward;
+    }
+    if (c.task == Task::kTunePid && (l.law != LearningLaw::kPTypeIlc || l.target != LearningTarget::kReference)) {
+      s.fail("law", "task tune_pid needs the P-type ILC on the reference (chapter 4's phase 1)");
     }
     if (l.law == LearningLaw::kPredictiveIlc) {
       l.target = LearningTarget::kFeedforward;

@@ -144,6 +144,16 @@ struct LearningConfig {
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }
 };
 
+// Chapter 4's procedure: ILC trials, the fit, then three validation trials: the tuned PID
+// alone on the reference, then PID1 and the tuned PID on a step-setpoint sequence.
+struct TuningConfig {
+  int ilc_trials = 20;
+  std::vector<double> steps_m;  // set-points of the step sequence, each held step_hold_s
+  double step_hold_s = 0.5;
+  double fit_from_s = -1.0, fit_to_s = -1.0;  // a fit window (not the thesis'); < 0: the whole cycle
+  static constexpr int kValidationTrials = 3;
+};
+
 struct SupervisorConfig {
   double artificial_delay_s = 0.0;  // fault injection: slow learner (tests, demos)
 };
@@ -175,6 +185,7 @@ struct ExperimentConfig {
   ControllerConfig controller;
   TrajectoryConfig trajectory;
   IdentificationConfig identification;
+  TuningConfig tuning;
   LearningConfig learning;
   SupervisorConfig supervisor;
   DdsConfig dds;

@@ -49,6 +49,15 @@ class Writer {
   Writer() = default;
   explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
   bool write(Msg& m) { return w_->write(&m); }
+  // write(), retried while a full history (waiting for acknowledgements) blocks it, for at
+  // most timeout_s: a slow reader delays the loop instead of failing it.
+  bool write_within(Msg& m, double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!w_->write(&m)) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+    }
+    return true;
+  }
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
     w_->get_publication_matched_status(s);

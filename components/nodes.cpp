@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,8 @@ roles::LearningUpdate to_update(const msg::LearningUpdate& m) {
                                                            static_cast<Eigen::Index>(m.reference_offset_m().size()));
   u.feedforward_V =
       Eigen::Map<const Eigen::VectorXd>(m.feedforward_V().data(), static_cast<Eigen::Index>(m.feedforward_V().size()));
+  u.pid_gains = Eigen::Map<const Eigen::VectorXd>(m.pid_gains().data(), static_cast<Eigen::Index>(m.pid_gains().size()));
+  u.reference_m = Eigen::Map<const Eigen::VectorXd>(m.reference_m().data(), static_cast<Eigen::Index>(m.reference_m().size()));
   return u;
 }
 
@@ -115,6 +118,8 @@ void to_message(const roles::LearningUpdate& u, std::uint64_t run, msg::Learning
   m.based_on_trial(static_cast<uint32_t>(u.based_on_trial));
   m.reference_offset_m().assign(u.reference_offset_m.data(), u.reference_offset_m.data() + u.reference_offset_m.size());
   m.feedforward_V().assign(u.feedforward_V.data(), u.feedforward_V.data() + u.feedforward_V.size());
+  m.pid_gains().assign(u.pid_gains.data(), u.pid_gains.data() + u.pid_gains.size());
+  m.reference_m().assign(u.reference_m.data(), u.reference_m.data() + u.reference_m.size());
 }
 
 void assign(std::vector<double>& v, const Eigen::VectorXd& x) { v.assign(x.data(), x.data() + x.size()); }
@@ -259,7 +264,10 @@ int run_plant_node(const NodeOptions& opt) {
         m.step(static_cast<uint32_t>(k));
         m.position_m(plant.measure_m());
         m.held_actuations(static_cast<uint32_t>(held));
-        if (!meas_w.write(m)) throw NodeFailure("cannot publish a measurement");
+        if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
+          throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
+                            std::to_string(cfg.dds.stall_timeout_s) + " s");
+        }
         auto accept = [&](const msg::Actuation& s) {
           return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) && s.step() == static_cast<uint32_t>(k) &&
                  std::isfinite(s.control_V());
@@ -368,7 +376,11 @@ int run_controller_node(const NodeOptions& opt) {
     auto update_ok = [&](const msg::LearningUpdate& s, uint32_t min_trial) {
       const auto len_ok = [&](std::size_t len) { return len == 0 || len == static_cast<std::size_t>(n); };
       return s.run_id() == run && s.apply_to_trial() >= min_trial && len_ok(s.reference_offset_m().size()) &&
-             len_ok(s.feedforward_V().size()) && all_finite(s.reference_offset_m()) && all_finite(s.feedforward_V());
+             len_ok(s.feedforward_V().size()) && len_ok(s.reference_m().size()) &&
+             (s.pid_gains().empty() || s.pid_gains().size() == 3) &&
+             std::all_of(s.pid_gains().begin(), s.pid_gains().end(), [](double g) { return g >= 0.0; }) &&
+             all_finite(s.reference_offset_m()) &&
+             all_finite(s.feedforward_V()) && all_finite(s.reference_m()) && all_finite(s.pid_gains());
     };
     // Trial 1 waits for the supervisor's initial update in both modes: the run is set.
     wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
@@ -397,7 +409,10 @@ int run_controller_node(const NodeOptions& opt) {
         a.trial(static_cast<uint32_t>(trial));
         a.step(static_cast<uint32_t>(k));
         a.control_V(ctl.step(k, m.position_m()));
-        if (!act_w.write(a)) throw NodeFailure("cannot publish an actuation");
+        if (!act_w.write_within(a, cfg.dds.stall_timeout_s)) {
+          throw NodeFailure("cannot publish an actuation: the plant acknowledged nothing for " +
+                            std::to_string(cfg.dds.stall_timeout_s) + " s");
+        }
         if (ctl.has_estimates() && (k % publish_every == 0 || k + 1 == n)) {
           const auto& row = ctl.record().estimates.row(k);
           for (Eigen::Index j = 0; j < row.size(); ++j) est.values()[static_cast<std::size_t>(j)] = row[j];
@@ -410,7 +425,7 @@ int run_controller_node(const NodeOptions& opt) {
       d.wall_time_s = seconds_since(t0);
       d.held_actuations = static_cast<int>(held);
       to_message(d, run, rec);
-      if (!rec_w.write(rec)) throw NodeFailure("cannot publish the trial record");
+      if (!rec_w.write_within(rec, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the trial record");
       if (trial == cfg.trials) break;
       const auto next = static_cast<uint32_t>(trial + 1);
       if (!realtime) {
@@ -484,7 +499,7 @@ int run_supervisor_node(const NodeOptions& opt) {
         return;
       }
       to_message(*u, run, um);
-      if (!upd_w.write(um)) throw NodeFailure("cannot publish the learning update");
+      if (!upd_w.write_within(um, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the learning update");
     };
 
     while (last_recorded < cfg.trials) {

@@ -14,7 +14,7 @@ namespace {
 const Duration_t kHeartbeatPeriod{0, 10'000'000};     // 10 ms
 const Duration_t kNackResponseDelay{0, 0};            // repair at once
 const Duration_t kHeartbeatResponseDelay{0, 0};       // NACK at once
-const Duration_t kMaxBlocking{5, 0};                  // a full history blocks a writer this long
+const Duration_t kMaxBlocking{1, 0};                  // one attempt; write_within retries
 
 void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kind) {
   switch (kind) {

@@ -133,13 +133,25 @@ std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg) {
 
 bool update_fits(const LearningUpdate& u, Eigen::Index n) {
   return (u.reference_offset_m.size() == 0 || u.reference_offset_m.size() == n) &&
-         (u.feedforward_V.size() == 0 || u.feedforward_V.size() == n);
+         (u.feedforward_V.size() == 0 || u.feedforward_V.size() == n) &&
+         (u.reference_m.size() == 0 || u.reference_m.size() == n) &&
+         (u.pid_gains.size() == 0 || (u.pid_gains.size() == 3 && (u.pid_gains.array() >= 0).all()));
 }
 
 void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   if (!update_fits(update, n_)) throw std::invalid_argument("ControllerRole: learning update has the wrong length");
   record_.trial = trial;
   record_.applied_update_trial = update.based_on_trial;
+  if (update.pid_gains.size() == 3) {
+    pid_ = learning::PidController({update.pid_gains[0], update.pid_gains[1], update.pid_gains[2]},
+                                   pid_.sample_time_s());
+  }
+  if (desired_position_m_.size() == 0) desired_position_m_ = record_.reference_m;
+  if (update.reference_m.size() == n_) {
+    record_.reference_m = update.reference_m;
+  } else {
+    record_.reference_m = desired_position_m_;
+  }
   record_.held_actuations = 0;
   record_.wall_time_s = 0.0;
   if (update.reference_offset_m.size() == n_) {

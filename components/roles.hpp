@@ -25,6 +25,10 @@ struct LearningUpdate {
   int based_on_trial = 0;  // 0: the initial (empty) update
   Eigen::VectorXd reference_offset_m;
   Eigen::VectorXd feedforward_V;
+  // Chapter 4's third phase: new feedback gains from this trial on (empty: keep), and a
+  // reference replacing x_d for this trial (empty: x_d), e.g. a step-setpoint sequence.
+  Eigen::VectorXd pid_gains;
+  Eigen::VectorXd reference_m;
 };
 
 // One trial as the controller saw it, sample k = 0..N.
@@ -109,6 +113,7 @@ class ControllerRole {
   std::optional<learning::RbfNetwork> rbf_;
   TrialData record_;
   Eigen::VectorXd model_feedforward_V_;  // fixed inverse-model feedforward along x_d
+  Eigen::VectorXd desired_position_m_;   // x_d, when a trial's reference replaced it
 };
 
 // x_d, its velocity and acceleration at every sample of a trial, k = 0..N.

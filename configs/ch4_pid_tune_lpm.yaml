@@ -1,14 +1,14 @@
-# Thesis chapter 4: PID auto-tuning through ILC on the linear piezoelectric motor (LPM).
-# Phase 1 (4.1)-(4.3): PID1 plus a P-type ILC adjusting the reference, 20 cycles of the
-# 0.25 Hz sinusoid with measurement noise. Phase 2 (4.4)-(4.12): after the last cycle, the
-# least-squares PID2 from e and Delta-u (both filtered by H_f = 1600/(s^2+80s+1600)) and the
-# final PID = PID1 + PID2 (4.13), written to pid_tuning.json.
-# (Phase 3, the tuned PID alone, is not run by this config yet.)
+# Thesis chapter 4: PID auto-tuning through ILC on the linear piezoelectric motor (LPM), in
+# one run. Phase 1 (4.1)-(4.3), trials 1-20: PID1 plus a P-type ILC adjusting the reference,
+# the 0.25 Hz sinusoid, measurement noise. Phase 2 (4.4)-(4.12), after trial 20: the least-
+# squares PID2 from e and Delta-u (filtered by H_f = 1600/(s^2+80s+1600)) and the final PID =
+# PID1 + PID2 (4.13). Phase 3, trials 21-23: the final PID alone on the sinusoid, then PID1
+# and the final PID on a step-setpoint sequence (Figure 4.10). pid_tuning.json has it all.
 
 experiment:
   name: ch4_pid_tune_lpm
   task: tune_pid
-  trials: 20
+  trials: 23                 # 20 ILC trials + 3 validation trials (tuning.ilc_trials + 3)
   timing: lockstep
   sample_time_s: 0.0001      # thesis silent; the thesis' final Kd = 0.0053 needs h < 0.25 ms with a
                              # backward-difference derivative, so 10 kHz (the experiment ran at 1 kHz)
@@ -44,6 +44,12 @@ trajectory:
   amplitude: 0.0425          # thesis silent; 42.5 mm gives its PID1-alone e_RMS of 12.9 um
   period_s: 4
   phase_rad: -1.5707963267948966
+
+tuning:
+  ilc_trials: 20             # section 4.3
+  steps_m: [0.0, 0.010, 0.030, 0.015, 0.025, 0.0, 0.020, 0.005]   # thesis silent: set-points, m
+  step_hold_s: 0.5           # each held 0.5 s: the 4 s trial
+  # fit_window_s: [0.1, 1.9] # not the thesis': leaves the friction reversals out of (4.11)
 
 learning:
   law: p_type_ilc            # (4.3) on the reference

@@ -4,7 +4,6 @@
 
 #include "supervisor/identification.hpp"
 #include "supervisor/report.hpp"
-#include "supervisor/tuning.hpp"
 
 namespace iterum::supervisor {
 
@@ -89,9 +88,23 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
     std::fprintf(progress_, "\n");
     std::fflush(progress_);
   }
-  if (cfg_.task == config::Task::kTunePid && d.trial == cfg_.trials) {
-    const std::string line = write_tuning(writer_ ? writer_->dir() : "", tune_pid(cfg_, d));
-    if (progress_) {
+  if (cfg_.task == config::Task::kTunePid) {
+    // Phase 2 after the ILC trials; phase 3's figures from the three validation trials.
+    const int ilc = cfg_.tuning.ilc_trials;
+    std::string line;
+    if (d.trial == ilc) {
+      tuning_ = tune_pid(cfg_, d);
+      line = write_tuning(writer_ ? writer_->dir() : "", *tuning_);
+    } else if (d.trial == ilc + 1) {
+      phase3_.pid1_e_rms_um = trials_.front().metrics.e_rms;
+      phase3_.tuned_e_rms_um = s.metrics.e_rms;
+    } else if (d.trial == ilc + 2) {
+      phase3_.pid1_steps = step_metrics(cfg_.tuning, cfg_.sample_time_s, d);
+    } else if (d.trial == ilc + 3 && tuning_) {
+      phase3_.tuned_steps = step_metrics(cfg_.tuning, cfg_.sample_time_s, d);
+      line = write_tuning(writer_ ? writer_->dir() : "", *tuning_, &phase3_);
+    }
+    if (progress_ && !line.empty()) {
       std::fprintf(progress_, "%s\n", line.c_str());
       std::fflush(progress_);
     }
@@ -114,6 +127,19 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
   u.based_on_trial = d.trial;
   const Eigen::Index n = d.samples();
   auto status = learning::UpdateStatus::kOk;
+  if (cfg_.task == config::Task::kTunePid && d.trial >= cfg_.tuning.ilc_trials) {
+    // Phase 3 (no ILC): the tuned PID alone on x_d, then PID1 and the tuned PID on steps.
+    if (!tuning_) {
+      if (why) *why = "no PID fit to validate";
+      return std::nullopt;
+    }
+    const int step = d.trial - cfg_.tuning.ilc_trials;  // 0, 1, 2
+    const learning::PidTheta g = step == 1 ? tuning_->pid1 : tuning_->validated();
+    u.pid_gains = Eigen::Vector3d(g.kp_V_per_um, g.ki_V_per_um_s, g.kd_V_s_per_um);
+    if (step >= 1) u.reference_m = step_sequence_m(cfg_.tuning, cfg_.sample_time_s, n);
+    issued_[d.trial] = u;
+    return u;
+  }
   if (ilc_ && cfg_.learning.target == config::LearningTarget::kReference) {
     u.reference_offset_m.resize(n);  // (3.8) on the reference offset actually applied
     status = ilc_->update(d.reference_offset_m, d.error_m(), u.reference_offset_m);

@@ -15,6 +15,7 @@
 #include "learning/predictive_ilc.hpp"
 #include "learning/repetitive_control.hpp"
 #include "supervisor/results.hpp"
+#include "supervisor/tuning.hpp"
 
 namespace iterum::supervisor {
 
@@ -53,6 +54,9 @@ class Experiment {
   std::optional<learning::PredictiveIlc> pilc_;
   std::optional<learning::PredictiveIlcObserver> pilc_observer_;
   int relative_degree_ = 1;
+  // Chapter 4: the fit after the ILC trials, and what phase 3 measured.
+  std::optional<PidTuning> tuning_;
+  Phase3 phase3_;
   std::vector<TrialSummary> trials_;
 };
 

@@ -1,5 +1,7 @@
 #include "supervisor/tuning.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -20,12 +22,42 @@ PidTuning tune_pid(const config::ExperimentConfig& cfg, const roles::TrialData& 
   }
   learning::PidAutotunerConfig ac;
   ac.sample_time_s = cfg.sample_time_s;
-  t.fit = learning::PidAutotuner(ac).fit(e_um, delta_u_V);
+  const learning::PidAutotuner tuner(ac);
+  if (cfg.tuning.fit_from_s >= 0) {
+    const auto first = static_cast<Eigen::Index>(std::lround(cfg.tuning.fit_from_s / cfg.sample_time_s));
+    const auto last = static_cast<Eigen::Index>(std::lround(cfg.tuning.fit_to_s / cfg.sample_time_s));
+    t.fit = tuner.fit(e_um, delta_u_V, first, std::min(last, n - 1) - first);
+  } else {
+    t.fit = tuner.fit(e_um, delta_u_V);  // (4.11) over the whole cycle, as the thesis does
+  }
   if (t.fit.status == learning::PidFitStatus::kOk) t.final_pid = learning::combine_pid1_pid2(t.pid1, t.fit.pid2);
   return t;
 }
 
-std::string write_tuning(const std::string& dir, const PidTuning& t) {
+Eigen::VectorXd step_sequence_m(const config::TuningConfig& t, double h, Eigen::Index n) {
+  Eigen::VectorXd r(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(static_cast<double>(k) * h / t.step_hold_s);
+    r[k] = t.steps_m[std::min(i, t.steps_m.size() - 1)];
+  }
+  return r;
+}
+
+std::vector<learning::StepResponseMetrics> step_metrics(const config::TuningConfig& t, double h,
+                                                        const roles::TrialData& d) {
+  std::vector<learning::StepResponseMetrics> out;
+  const auto hold = static_cast<Eigen::Index>(std::lround(t.step_hold_s / h));
+  for (std::size_t i = 1; i < t.steps_m.size(); ++i) {
+    const Eigen::Index from = static_cast<Eigen::Index>(i) * hold;
+    if (from >= d.samples()) break;
+    const Eigen::Index len = std::min(hold, d.samples() - from);
+    out.push_back(learning::step_response_metrics(d.position_m.segment(from, len) * 1e6, t.steps_m[i - 1] * 1e6,
+                                                  t.steps_m[i] * 1e6, h));
+  }
+  return out;
+}
+
+std::string write_tuning(const std::string& dir, const PidTuning& t, const Phase3* p3) {
   auto gains = [](const learning::PidTheta& p) {
     return nlohmann::ordered_json{{"kp_V_per_um", p.kp_V_per_um}, {"ki_V_per_um_s", p.ki_V_per_um_s},
                                   {"kd_V_s_per_um", p.kd_V_s_per_um}};
@@ -48,6 +80,28 @@ std::string write_tuning(const std::string& dir, const PidTuning& t) {
                   usable ? "" : "  (a negative gain: not usable as it stands)");
   } else {
     std::snprintf(line, sizeof line, "PID2 fit refused (ill-conditioned or bad record)");
+  }
+  if (p3) {
+    auto steps = [](const std::vector<learning::StepResponseMetrics>& v) {
+      auto a = nlohmann::ordered_json::array();
+      for (const auto& m : v) {
+        a.push_back({{"rise_time_s", m.rose ? m.rise_time_s : -1.0},
+                     {"settling_time_s", m.settled ? m.settling_time_s : -1.0},
+                     {"overshoot_percent", m.overshoot_percent},
+                     {"e_max_um", m.e_max},
+                     {"e_rms_um", m.e_rms}});
+      }
+      return a;
+    };
+    j["validated_gains"] = gains(t.validated());
+    j["on_reference"] = {{"pid1_e_rms_um", p3->pid1_e_rms_um}, {"tuned_e_rms_um", p3->tuned_e_rms_um}};
+    j["steps"] = {{"pid1", steps(p3->pid1_steps)}, {"tuned", steps(p3->tuned_steps)}};
+    char more[160];
+    std::snprintf(more, sizeof more, "; alone on x_d: e_rms %.3f -> %.3f um (PID1 -> %s)", p3->pid1_e_rms_um,
+                  p3->tuned_e_rms_um, t.usable() ? "tuned" : "PID1 again: fit not usable");
+    std::string l = line;
+    if (!dir.empty()) write_file_atomically(dir + "/pid_tuning.json", j.dump(2) + "\n");
+    return l + more;
   }
   if (!dir.empty()) write_file_atomically(dir + "/pid_tuning.json", j.dump(2) + "\n");
   return line;

@@ -4,18 +4,21 @@
 # supervisor (ILC), in the controller (online RBF, RLS with a noisy plant), and both.
 source "$(dirname "$0")/lib.sh"
 strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
-for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance; do
+for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance ch4_pid_tune_lpm; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
+  # chapter 4: gains and a reference sent with the updates (2 ILC trials, then 3 validation)
+  [ "$name" = ch4_pid_tune_lpm ] && args=(--set experiment.trials=5 --set tuning.ilc_trials=2
+    --set experiment.sample_time_s=0.0002 --set 'tuning.fit_window_s=[0.1, 1.9]' --domain "$ITERUM_DOMAIN")
   iterum run "$cfg" --mode inprocess --out "$WORK/$name-in" "${args[@]}" > "$WORK/$name-in.log"
   iterum run "$cfg" --out "$WORK/$name-dist" "${args[@]}" > "$WORK/$name-dist.log"
-  for f in trials.csv trial_001.csv trial_002.csv trial_003.csv config.yaml; do
+  for f in trials.csv trial_001.csv trial_002.csv trial_003.csv config.yaml $(cd "$WORK/$name-in" && ls pid_tuning.json 2>/dev/null); do
     cmp "$WORK/$name-in/$f" "$WORK/$name-dist/$f" || fail "$name: $f differs between inprocess and distributed"
   done
   # summary.json: identical but for the mode and the wall time
   diff <(strip "$WORK/$name-in/summary.json") <(strip "$WORK/$name-dist/summary.json") || fail "$name: summary.json differs"
   grep -q '"mode": "distributed"' "$WORK/$name-dist/summary.json" || fail "distributed summary does not say so"
-  [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -eq 3 ] || fail "expected 3 trials"
+  [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -ge 3 ] || fail "expected every trial"
   [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -gt 200 ] || fail "expected the whole trial per sample"
   if [ -f "$WORK/$name-in/estimates_001.csv" ]; then
     cmp "$WORK/$name-in/estimates_003.csv" "$WORK/$name-dist/estimates_003.csv" || fail "$name: estimates differ"
