@@ -3,6 +3,9 @@
 #include <cmath>
 #include <complex>
 
+#include <Eigen/Dense>
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include "learning/lifted_model.hpp"
 #include "learning/pid_controller.hpp"
 #include "plant/lpm_plant.hpp"
@@ -114,6 +117,32 @@ ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) {
   return r;
 }
 
+// Theorem 3.1's sufficient condition for the PMLM loop (3.14): the norm of
+// [[1 - C1 θ, -C1 θ k_d], [-C2 θ, 1 - C2 θ k_d]], θ = ∫_0^T e^{A(T-τ)} dτ B K, in SI units.
+void theorem_3_1(const config::ExperimentConfig& cfg, ConvergenceReport& r) {
+  const auto& p = cfg.plant.pmlm;
+  const double k1 = p.force_constant_N_per_A * p.back_emf_V_s_per_m / p.resistance_ohm;  // K_1
+  const double k2 = p.force_constant_N_per_A / p.resistance_ohm;                         // K_2
+  const double kp = cfg.controller.gains.kp_V_per_um * 1e6, kd = cfg.controller.gains.kd_V_s_per_um * 1e6;
+  if (!(kp > 0)) return;
+  Eigen::Matrix3d aug = Eigen::Matrix3d::Zero();
+  aug(0, 1) = 1.0;
+  aug(1, 0) = -k2 * kp / p.mass_kg;
+  aug(1, 1) = -(k1 / p.mass_kg + k2 * kd / p.mass_kg);
+  aug(1, 2) = k2 * kp / p.mass_kg;  // B
+  const Eigen::Matrix3d e = (aug * cfg.sample_time_s).exp();
+  const Eigen::Vector2d theta = e.block<2, 1>(0, 2) * cfg.learning.gain;  // ∫ e^{Aτ} dτ B K
+  const double kd_over_kp = kd / kp;
+  Eigen::Matrix2d m;
+  m << 1 - theta[0], -theta[0] * kd_over_kp, -theta[1], 1 - theta[1] * kd_over_kp;
+  const double norm = m.operatorNorm();
+  r.figures.push_back({"theorem 3.1 matrix norm (2-norm)", norm, "sufficient for (3.16) on (3.14); < 1 certifies"});
+  if (norm >= 1.0) {
+    r.warnings.push_back("theorem 3.1's sufficient condition does not hold (its velocity row weighs C2 θ, "
+                         "large at this gain): convergence rests on the lifted spectral radius");
+  }
+}
+
 // P-type ILC on the reference of a motor's feedback loop (chapters 3, 4): the loop's linear
 // part (friction, ripple and any RBF left out), its response g to a unit reference offset
 // (the lifted map is lower-triangular Toeplitz in g), |1 - K g[shift]| (spectral radius) and
@@ -187,6 +216,7 @@ ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
     r.warnings.push_back(buf);
   }
   if (cfg.learning.has_rbf()) r.warnings.push_back("the online RBF is left out of the check (time-varying)");
+  if (cfg.plant.type == config::PlantType::kPmlm) theorem_3_1(cfg, r);
   return r;
 }
 

@@ -113,4 +113,8 @@ TEST(Section3_4, IlcConvergenceCheckOnTheLinearLoop) {
   EXPECT_NEAR(r.figures[0].value, 1 - 0.15 * 0.113, 0.001);
   EXPECT_GT(r.figures[1].value, 1.0);  // no Q-filter: not monotonic at high frequency (warned)
   EXPECT_FALSE(r.warnings.empty());
+  // Theorem 3.1's matrix: C2 θ = (velocity after one sample per unit offset) K ~ 14, so its
+  // sufficient condition cannot hold at section 3.4's gains (REPRODUCTION.md).
+  ASSERT_EQ(r.figures.size(), 3u);
+  EXPECT_GT(r.figures[2].value, 1.0);
 }
