@@ -92,35 +92,22 @@ int main(int argc, char** argv) {
 
   Common run_common;
   std::string run_file, run_out, run_mode = "distributed";
-  auto* run = app.add_subcommand("run", "run an experiment (distributed over DDS on localhost by default)");
-  run->add_option("config", run_file, "experiment config (YAML)")->required();
-  run->add_option("--out", run_out, "results directory (default results/<date>-<time>-<name>)");
-  run->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
-      ->check(CLI::IsMember({"distributed", "inprocess"}))
-      ->capture_default_str();
+  // run, identify and tune take the same options; identify and tune also demand the task.
+  auto experiment_command = [&](const char* name, const char* what) {
+    auto* sub = app.add_subcommand(name, what);
+    sub->add_option("config", run_file, "experiment config (YAML)")->required();
+    sub->add_option("--out", run_out, "results directory (default results/<date>-<time>-<name>)");
+    sub->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
+        ->check(CLI::IsMember({"distributed", "inprocess"}))
+        ->capture_default_str();
+    add_common(sub, run_common);
+    return sub;
+  };
+  auto* run = experiment_command("run", "run an experiment (distributed over DDS on localhost by default)");
   bool allow_divergent = false;
   run->add_flag("--allow-divergent", allow_divergent, "run even when the learning law's convergence condition fails");
-  add_common(run, run_common);
-
-  Common id_common;
-  std::string id_file, id_out;
-  auto* identify = app.add_subcommand("identify", "run a ripple identification (task: identify_ripple, section 2.3)");
-  identify->add_option("config", id_file, "identification config (YAML)")->required();
-  identify->add_option("--out", id_out, "results directory (default results/<date>-<time>-<name>)");
-  identify->add_option("--mode", run_mode, "distributed or inprocess")
-      ->check(CLI::IsMember({"distributed", "inprocess"}))
-      ->capture_default_str();
-  add_common(identify, id_common);
-
-  Common tune_common;
-  std::string tune_file, tune_out;
-  auto* tune = app.add_subcommand("tune", "run a PID auto-tuning (task: tune_pid, chapter 4's three phases)");
-  tune->add_option("config", tune_file, "tuning config (YAML)")->required();
-  tune->add_option("--out", tune_out, "results directory (default results/<date>-<time>-<name>)");
-  tune->add_option("--mode", run_mode, "distributed or inprocess")
-      ->check(CLI::IsMember({"distributed", "inprocess"}))
-      ->capture_default_str();
-  add_common(tune, tune_common);
+  auto* identify = experiment_command("identify", "run a ripple identification (task: identify_ripple, section 2.3)");
+  auto* tune = experiment_command("tune", "run a PID auto-tuning (task: tune_pid, chapter 4's three phases)");
 
   Common node_common;
   std::string node_role, node_file, node_out;
@@ -165,24 +152,13 @@ int main(int argc, char** argv) {
       opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;
       return iterum::nodes::run_supervisor_node(opt);
     }
-    if (*identify) {
-      run_file = id_file;
-      run_out = id_out;
-      run_common = id_common;
-    }
-    if (*tune) {
-      run_file = tune_file;
-      run_out = tune_out;
-      run_common = tune_common;
-    }
-    // run (identify is a run whose config has task: identify_ripple)
+    // run, identify or tune: identify and tune are runs whose config has their task
     const auto cfg = load(run_file, run_common);  // validated before anything is created
-    if (*identify && cfg.task != iterum::config::Task::kIdentifyRipple) {
-      std::fprintf(stderr, "iterum: %s: experiment.task: identify needs task: identify_ripple\n", run_file.c_str());
-      return iterum::nodes::kExitUsage;
-    }
-    if (*tune && cfg.task != iterum::config::Task::kTunePid) {
-      std::fprintf(stderr, "iterum: %s: experiment.task: tune needs task: tune_pid\n", run_file.c_str());
+    const char* needed = *identify && cfg.task != iterum::config::Task::kIdentifyRipple ? "identify_ripple"
+                         : *tune && cfg.task != iterum::config::Task::kTunePid        ? "tune_pid"
+                                                                                       : nullptr;
+    if (needed) {
+      std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", run_file.c_str(), needed);
       return iterum::nodes::kExitUsage;
     }
     if (!allow_divergent && !iterum::supervisor::check_convergence(cfg).converges) {

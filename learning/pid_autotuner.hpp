@@ -37,17 +37,12 @@
 
 #include <Eigen/Core>
 
+#include "learning/pid_controller.hpp"
+
 namespace iterum::learning {
 
-// θ of (4.4)/(4.5); also used for PID_1 and the final PID of (4.13).
-struct PidTheta {
-  double kp_V_per_um = 0.0;
-  double ki_V_per_um_s = 0.0;
-  double kd_V_s_per_um = 0.0;
-  static PidTheta section_4_3_pid1() { return {0.045, 0.03, 0.0002}; }      // section 4.3
-  static PidTheta section_4_3_pid2() { return {0.7436, 0.2612, 0.0051}; }   // thesis (4.17)
-  static PidTheta section_4_3_final() { return {0.7886, 0.2912, 0.0053}; }  // section 4.3
-};
+// θ of (4.4)/(4.5): the gains of a PID, also PID_1 and the final PID of (4.13).
+using PidTheta = PidGains;
 
 // Exact ZOH discretisation of the state-variable filter with states
 // z = [(1/p)H_f u, H_f u, p H_f u] for H_f(s) = ω²/(s² + 2ζωs + ω²): z_{k+1} = A_d z_k + B_d u_k.

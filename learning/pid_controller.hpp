@@ -17,6 +17,9 @@ struct PidGains {
   double kd_V_s_per_um = 0.0;
   // Section 2.6, "coarsely tuned".
   static PidGains section_2_6() { return {0.045, 0.035, 0.0001}; }
+  static PidGains section_4_3_pid1() { return {0.045, 0.03, 0.0002}; }      // section 4.3
+  static PidGains section_4_3_pid2() { return {0.7436, 0.2612, 0.0051}; }   // thesis (4.17)
+  static PidGains section_4_3_final() { return {0.7886, 0.2912, 0.0053}; }  // section 4.3
 };
 
 enum class PidStatus {

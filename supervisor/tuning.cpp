@@ -12,7 +12,7 @@ namespace iterum::supervisor {
 PidTuning tune_pid(const config::ExperimentConfig& cfg, const roles::TrialData& d) {
   PidTuning t;
   const auto& g = cfg.controller.gains;
-  t.pid1 = {g.kp_V_per_um, g.ki_V_per_um_s, g.kd_V_s_per_um};
+  t.pid1 = g;
   const Eigen::Index n = d.samples();
   Eigen::VectorXd e_um(n), delta_u_V(n);
   learning::PidController pid1(g, cfg.sample_time_s);  // PID1 on the error to x_d alone
