@@ -57,7 +57,7 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
 add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
-                              components/realtime.cpp)
+                              components/realtime.cpp components/security.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 

@@ -117,6 +117,20 @@ class Section {
     return node_[key];
   }
 
+  // A non-empty list of strings, e.g. [10.0.0.1, 10.0.0.2].
+  std::vector<std::string> text_list(const std::string& key) {
+    used_.insert(key);
+    if (!has(key)) fail_missing(key, "required value is missing");
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() == 0) fail(key, "expected a list of addresses");
+    std::vector<std::string> out;
+    for (const auto& e : n) {
+      if (!e.IsScalar()) fail(key, "expected a list of addresses");
+      out.push_back(e.Scalar());
+    }
+    return out;
+  }
+
   // A list of exactly `count` numbers, e.g. [0, 1, 0, 0].
   std::vector<double> numbers(const std::string& key, std::size_t count) {
     used_.insert(key);
@@ -281,6 +295,22 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
   } catch (const std::exception& e) {
     s.fail_missing("transfer_function", e.what());
   }
+}
+
+bool is_ipv4(const std::string& a) {
+  int parts = 0;
+  std::size_t i = 0;
+  while (i <= a.size()) {
+    std::size_t j = a.find('.', i);
+    if (j == std::string::npos) j = a.size();
+    const std::string p = a.substr(i, j - i);
+    if (p.empty() || p.size() > 3 || p.find_first_not_of("0123456789") != std::string::npos || std::stoi(p) > 255) {
+      return false;
+    }
+    ++parts;
+    i = j + 1;
+  }
+  return parts == 4;
 }
 
 std::uint64_t fnv1a(const std::string& s) {
@@ -741,6 +771,54 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     c.dds.trial_timeout_s = s.number("trial_timeout_s", c.dds.trial_timeout_s);
     if (!(c.dds.trial_timeout_s > 0)) s.fail("trial_timeout_s", "must be positive");
     c.dds.profiles_file = s.text("profiles_file", "");
+    if (s.has("interfaces")) {
+      c.dds.interfaces = s.text_list("interfaces");
+      for (const auto& a : c.dds.interfaces) {
+        if (!is_ipv4(a)) s.fail("interfaces", "'" + a + "' is not an IPv4 address");
+      }
+    } else {
+      s.mark_used("interfaces");
+    }
+    const std::string dflt_discovery = "multicast";
+    const std::string disc = s.choice("discovery", {"multicast", "unicast", "server"}, &dflt_discovery);
+    c.dds.discovery = disc == "unicast" ? Discovery::kUnicast : disc == "server" ? Discovery::kServer : Discovery::kMulticast;
+    if (c.dds.discovery == Discovery::kUnicast) {
+      c.dds.peers = s.text_list("peers");
+      for (const auto& a : c.dds.peers) {
+        if (!is_ipv4(a)) s.fail("peers", "'" + a + "' is not an IPv4 address");
+      }
+    } else {
+      s.mark_used("peers");
+    }
+    if (c.dds.discovery == Discovery::kServer) {
+      Section d = s.child("server");
+      c.dds.server_address = d.text("address");
+      if (!is_ipv4(c.dds.server_address)) d.fail("address", "'" + c.dds.server_address + "' is not an IPv4 address");
+      c.dds.server_port = static_cast<int>(d.integer("port", 11811));
+      if (c.dds.server_port < 1 || c.dds.server_port > 65535) d.fail("port", "must be between 1 and 65535");
+      c.dds.server_id = static_cast<int>(d.integer("id", 0));
+      if (c.dds.server_id < 0 || c.dds.server_id > 255) d.fail("id", "must be between 0 and 255");
+      d.done();
+    } else {
+      s.mark_used("server");
+    }
+    if (s.has_child("security")) {
+      Section d = s.child("security");
+      c.dds.security.enabled = d.boolean("enabled", true);
+      c.dds.security.pki_dir = d.text("pki_dir");
+      if (c.dds.security.enabled) {
+        namespace fs = std::filesystem;
+        fs::path dir(c.dds.security.pki_dir);
+        if (dir.is_relative()) dir = fs::path(path).parent_path() / dir;
+        if (!fs::is_directory(dir)) {
+          d.fail("pki_dir", "'" + c.dds.security.pki_dir + "' is not a directory (scripts/make-demo-pki DIR creates one)");
+        }
+        c.dds.security.pki_dir = fs::absolute(dir).lexically_normal().string();
+      }
+      d.done();
+    } else {
+      s.mark_used("security");
+    }
     s.done();
   }
   top.done();
@@ -752,7 +830,13 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     out << root;
     c.as_run_yaml = "# " + path + " as run, with command-line overrides applied\n" + std::string(out.c_str()) + "\n";
   }
-  c.digest = fnv1a(c.as_run_yaml);
+  // The experiment's digest: everything but the deployment (dds) section, as parsed, so
+  // hosts may differ in interfaces, peers and timeouts but never in the experiment.
+  YAML::Node experiment = YAML::Clone(root);
+  experiment.remove("dds");
+  YAML::Emitter canonical;
+  canonical << experiment;
+  c.digest = fnv1a(canonical.c_str());
   return c;
 }
 

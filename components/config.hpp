@@ -160,9 +160,34 @@ struct SupervisorConfig {
 
 enum class Transport { kSharedMemoryAndUdp, kUdp };
 
+// How participants find each other (DEPLOY.md).
+enum class Discovery {
+  kMulticast,  // SPDP multicast on the allowed interfaces (Fast DDS' default)
+  kUnicast,    // multicast off; initial peers only
+  kServer,     // client of a Fast DDS Discovery Server
+};
+
+// DDS Security with Fast DDS' builtin plugins (SECURITY.md). Each node uses
+// <pki_dir>/<role>/{cert.pem,key.pem,permissions.p7s} and the shared
+// <pki_dir>/{ca.pem,governance.p7s}, as scripts/make-demo-pki lays them out.
+struct SecurityConfig {
+  bool enabled = false;
+  std::string pki_dir;
+};
+
+// Deployment, not experiment: this section is left out of the config digest, so each
+// host may name its own interfaces and peers.
 struct DdsConfig {
   int domain_id = 0;
-  Transport transport = Transport::kSharedMemoryAndUdp;  // both restricted to this machine
+  Transport transport = Transport::kSharedMemoryAndUdp;
+  // Addresses UDP may use; the default keeps every packet on this machine.
+  std::vector<std::string> interfaces{"127.0.0.1"};
+  Discovery discovery = Discovery::kMulticast;
+  std::vector<std::string> peers;  // kUnicast: the other hosts' addresses
+  std::string server_address;      // kServer: where the discovery server listens
+  int server_port = 11811;
+  int server_id = 0;               // the server's id (fastdds discovery -i)
+  SecurityConfig security;
   double stall_timeout_s = 10.0;   // longest wait for the next servo sample
   double trial_timeout_s = 300.0;  // longest wait for a trial record or learning update
   std::string profiles_file;       // optional Fast DDS XML profiles

@@ -6,13 +6,13 @@ namespace iterum::dds {
 using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-Participant::Participant(const config::DdsConfig& cfg, const std::string& name) {
+Participant::Participant(const config::DdsConfig& cfg, const std::string& role) {
   auto* factory = DomainParticipantFactory::get_instance();
   const bool xml = !cfg.profiles_file.empty();
   if (xml && factory->load_XML_profiles_file(cfg.profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot load Fast DDS XML profiles from " + cfg.profiles_file);
   }
-  participant_ = factory->create_participant(static_cast<DomainId_t>(cfg.domain_id), participant_qos(name, xml, cfg.transport == config::Transport::kSharedMemoryAndUdp));
+  participant_ = factory->create_participant(static_cast<DomainId_t>(cfg.domain_id), participant_qos(cfg, "iterum " + role, role));
   if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(cfg.domain_id));
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);

@@ -102,7 +102,8 @@ class Reader {
 
 class Participant {
  public:
-  Participant(const config::DdsConfig& cfg, const std::string& name);
+  // role: plant, controller, supervisor, monitor (its DDS Security identity, if enabled).
+  Participant(const config::DdsConfig& cfg, const std::string& role);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -217,7 +217,7 @@ int run_plant_node(const NodeOptions& opt) {
     if (cfg.timing == config::TimingMode::kRealtime) {
       std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(kServoPriority).c_str());
     }
-    dds::Participant part(cfg.dds, "iterum plant");
+    dds::Participant part(cfg.dds, "plant");
     StatusPublisher status(part, "plant");
     auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
     auto act_r = part.reader<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
@@ -348,7 +348,7 @@ int run_controller_node(const NodeOptions& opt) {
     if (cfg.timing == config::TimingMode::kRealtime) {
       std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(kServoPriority).c_str());
     }
-    dds::Participant part(cfg.dds, "iterum controller");
+    dds::Participant part(cfg.dds, "controller");
     StatusPublisher status(part, "controller");
     auto meas_r = part.reader<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
     auto act_w = part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
@@ -461,7 +461,7 @@ int run_supervisor_node(const NodeOptions& opt) {
     if (run == 0) run = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32) | 1;
 
     supervisor::Experiment exp(cfg, opt.out_dir, stdout);
-    dds::Participant part(cfg.dds, "iterum supervisor");
+    dds::Participant part(cfg.dds, "supervisor");
     StatusPublisher status(part, "supervisor");
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);

@@ -3,6 +3,10 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "components/security.hpp"
 
 namespace iterum::dds {
 using namespace eprosima::fastdds::dds;
@@ -72,26 +76,67 @@ DataReaderQos reader_qos(TopicKind kind) {
   return q;
 }
 
-DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default, bool shared_memory) {
+DomainParticipantQos participant_qos(const config::DdsConfig& cfg, const std::string& name, const std::string& role) {
+  const bool use_xml_default = !cfg.profiles_file.empty();
   DomainParticipantQos q = use_xml_default ? DomainParticipantFactory::get_instance()->get_default_participant_qos()
                                            : PARTICIPANT_QOS_DEFAULT;
   q.name(name);
+  if (cfg.security.enabled) apply_security(q, cfg.security, role);
   if (use_xml_default) return q;
   q.transport().use_builtin_transports = false;
   auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
   shm->segment_size(8 * 1024 * 1024);  // trial records are hundreds of KB
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  for (const auto& a : cfg.interfaces) udp->interfaceWhiteList.emplace_back(a);
   udp->sendBufferSize = 4 * 1024 * 1024;  // large samples: see FASTDDS-NOTES
   udp->receiveBufferSize = 4 * 1024 * 1024;
-  if (shared_memory) q.transport().user_transports.push_back(shm);
+  if (cfg.transport == config::Transport::kSharedMemoryAndUdp) q.transport().user_transports.push_back(shm);
   q.transport().user_transports.push_back(udp);
   q.transport().send_socket_buffer_size = 4 * 1024 * 1024;
   q.transport().listen_socket_buffer_size = 4 * 1024 * 1024;
   // Discovery repairs fast too, so a node that starts late is matched within ms.
-  q.wire_protocol().builtin.discovery_config.leaseDuration = {10, 0};
-  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  auto& disc = q.wire_protocol().builtin.discovery_config;
+  disc.leaseDuration = {10, 0};
+  disc.leaseDuration_announcementperiod = {1, 0};
+  apply_discovery(q, cfg);
   return q;
+}
+
+void apply_discovery(DomainParticipantQos& q, const config::DdsConfig& cfg) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  auto& builtin = q.wire_protocol().builtin;
+  switch (cfg.discovery) {
+    case config::Discovery::kMulticast:
+      break;
+    case config::Discovery::kUnicast:
+      // Multicast off: our own addresses are the only metatraffic locators (a set
+      // unicast list suppresses the default multicast one); peers are asked directly,
+      // at every participant id's well-known port.
+      for (const auto& a : cfg.interfaces) {
+        Locator_t l;
+        IPLocator::setIPv4(l, a);
+        builtin.metatrafficUnicastLocatorList.push_back(l);
+        q.wire_protocol().default_unicast_locator_list.push_back(l);
+      }
+      for (const auto& a : cfg.peers) {
+        Locator_t l;
+        IPLocator::setIPv4(l, a);
+        builtin.initialPeersList.push_back(l);
+      }
+      break;
+    case config::Discovery::kServer: {
+      builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+      eprosima::fastdds::rtps::RemoteServerAttributes server;
+      eprosima::fastrtps::rtps::get_server_client_default_guidPrefix(cfg.server_id, server.guidPrefix);
+      Locator_t l;
+      IPLocator::setIPv4(l, cfg.server_address);
+      l.port = static_cast<uint32_t>(cfg.server_port);
+      server.metatrafficUnicastLocatorList.push_back(l);
+      builtin.discovery_config.m_DiscoveryServers.push_back(server);
+      break;
+    }
+  }
 }
 
 }  // namespace iterum::dds

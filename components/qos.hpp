@@ -6,6 +6,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
 
+#include "components/config.hpp"
+
 
 namespace iterum::dds {
 
@@ -18,11 +20,15 @@ enum class TopicKind {
 eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind);
 eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind);
 
-// Participant for a localhost run: shared memory plus UDPv4 restricted to 127.0.0.1, so
-// no discovery or data leaves the machine (Fast DDS' builtin transports would also use
-// the external interface). With a user's XML profiles file, its default participant
-// profile is used unchanged.
-eprosima::fastdds::dds::DomainParticipantQos participant_qos(const std::string& name, bool use_xml_default,
-                                                             bool shared_memory);
+// A participant as the dds: section says: shared memory plus UDPv4 restricted to the
+// configured interfaces (by default 127.0.0.1, so nothing leaves the machine: Fast DDS'
+// builtin transports would also use the external interface), the configured discovery,
+// and DDS Security for `role` when enabled. With a user's XML profiles file, its default
+// participant profile is used, with only security added.
+eprosima::fastdds::dds::DomainParticipantQos participant_qos(const config::DdsConfig& cfg, const std::string& name,
+                                                             const std::string& role);
+
+// Multicast, unicast initial peers, or discovery-server client, per cfg.discovery.
+void apply_discovery(eprosima::fastdds::dds::DomainParticipantQos& q, const config::DdsConfig& cfg);
 
 }  // namespace iterum::dds
