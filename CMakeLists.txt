@@ -49,7 +49,7 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- configuration and roles (no DDS) -------------------------------------------------
-add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp
+add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp supervisor/progress.cpp
                         supervisor/report.cpp
                         supervisor/inprocess.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
@@ -57,11 +57,11 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
 add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
-                              components/realtime.cpp components/security.cpp)
+                              components/realtime.cpp components/security.cpp components/monitor.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 
-add_executable(iterum apps/iterum.cpp)
+add_executable(iterum apps/iterum.cpp apps/reproduce.cpp)
 target_link_libraries(iterum PRIVATE iterum_components CLI11::CLI11)
 target_compile_options(iterum PRIVATE ${ITERUM_WARNINGS})
 

@@ -13,7 +13,11 @@
 
 #include "components/config.hpp"
 #include "components/launcher.hpp"
+#include "components/monitor.hpp"
 #include "components/nodes.hpp"
+#include "reproduce.hpp"
+#include "supervisor/report.hpp"
+#include "supervisor/reproduction.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 
@@ -92,14 +96,16 @@ int main(int argc, char** argv) {
 
   Common run_common;
   std::string run_file, run_out, run_mode = "distributed";
+  bool run_verbose = false;
   // run, identify and tune take the same options; identify and tune also demand the task.
   auto experiment_command = [&](const char* name, const char* what) {
     auto* sub = app.add_subcommand(name, what);
     sub->add_option("config", run_file, "experiment config (YAML)")->required();
-    sub->add_option("--out", run_out, "results directory (default results/<date>-<time>-<name>)");
+    sub->add_option("--out", run_out, "results directory (default results/<date>-<time>-<name>, never an existing one)");
     sub->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
         ->check(CLI::IsMember({"distributed", "inprocess"}))
         ->capture_default_str();
+    sub->add_flag("--verbose,-v", run_verbose, "node output on the terminal instead of <out>/logs/*.log and the progress line");
     add_common(sub, run_common);
     return sub;
   };
@@ -127,6 +133,32 @@ int main(int argc, char** argv) {
   check->add_option("config", check_file, "experiment config (YAML)")->required();
   add_common(check, check_common);
 
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "rewrite report.md, report.html and the plots of a results directory");
+  report->add_option("dir", report_dir, "results directory of a run")->required()->check(CLI::ExistingDirectory);
+
+  std::string repro_configs = "configs", repro_out, repro_file = "REPRODUCTION.md", repro_mode = "inprocess";
+  std::string repro_notes = "docs/reproduction-notes.md";
+  auto* reproduce = app.add_subcommand(
+      "reproduce", "run every thesis config (those with a thesis: section) and regenerate REPRODUCTION.md");
+  reproduce->add_option("--configs", repro_configs, "directory of the configs")->capture_default_str();
+  reproduce->add_option("--out", repro_out, "results root, one directory per experiment (default results/<date>-<time>-reproduce)");
+  reproduce->add_option("--write", repro_file, "the Markdown file to write")->capture_default_str();
+  reproduce->add_option("--notes", repro_notes, "analysis appended to it")->capture_default_str();
+  reproduce->add_option("--mode", repro_mode, "inprocess (bit-identical to lockstep over DDS, tested) or distributed")
+      ->check(CLI::IsMember({"distributed", "inprocess"}))
+      ->capture_default_str();
+
+  Common monitor_common;
+  std::string monitor_file;
+  double monitor_duration = 0.0;
+  bool monitor_once = false;
+  auto* mon = app.add_subcommand("monitor", "show live which nodes are up on a domain, from their status topic");
+  mon->add_option("--config", monitor_file, "a config whose dds: section says how to reach the domain (optional)");
+  mon->add_option("--duration", monitor_duration, "seconds to watch (0: until Ctrl-C)")->capture_default_str();
+  mon->add_flag("--once", monitor_once, "print one table after 3 s of discovery and exit (1 when no node was seen)");
+  add_common(mon, monitor_common);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -140,6 +172,35 @@ int main(int argc, char** argv) {
       std::printf("%s: valid (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
                   cfg.trials, cfg.samples_per_trial(), cfg.sample_time_s, iterum::config::timing_name(cfg.timing));
       return print_convergence(cfg, stdout) ? 0 : iterum::nodes::kExitFailure;
+    }
+    if (*report) {
+      const std::string cfg_file = report_dir + "/config.yaml";
+      iterum::config::ThesisConfig thesis;
+      if (std::filesystem::exists(cfg_file)) thesis = iterum::config::load_thesis_section(cfg_file);
+      const auto st = iterum::supervisor::write_report(report_dir, iterum::supervisor::report_inputs(report_dir, thesis));
+      if (!st.written) return iterum::nodes::kExitFailure;
+      std::printf("iterum: wrote %s/report.md and report.html (%zu plots)\n", report_dir.c_str(), st.plots.size());
+      return 0;
+    }
+    if (*reproduce) {
+      return iterum::apps::reproduce({self_exe(), repro_configs, repro_out.empty() ? default_out_dir("reproduce") : repro_out,
+                                      repro_file, repro_notes, repro_mode},
+                                     g_stop);
+    }
+    if (*mon) {
+      iterum::config::DdsConfig dds;
+      if (!monitor_file.empty()) {
+        dds = load(monitor_file, monitor_common).dds;
+      } else {
+        for (const auto& [k, v] : iterum::config::parse_overrides(monitor_common.sets)) {
+          throw iterum::config::ConfigError("--set " + k + "=" + v + ": monitor takes --set only with --config");
+        }
+      }
+      if (monitor_common.domain >= 0) dds.domain_id = monitor_common.domain;
+      iterum::monitor::MonitorOptions mo;
+      mo.duration_s = monitor_duration;
+      mo.once = monitor_once;
+      return iterum::monitor::run_monitor(dds, mo, g_stop);
     }
     if (*node) {
       const auto cfg = load(node_file, node_common);
@@ -173,7 +234,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     int rc = 0;
     if (run_mode == "inprocess") {
-      rc = iterum::supervisor::run_inprocess(cfg, out, g_stop);
+      rc = iterum::supervisor::run_inprocess(cfg, out, g_stop, run_verbose);
     } else {
       iterum::launcher::LaunchOptions opt;
       opt.executable = self_exe();
@@ -183,9 +244,11 @@ int main(int argc, char** argv) {
       std::random_device rd;
       opt.run_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1;
       opt.stop = &g_stop;
+      opt.config = &cfg;
+      opt.verbose = run_verbose;
       rc = iterum::launcher::launch_local(opt);
     }
-    if (rc == 0) std::printf("iterum: done; results in %s\n", out.c_str());
+    if (rc == 0) std::printf("iterum: done; results in %s (report: %s/report.md)\n", out.c_str(), out.c_str());
     return rc;
   } catch (const iterum::config::ConfigError& e) {
     std::fprintf(stderr, "iterum: %s\n", e.what());

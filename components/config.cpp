@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -364,6 +365,78 @@ Overrides parse_overrides(const std::vector<std::string>& assignments) {
     out.emplace_back(a.substr(0, eq), a.substr(eq + 1));
   }
   return out;
+}
+
+bool valid_ours_term(const std::string& t) {
+  static const std::regex term(R"(^([A-Za-z0-9_.-]+::)?((e_max|e_rms)@([1-9][0-9]*|last)|[a-z_]+\.json:/[^ ]*)$)");
+  return std::regex_match(t, term);
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(' ');
+  const auto e = s.find_last_not_of(' ');
+  return b == std::string::npos ? "" : s.substr(b, e - b + 1);
+}
+
+void parse_thesis(Section& top, const std::string& path, ThesisConfig& out) {
+  if (!top.has_child("thesis")) {
+    top.mark_used("thesis");
+    return;
+  }
+  Section s = top.child("thesis");
+  out.chapter = static_cast<int>(s.integer("chapter"));
+  if (out.chapter < 2 || out.chapter > 6) s.fail("chapter", "must be between 2 and 6");
+  out.section = s.text("section", "");
+  const YAML::Node list = s.node_of("figures");
+  // An empty list: a baseline that other experiments' figures read (EXPERIMENT::...).
+  if (!list.IsSequence()) s.fail("figures", "expected a list of figures (may be empty: [])");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node n = list[i];
+    if (!n.IsMap()) s.fail("figures", "entry " + std::to_string(i + 1) + ": expected a mapping");
+    Section f(path, n, "thesis.figures[" + std::to_string(i + 1) + "]", n.Mark().line);
+    ThesisFigure t;
+    t.label = f.text("label");
+    t.source = f.text("source", "");
+    t.value = f.number("value");
+    t.ours = f.text("ours");
+    // A JSON pointer contains '/': split on " / " only.
+    const auto sep = t.ours.find(" / ");
+    const bool ok = sep != std::string::npos
+                        ? valid_ours_term(trim(t.ours.substr(0, sep))) && valid_ours_term(trim(t.ours.substr(sep + 3)))
+                        : valid_ours_term(trim(t.ours));
+    if (!ok) {
+      f.fail("ours", "'" + t.ours + "': expected [EXPERIMENT::](e_max|e_rms)@(N|last) or FILE.json:/pointer, or A / B");
+    }
+    t.unit = f.text("unit", "");
+    const std::string dflt = "value";
+    const std::string check = f.choice("check", {"value", "above", "below", "calibrated"}, &dflt);
+    t.check = check == "above"        ? ThesisFigure::Check::kAbove
+              : check == "below"      ? ThesisFigure::Check::kBelow
+              : check == "calibrated" ? ThesisFigure::Check::kCalibrated
+                                      : ThesisFigure::Check::kValue;
+    t.tolerance = f.number("tolerance", 0.10);
+    if (!(t.tolerance > 0.0 && t.tolerance < 1.0)) f.fail("tolerance", "must lie in (0, 1)");
+    t.note = f.text("note", "");
+    f.done();
+    out.figures.push_back(t);
+  }
+  s.done();
+}
+
+ThesisConfig load_thesis_section(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the config file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(path + ":1: the config must be a mapping of sections");
+  ThesisConfig t;
+  Section top(path, root, "", 0);
+  parse_thesis(top, path, t);
+  return t;
 }
 
 ExperimentConfig load_config(const std::string& path, const Overrides& overrides) {
@@ -821,6 +894,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     s.done();
   }
+  parse_thesis(top, path, c.thesis);
   top.done();
 
   if (overrides.empty()) {
@@ -834,6 +908,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   // hosts may differ in interfaces, peers and timeouts but never in the experiment.
   YAML::Node experiment = YAML::Clone(root);
   experiment.remove("dds");
+  experiment.remove("thesis");
   YAML::Emitter canonical;
   canonical << experiment;
   c.digest = fnv1a(canonical.c_str());

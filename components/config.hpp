@@ -193,6 +193,27 @@ struct DdsConfig {
   std::string profiles_file;       // optional Fast DDS XML profiles
 };
 
+// A figure the thesis gives for this experiment, and how to read ours from the results
+// (report.md's and REPRODUCTION.md's "thesis vs ours"). `ours` is TERM or TERM / TERM,
+// TERM = [EXPERIMENT::](e_max|e_rms)@(N|last) or [EXPERIMENT::]FILE.json:/json/pointer;
+// EXPERIMENT names a sibling results directory of the same `iterum reproduce` run.
+struct ThesisFigure {
+  std::string label;
+  std::string source;  // where the thesis gives it, e.g. "section 3.4.1"
+  double value = 0.0;  // the thesis' figure
+  std::string ours;
+  std::string unit;
+  enum class Check { kValue, kAbove, kBelow, kCalibrated } check = Check::kValue;
+  double tolerance = 0.10;  // relative: within it "reproduced", within 3x "close"
+  std::string note;         // why ours differs, where it does
+};
+
+struct ThesisConfig {
+  int chapter = 0;
+  std::string section;  // e.g. "3.4"
+  std::vector<ThesisFigure> figures;
+};
+
 struct OutputConfig {
   std::string unit = "um";
   double scale = 1e6;  // metres -> output unit ("1": an LTI plant's own unit, unscaled)
@@ -214,6 +235,7 @@ struct ExperimentConfig {
   LearningConfig learning;
   SupervisorConfig supervisor;
   DdsConfig dds;
+  ThesisConfig thesis;
 
   std::string as_run_yaml;      // the configuration as run (overrides applied)
   std::uint64_t digest = 0;     // FNV-1a of as_run_yaml; nodes refuse a different one
@@ -228,6 +250,10 @@ using Overrides = std::vector<std::pair<std::string, std::string>>;
 Overrides parse_overrides(const std::vector<std::string>& assignments);  // throws ConfigError
 
 ExperimentConfig load_config(const std::string& path, const Overrides& overrides = {});
+
+// Only the thesis: section of a config (e.g. a results directory's config.yaml, whose
+// relative paths no longer resolve); validated as load_config does.
+ThesisConfig load_thesis_section(const std::string& path);
 
 const char* timing_name(TimingMode m);
 

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "components/config.hpp"
+
 namespace iterum::launcher {
 
 struct LaunchOptions {
@@ -16,10 +18,16 @@ struct LaunchOptions {
   std::string out_dir;
   std::uint64_t run_id = 0;
   const std::atomic<bool>* stop = nullptr;
+  const config::ExperimentConfig* config = nullptr;  // for the progress line (its DDS settings, trials)
+  // false: each node's output goes to out_dir/logs/<role>.log and the terminal shows one
+  // progress line; true: the nodes write to the terminal.
+  bool verbose = false;
+  // A dead supervisor is restarted this many times; it resumes from its journal.
+  int supervisor_restarts = 3;
 };
 
-// Returns 0 when every node finished cleanly, 1 (naming the node) when one failed,
-// 130 when interrupted.
+// Returns 0 when every node finished cleanly, 1 (naming the node, with the end of its
+// log) when one failed, 130 when interrupted.
 int launch_local(const LaunchOptions& opt);
 
 }  // namespace iterum::launcher

@@ -1,6 +1,7 @@
 #include "components/nodes.hpp"
 
 #include <time.h>
+#include <unistd.h>
 
 #include <cstdint>
 
@@ -12,6 +13,7 @@
 #include <thread>
 
 #include "components/dds.hpp"
+#include "components/loop_stats.hpp"
 #include "components/realtime.hpp"
 #include "components/roles.hpp"
 #include "iterumPubSubTypes.h"
@@ -36,25 +38,59 @@ constexpr int kServoPriority = 40;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Status topic: what this node is doing, for the launcher, other nodes and tools.
+// Status topic: what this node is doing, for the launcher's progress line, iterum monitor
+// and the other nodes. publish() sends at once (a change of state); tick() at most every
+// kStatusPeriod, cheap enough for the servo loop (one clock read when not due).
 class StatusPublisher {
  public:
-  StatusPublisher(dds::Participant& p, std::string role)
-      : w_(p.writer<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)), role_(std::move(role)) {}
-  void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text) {
-    msg::NodeStatus s;
-    s.role(role_);
-    s.run_id(run);
-    s.state(state);
-    s.trial(static_cast<uint32_t>(trial));
-    s.message(text);
-    w_.write(s);
+  static constexpr double kStatusPeriod = 0.5;
+  StatusPublisher(dds::Participant& p, std::string role, const config::ExperimentConfig& cfg)
+      : w_(p.writer<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)) {
+    char host[256] = {};
+    ::gethostname(host, sizeof host - 1);
+    s_.role(std::move(role));
+    s_.host(host);
+    s_.pid(static_cast<uint32_t>(::getpid()));
+    s_.trials(static_cast<uint32_t>(cfg.trials));
+    s_.samples_per_trial(static_cast<uint32_t>(cfg.samples_per_trial()));
+    s_.unit(cfg.output.unit);
+    s_.e_max(std::nan(""));
+    s_.e_rms(std::nan(""));
   }
+  msg::NodeStatus& status() { return s_; }
+  void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text) {
+    s_.run_id(run);
+    s_.state(state);
+    s_.trial(static_cast<uint32_t>(trial));
+    s_.message(text);
+    send();
+  }
+  void tick(int trial, int step, std::uint64_t dropped) {
+    const auto now = Clock::now();
+    if (now < next_) return;
+    s_.trial(static_cast<uint32_t>(trial));
+    s_.step(static_cast<uint32_t>(step));
+    s_.dropped(dropped);
+    if (loop_) {
+      const auto l = loop_->take_period();
+      s_.loop_p50_us(l.p50_us);
+      s_.loop_p99_us(l.p99_us);
+      s_.loop_max_us(l.max_us);
+    }
+    send();
+  }
+  void watch_loop(components::LoopStats* l) { loop_ = l; }
   void flush() { w_.wait_acked(1.0); }
 
  private:
+  void send() {
+    w_.write(s_);
+    next_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod));
+  }
   dds::Writer<msg::NodeStatus> w_;
-  std::string role_;
+  msg::NodeStatus s_;
+  components::LoopStats* loop_ = nullptr;
+  Clock::time_point next_{};
 };
 
 // Blocks until `take` yields a sample accepted by `accept`; counts the rejected ones.
@@ -218,7 +254,7 @@ int run_plant_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(kServoPriority).c_str());
     }
     dds::Participant part(cfg.dds, "plant");
-    StatusPublisher status(part, "plant");
+    StatusPublisher status(part, "plant", cfg);
     auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
     auto act_r = part.reader<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
     auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
@@ -255,6 +291,8 @@ int run_plant_node(const NodeOptions& opt) {
     double u = 0.0;
     long total_held = 0, consecutive_late = 0;
     double worst_wake_late_s = 0.0;
+    components::LoopStats loop;  // measurement written -> its actuation taken
+    status.watch_loop(&loop);
 
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       plant.begin_trial(trial);
@@ -264,6 +302,8 @@ int run_plant_node(const NodeOptions& opt) {
         m.step(static_cast<uint32_t>(k));
         m.position_m(plant.measure_m());
         m.held_actuations(static_cast<uint32_t>(held));
+        status.tick(trial, k, dropped);
+        const auto t_sent = Clock::now();
         if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
           throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
                             std::to_string(cfg.dds.stall_timeout_s) + " s");
@@ -277,6 +317,7 @@ int run_plant_node(const NodeOptions& opt) {
                    "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
                    dropped);
           u = a.control_V();
+          loop.record(1e6 * seconds_since(t_sent));
         } else {
           add_ns(tick, period_ns);  // deadline of this step = next tick
           // The deadline on the system clock too: DDS stamps receptions with it, so an
@@ -311,9 +352,11 @@ int run_plant_node(const NodeOptions& opt) {
           if (got) {
             u = a.control_V();
             consecutive_late = 0;
+            loop.record(1e6 * seconds_since(t_sent));
           } else {
             ++held;  // hold the last input, as a drive's DAC would
             ++total_held;
+            status.status().held_actuations(static_cast<unsigned long long>(total_held));
             if (++consecutive_late > max_consecutive_late) {
               u = 0.0;
               throw NodeFailure("no actuation for " + std::to_string(cfg.dds.stall_timeout_s) +
@@ -332,7 +375,13 @@ int run_plant_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum plant: %ld held actuations of %ld steps, worst wake-up %.3f ms late\n", total_held,
                    static_cast<long>(n) * cfg.trials, worst_wake_late_s * 1e3);
     }
-    status.publish(run, msg::NODE_DONE, cfg.trials, "");
+    const auto l = loop.run();
+    char line[200];
+    std::snprintf(line, sizeof line, "loop (measurement -> actuation): p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f ms over %llu steps",
+                  l.p50_us, l.p99_us, l.p999_us, l.max_us / 1e3, static_cast<unsigned long long>(l.count));
+    std::fprintf(stderr, "iterum plant: %s\n", line);
+    status.status().dropped(dropped);
+    status.publish(run, msg::NODE_DONE, cfg.trials, line);
     meas_w.wait_acked(2.0);
     status.flush();
   });
@@ -349,7 +398,7 @@ int run_controller_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(kServoPriority).c_str());
     }
     dds::Participant part(cfg.dds, "controller");
-    StatusPublisher status(part, "controller");
+    StatusPublisher status(part, "controller", cfg);
     auto meas_r = part.reader<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
     auto act_w = part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
     auto rec_w = part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
@@ -397,6 +446,7 @@ int run_controller_node(const NodeOptions& opt) {
       const auto t0 = Clock::now();
       uint32_t held = 0;
       for (int k = 0; k < n; ++k) {
+        status.tick(trial, k, dropped);
         wait_for(meas_r, m,
                  [&](const msg::Measurement& s) {
                    return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) &&
@@ -462,7 +512,7 @@ int run_supervisor_node(const NodeOptions& opt) {
 
     supervisor::Experiment exp(cfg, opt.out_dir, stdout);
     dds::Participant part(cfg.dds, "supervisor");
-    StatusPublisher status(part, "supervisor");
+    StatusPublisher status(part, "supervisor", cfg);
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);
     auto rec_r = part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
@@ -512,8 +562,12 @@ int run_supervisor_node(const NodeOptions& opt) {
           continue;
         }
         if (!to_trial(rec, n, d)) throw NodeFailure("trial record " + std::to_string(rec.trial()) + " is malformed");
-        exp.record(d);
+        const auto fig = exp.record(d);
         last_recorded = d.trial;
+        status.status().e_max(fig.metrics.e_max);
+        status.status().e_rms(fig.metrics.e_rms);
+        status.status().dropped(dropped);
+        status.publish(run, msg::NODE_RUNNING, last_recorded, "");
         newest = d;
         have_newest = true;
       } while (realtime && rec_r.take(rec));

@@ -54,3 +54,13 @@ dds:
   domain_id: 0
   stall_timeout_s: 10
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 2
+  section: "2.3"
+  figures:
+    - {label: dominant spatial frequency of the ripple, source: "section 2.3", value: 0.0143, unit: /mm,
+       ours: "identification.json:/dominant_frequency_per_mm", tolerance: 0.01}
+    - {label: next peak relative to the dominant one, source: "section 2.3, one harmonic simulated", value: 0.1,
+       ours: "identification.json:/peaks/1/amplitude_V / identification.json:/peaks/0/amplitude_V", check: below,
+       note: "window side lobes; the simulated ripple has one harmonic"}

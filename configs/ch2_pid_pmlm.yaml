@@ -44,3 +44,8 @@ dds:
   domain_id: 0
   stall_timeout_s: 10
   trial_timeout_s: 300
+
+thesis:                      # the PID-alone baseline of section 2.5 (the thesis gives no figure)
+  chapter: 2
+  section: "2.5"
+  figures: []

@@ -54,3 +54,20 @@ dds:
   domain_id: 0
   stall_timeout_s: 10
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 2
+  section: "2.5"
+  figures:
+    - {label: "adaptive e_RMS / PID alone (order of 1e-2)", source: "section 2.5", value: 0.0316,
+       ours: "e_rms@1 / ch2_pid_pmlm::e_rms@1", check: below}
+    - {label: "adaptive e_MAX / PID alone (order of 1e-2)", source: "section 2.5", value: 0.0316,
+       ours: "e_max@1 / ch2_pid_pmlm::e_max@1", check: below}
+    - {label: "final a", source: "Figure 2.11", value: 176.259, unit: 1/s, ours: "summary.json:/final_estimates/a_per_s",
+       tolerance: 0.01, note: "0.22 % low for a, b, A1 alike: the P(0) prior one 3 s move cannot outweigh (notes)"}
+    - {label: "final b", source: "Figure 2.11", value: 1.433, unit: m/(V s^2),
+       ours: "summary.json:/final_estimates/b_m_per_V_s2", tolerance: 0.01}
+    - {label: "final A1", source: "Figure 2.11", value: 1.481, unit: m/s^2,
+       ours: "summary.json:/final_estimates/A1_m_per_s2", tolerance: 0.01}
+    - {label: "final A2", source: "Figure 2.11", value: 0, unit: m/s^2,
+       ours: "summary.json:/final_estimates/A2_m_per_s2", tolerance: 0.01}

@@ -59,3 +59,15 @@ dds:
   domain_id: 0
   stall_timeout_s: 10
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 2
+  section: "2.5"
+  figures:
+    - {label: "robust: adaptive e_RMS / PID alone (order of 1e-1)", source: "section 2.5", value: 0.316,
+       ours: "e_rms@1 / ch2_pid_pmlm::e_rms@1", check: below}
+    - {label: "robust: final a close to the nominal one", source: "Figure 2.13", value: 176.259, unit: 1/s,
+       ours: "summary.json:/final_estimates/a_per_s",
+       note: "the wrong model frequency (0.015 vs 0.0143 /mm) alone scales the estimates to about 0.11 (notes)"}
+    - {label: "robust: final a / b (= K_e, the velocity feedforward)", source: "Table 2.1", value: 123.0, unit: V s/m,
+       ours: "summary.json:/final_estimates/a_per_s / summary.json:/final_estimates/b_m_per_V_s2", tolerance: 0.02}

@@ -56,3 +56,13 @@ dds:
   transport: shm_udp         # shared memory + UDPv4 on 127.0.0.1 only; "udp": loopback UDP only
   stall_timeout_s: 10        # a node that hears nothing for this long reports the silent peer
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 3
+  section: "3.4"
+  figures:
+    - {label: "trial 1 (standard controller) e_MAX", source: "section 3.4.1", value: 20.49, unit: um, ours: "e_max@1",
+       note: "the PD loop's static stiffness bounds it at 17.5 um with the stated gains (notes)"}
+    - {label: "trial 1 e_RMS", source: "section 3.4.1", value: 11.63, unit: um, ours: "e_rms@1"}
+    - {label: "ILC-only still improving at trial 20: e_RMS(20) / e_RMS(19)", source: "Figure 3.9", value: 1,
+       ours: "e_rms@20 / e_rms@19", check: below}

@@ -59,3 +59,10 @@ dds:
   transport: shm_udp         # shared memory + UDPv4 on 127.0.0.1 only; "udp": loopback UDP only
   stall_timeout_s: 10        # a node that hears nothing for this long reports the silent peer
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 3
+  section: "3.4"
+  figures:
+    - {label: "L = 51 meets L = 101 at trial 20 within 48 trials: e_RMS(48) / L101 e_RMS(20)", source: "Figure 3.11",
+       value: 1, ours: "e_rms@48 / ch3_rbf_ilc_pmlm::e_rms@20", check: below}

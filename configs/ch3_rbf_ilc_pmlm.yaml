@@ -59,3 +59,14 @@ dds:
   transport: shm_udp         # shared memory + UDPv4 on 127.0.0.1 only; "udp": loopback UDP only
   stall_timeout_s: 10        # a node that hears nothing for this long reports the silent peer
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 3
+  section: "3.4"
+  figures:
+    - {label: "RBF-ILC beats RBF-only at trial 20: e_RMS ratio", source: "section 3.4.3", value: 1,
+       ours: "e_rms@20 / ch3_rbf_pmlm::e_rms@20", check: below}
+    - {label: "RBF-ILC beats ILC-only at trial 20: e_RMS ratio", source: "section 3.4.3", value: 1,
+       ours: "e_rms@20 / ch3_ilc_pmlm::e_rms@20", check: below}
+    - {label: "RBF-ILC beats ILC-only at trial 20: e_MAX ratio", source: "section 3.4.3", value: 1,
+       ours: "e_max@20 / ch3_ilc_pmlm::e_max@20", check: below}

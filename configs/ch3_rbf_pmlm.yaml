@@ -57,3 +57,14 @@ dds:
   transport: shm_udp         # shared memory + UDPv4 on 127.0.0.1 only; "udp": loopback UDP only
   stall_timeout_s: 10        # a node that hears nothing for this long reports the silent peer
   trial_timeout_s: 300
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 3
+  section: "3.4"
+  figures:
+    - {label: "RBF-only after one cycle, e_RMS", source: "section 3.4.2", value: 3.2, unit: um, ours: "e_rms@1",
+       note: "depends on the unspecified sampling time; 2 kHz reproduces the ratio to trial 1 (notes)"}
+    - {label: "RBF-only after one cycle, e_MAX", source: "section 3.4.2", value: 9.02, unit: um, ours: "e_max@1",
+       note: "as trial 1 of the standard controller, lower than the thesis (notes)"}
+    - {label: "improvement tapers after cycle 5: e_RMS(20) / e_RMS(5)", source: "Figure 3.6", value: 0.5,
+       ours: "e_rms@20 / e_rms@5", check: above}

@@ -58,3 +58,20 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 4
+  section: "4.3"
+  figures:
+    - {label: "PID1 alone, e_RMS", source: "section 4.3", value: 12.9, unit: um, ours: "e_rms@1", check: calibrated,
+       note: "the unspecified reference amplitude (42.5 mm) was chosen to give it"}
+    - {label: "ILC trial 20, e_RMS", source: "section 4.3", value: 0.82, unit: um, ours: "e_rms@20"}
+    - {label: "Kp2", source: "section 4.3", value: 0.7436, unit: V/µm, ours: "pid_tuning.json:/pid2/kp_V_per_um",
+       tolerance: 0.01}
+    - {label: "Ki2", source: "section 4.3", value: 0.2612, unit: V/(µm s), ours: "pid_tuning.json:/pid2/ki_V_per_um_s",
+       note: "ours is rho Ki1 as Kp2 is rho Kp1 (rho = 16.56); the thesis value is not, and we cannot explain it"}
+    - {label: "Kd2", source: "section 4.3", value: 0.0051, unit: V s/µm, ours: "pid_tuning.json:/pid2/kd_V_s_per_um",
+       note: "pulled negative by Coulomb friction at the two reversals; +0.0029 with tuning.fit_window_s (notes)"}
+    - {label: "tuned PID alone on the reference, e_RMS", source: "section 4.3", value: 0.81, unit: um,
+       ours: "pid_tuning.json:/on_reference/tuned_e_rms_um",
+       note: "the whole-cycle fit has Kd < 0, is flagged unusable and PID1 is validated again; a fit window gives 0.742"}

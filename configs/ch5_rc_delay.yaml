@@ -35,3 +35,12 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 5
+  section: "5.4"
+  figures:
+    - {label: "new RC, exact delay, cycle 1 e_MAX", source: "section 5.4", value: 1.83, ours: "e_max@1"}
+    - {label: "cycle 1 e_RMS", source: "section 5.4", value: 1.05, ours: "e_rms@1"}
+    - {label: "cycle 30 e_MAX", source: "section 5.4", value: 0.021, ours: "e_max@30"}
+    - {label: "cycle 30 e_RMS", source: "section 5.4", value: 0.014, ours: "e_rms@30"}

@@ -38,3 +38,10 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 5
+  section: "5.4"
+  figures:
+    - {label: "2.8 s assumed + noise, cycle 30 e_MAX", source: "section 5.4", value: 0.155, ours: "e_max@30"}
+    - {label: "2.8 s assumed + noise, cycle 30 e_RMS", source: "section 5.4", value: 0.054, ours: "e_rms@30"}

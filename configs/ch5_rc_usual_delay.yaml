@@ -35,3 +35,10 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 5
+  section: "5.4"
+  figures:
+    - {label: "usual RC diverges: e_RMS(30) / e_RMS(1)", source: "section 5.4", value: 1,
+       ours: "e_rms@30 / e_rms@1", check: above}

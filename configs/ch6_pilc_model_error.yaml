@@ -38,3 +38,16 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # what iterum reproduce and report.md compare
+  chapter: 6
+  section: "6.4"
+  figures:
+    - {label: "model_error: predictive ILC converges, e_RMS(20) / e_RMS(1)", source: "section 6.4", value: 0.05,
+       ours: "e_rms@20 / e_rms@1", check: below}
+    - {label: "model_error: predictive beats the P-type at trial 10 (e_RMS ratio)", source: "Figures 6.4-6.7", value: 1,
+       ours: "e_rms@10 / ch6_pure_ilc_model_error::e_rms@10", check: below,
+       note: "h = 4 shrinks every error component by about 2/3 per trial; the aligned P-type is faster at low frequencies (notes)"}
+    - {label: "model_error: predictive beats the P-type at trial 20 (e_RMS ratio)", source: "Figures 6.4-6.7", value: 1,
+       ours: "e_rms@20 / ch6_pure_ilc_model_error::e_rms@20", check: below,
+       note: "with measurement noise or a disturbance both laws end at the same floor, ratio about 1"}

@@ -33,3 +33,8 @@ learning:
 
 dds:
   domain_id: 0
+
+thesis:                      # the P-type baseline the predictive ILC is compared with
+  chapter: 6
+  section: "6.4"
+  figures: []

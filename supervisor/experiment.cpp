@@ -4,6 +4,7 @@
 
 #include "supervisor/identification.hpp"
 #include "supervisor/report.hpp"
+#include "supervisor/reproduction.hpp"
 
 namespace iterum::supervisor {
 
@@ -189,7 +190,7 @@ void Experiment::finish(const std::string& mode, double wall_time_s, const std::
   if (!writer_) return;
   writer_->write_summary(mode, wall_time_s, status);
   // Plots and report.md/html from the files just written; a missing gnuplot only warns.
-  write_report(writer_->dir());
+  write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis));
 }
 
 }  // namespace iterum::supervisor

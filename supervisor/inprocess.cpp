@@ -2,6 +2,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
 
 namespace iterum::supervisor {
 namespace {
@@ -10,7 +13,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 }  // namespace
 
 int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::atomic<bool>* stop,
-               roles::TrialData* last) {
+               roles::TrialData* last, ProgressLine* progress) {
   roles::PlantRole plant(cfg);
   roles::ControllerRole ctl(cfg);
   const int n = ctl.samples_per_trial();
@@ -23,10 +26,12 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
     for (int k = 0; k < n; ++k) {
       const double u = ctl.step(k, plant.measure_m());
       if (k + 1 < n) plant.apply(u);
+      if (progress && (k & 1023) == 0) progress->running(trial, static_cast<double>(k) / n);
     }
     auto& d = ctl.record();
     d.wall_time_s = seconds_since(t0);
-    exp.record(d);
+    const auto fig = exp.record(d);
+    if (progress) progress->trial_done(trial, fig.metrics.e_max, fig.metrics.e_rms, cfg.output.unit);
     if (trial < cfg.trials) {
       std::string why;
       if (auto next = exp.learn(d, trial + 1, &why)) {
@@ -40,11 +45,22 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
   return cfg.trials;
 }
 
-int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop) {
+int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop,
+                  bool verbose) {
   const auto t_start = Clock::now();
+  std::FILE* log = stdout;
   try {
-    Experiment exp(cfg, out_dir, stdout);
-    const int done = run_trials(cfg, exp, &stop);
+    if (!verbose) {
+      std::filesystem::create_directories(out_dir + "/logs");
+      log = std::fopen((out_dir + "/logs/inprocess.log").c_str(), "a");
+      if (!log) throw std::runtime_error("cannot write " + out_dir + "/logs/inprocess.log");
+    }
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(log == stdout ? nullptr : log, &std::fclose);
+    std::optional<ProgressLine> progress;
+    if (!verbose) progress.emplace(stdout, cfg.name, cfg.trials);
+    Experiment exp(cfg, out_dir, log);
+    const int done = run_trials(cfg, exp, &stop, nullptr, progress ? &*progress : nullptr);
+    if (progress) progress->finish("");
     if (done < cfg.trials) {
       exp.finish("inprocess", seconds_since(t_start), "interrupted");
       std::fprintf(stderr, "iterum: interrupted after %d trials\n", done);

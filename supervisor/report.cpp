@@ -449,6 +449,11 @@ void layout(int n, int& rows, int& cols) {
 
 // ---------------------------------------------------------------- the report
 
+std::string machine_description() {
+  const Machine m = machine();
+  return m.host + ", " + std::to_string(m.cpus) + " CPUs (nproc), " + m.cpu + (m.system.empty() ? "" : ", " + m.system);
+}
+
 ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
   ReportStatus st;
   auto warn = [&](const std::string& w) {
@@ -764,7 +769,7 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
       if (f.thesis != 0.0 && std::isfinite(f.thesis) && std::isfinite(f.ours)) {
         diff = fmt("%+.2f %%", (f.ours - f.thesis) / std::abs(f.thesis) * 100.0);
       }
-      frows.push_back({f.label, fmt("%.6g", f.thesis) + fu, fmt("%.6g", f.ours) + fu, diff});
+      frows.push_back({f.label, fmt("%.6g", f.thesis) + fu, fmt("%.6g", f.ours) + fu, diff, f.verdict, f.note});
     }
     const std::string no_plots =
         figs.empty()         ? "No plots: the directory has no trial data."
@@ -800,7 +805,7 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
     };
     if (!frows.empty()) {
       out += "\n## Thesis vs ours\n\n" +
-             md_table({"figure", "thesis", "ours", "difference"}, frows, true) +
+             md_table({"figure", "thesis", "ours", "difference", "verdict", "why"}, frows, true) +
              "\nDifference: (ours − thesis) / |thesis|.\n";
     }
     out += "\n## Per trial\n\n";
@@ -863,7 +868,7 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
     }
     hp += "</table>\n";
     if (!frows.empty()) {
-      hp += "<h2>Thesis vs ours</h2>\n" + html_table({"figure", "thesis", "ours", "difference"}, frows, true) +
+      hp += "<h2>Thesis vs ours</h2>\n" + html_table({"figure", "thesis", "ours", "difference", "verdict", "why"}, frows, true) +
             "<p>Difference: (ours − thesis) / |thesis|.</p>\n";
     }
     hp += "<h2>Per trial</h2>\n<p>" + html(unit_note) + "</p>\n";

@@ -11,13 +11,18 @@
 
 namespace iterum::supervisor {
 
-// One figure of the thesis next to ours (REPRODUCTION.md's rows), e.g. {"e_max, trial 20", 1.5, 1.5066, "um"}.
-struct ThesisFigure {
+// One row of the report's thesis-vs-ours table, e.g. {"e_max, trial 20", 1.5, 1.5066, "um"}.
+struct ThesisRow {
   std::string label;
   double thesis = 0.0;
   double ours = 0.0;
-  std::string unit;  // shown as is; optional
+  std::string unit;     // shown as is; optional
+  std::string verdict;  // reproduction.hpp's verdict_of; optional
+  std::string note;     // why ours differs; optional
 };
+
+// This machine in one line: host, CPUs (nproc), CPU model, kernel.
+std::string machine_description();
 
 struct ReportInputs {
   // Each empty field is taken from the directory's summary.json (the unit, failing that,
@@ -27,7 +32,7 @@ struct ReportInputs {
   std::string mode;    // "distributed", "inprocess"
   std::string timing;  // "lockstep", "realtime"
   std::string unit;    // "um", "mm", "m" or "1"
-  std::vector<ThesisFigure> thesis_figures;
+  std::vector<ThesisRow> thesis_figures;
   // A name looked up on PATH, or a path. Never passed to a shell.
   std::string gnuplot_executable = "gnuplot";
   std::FILE* warnings = stderr;  // one line per warning; nullptr: silent

@@ -89,7 +89,9 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
 
   trials_.push_back(s);
   // The per-trial table: deterministic figures only (wall time goes to timing.csv).
-  std::string table = "trial,e_max,e_rms,lag_trials,held_actuations\n";
+  // Units in the header (the plant's own unit "1" has no suffix).
+  const std::string u = cfg_.output.unit == "1" ? "" : "_" + cfg_.output.unit;
+  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations\n";
   std::string timing = "trial,wall_time_s\n";
   for (const auto& t : trials_) {
     table += std::to_string(t.trial);

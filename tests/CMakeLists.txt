@@ -29,7 +29,10 @@ add_executable(unit_tests
   predictive_ilc_test.cpp
   lpm_plant_test.cpp
   pid_autotuner_test.cpp
-  rbf_network_test.cpp)
+  rbf_network_test.cpp
+  reproduction_test.cpp
+  progress_test.cpp
+  loop_stats_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)

@@ -107,3 +107,36 @@ TEST(Config, RippleFrequencyFromAnIdentification) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(Config, DdsSectionIsDeploymentAndLeftOutOfTheDigest) {
+  using iterum::config::parse_overrides;
+  const std::string f = source_dir() + "/configs/ch3_ilc_pmlm.yaml";
+  const auto a = load_config(f);
+  const auto b = load_config(f, parse_overrides({"dds.interfaces=[10.0.0.2]", "dds.discovery=unicast",
+                                                 "dds.peers=[10.0.0.1, 10.0.0.3]", "dds.stall_timeout_s=3"}));
+  EXPECT_EQ(a.digest, b.digest);  // hosts may differ in their dds: section
+  EXPECT_EQ(b.dds.discovery, iterum::config::Discovery::kUnicast);
+  ASSERT_EQ(b.dds.peers.size(), 2u);
+  EXPECT_EQ(b.dds.interfaces, std::vector<std::string>{"10.0.0.2"});
+  EXPECT_EQ(a.dds.interfaces, std::vector<std::string>{"127.0.0.1"});  // loopback unless told
+  const auto c = load_config(f, parse_overrides({"learning.gain=0.1"}));
+  EXPECT_NE(a.digest, c.digest);  // the experiment is not
+  const auto s = load_config(f, parse_overrides({"dds.discovery=server", "dds.server.address=10.0.0.9"}));
+  EXPECT_EQ(s.dds.server_address, "10.0.0.9");
+  EXPECT_EQ(s.dds.server_port, 11811);
+}
+
+TEST(Config, BadDdsAndThesisSectionsNameTheKey) {
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.interfaces: '10.0.0' is not an IPv4 address",
+                      error_of("dds:\n", "dds:\n  interfaces: [10.0.0]\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.peers: required value is missing",
+                      error_of("dds:\n", "dds:\n  discovery: unicast\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.server: required section is missing",
+                      error_of("dds:\n", "dds:\n  discovery: server\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.security.pki_dir: '/nonexistent' is not a directory",
+                      error_of("dds:\n", "dds:\n  security: {enabled: true, pki_dir: /nonexistent}\n"));
+  const std::string bad_ours = error_of("thesis: +# what iterum reproduce and report.md compare\n", "thesis:\n  chapter: 3\n  figures:\n    - {label: x, value: 1, ours: e_max@0}\nxthesis:\n");
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "thesis.figures[1].ours: 'e_max@0': expected", bad_ours);
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "thesis.figures[1].check: 'exact' is not one of",
+                      error_of("thesis: +# what iterum reproduce and report.md compare\n", "thesis:\n  chapter: 3\n  figures:\n    - {label: x, value: 1, ours: e_max@1, check: exact}\nxthesis:\n"));
+}

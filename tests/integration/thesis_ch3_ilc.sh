@@ -4,7 +4,7 @@
 source "$(dirname "$0")/lib.sh"
 iterum run "$CONFIG" --out "$WORK/run" --domain "$ITERUM_DOMAIN" | tee "$WORK/run.log"
 t="$WORK/run/trials.csv"
-head -1 "$t" | grep -q '^trial,e_max,e_rms' || fail "trials.csv header: $(head -1 "$t")"
+head -1 "$t" | grep -q '^trial,e_max_um,e_rms_um' || fail "trials.csv header: $(head -1 "$t")"
 [ "$(tail -n +2 "$t" | wc -l)" -eq 20 ] || fail "expected 20 trials"
 [ "$(ls "$WORK/run"/trial_*.csv | wc -l)" -eq 20 ] || fail "expected 20 per-sample files"
 awk -F, 'NR == 2 {
@@ -13,5 +13,6 @@ awk -F, 'NR == 2 {
 }
 NR > 2 && $3 >= prev { print "e_rms did not fall at trial " $1 ": " $3 " >= " prev; exit 1 }
 NR > 1 { prev = $3 }' "$t" || fail "thesis trend"
-grep -q "trial   1/20  e_max = " "$WORK/run.log" || fail "no per-trial line printed"
+grep -q "^trial 1/20  e_max = 17.55.. µm  e_rms = 10.79.. µm  elapsed " "$WORK/run.log" || fail "no plain per-trial line printed (stdout is not a terminal)"
+grep -q "trial   1/20  e_max = " "$WORK/run/logs/supervisor.log" || fail "supervisor log has no per-trial line"
 pass "ch3 ILC-only: $(sed -n 2p "$t" | cut -d, -f1-3) ... $(tail -1 "$t" | cut -d, -f1-3)"

@@ -1,0 +1,152 @@
+#include "reproduce.hpp"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "components/config.hpp"
+#include "supervisor/report.hpp"
+#include "supervisor/reproduction.hpp"
+#include "supervisor/results.hpp"
+
+namespace iterum::apps {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+// Runs args with stdout+stderr to log; returns the wait status, or -1 when interrupted.
+int run_logged(const std::vector<std::string>& args, const std::string& log, const std::atomic<bool>& stop) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  if (pid < 0) return 1 << 8;
+  for (;;) {
+    int st = 0;
+    const pid_t r = ::waitpid(pid, &st, WNOHANG);
+    if (r == pid) return st;
+    if (stop.load()) {
+      ::kill(pid, SIGINT);
+      ::waitpid(pid, &st, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+}  // namespace
+
+int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
+  // Every config with a thesis section, validated before anything runs.
+  std::vector<std::pair<std::string, config::ExperimentConfig>> runs;
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(opt.configs_dir, ec)) {
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  }
+  if (ec) {
+    std::fprintf(stderr, "iterum: %s: %s\n", opt.configs_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    try {
+      auto cfg = config::load_config(f.string());
+      if (cfg.thesis.chapter > 0) runs.emplace_back(f.string(), std::move(cfg));
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "iterum: %s\n", e.what());
+      return 2;
+    }
+  }
+  if (runs.empty()) {
+    std::fprintf(stderr, "iterum: %s: no config has a thesis: section\n", opt.configs_dir.c_str());
+    return 2;
+  }
+  fs::create_directories(opt.out_root, ec);
+  if (ec) {
+    std::fprintf(stderr, "iterum: cannot create %s: %s\n", opt.out_root.c_str(), ec.message().c_str());
+    return 1;
+  }
+  std::printf("iterum reproduce: %zu experiments (%s) -> %s\n", runs.size(), opt.mode.c_str(), opt.out_root.c_str());
+  std::fflush(stdout);
+
+  const auto t0 = Clock::now();
+  std::vector<supervisor::ExperimentOutcome> outcomes;
+  int failed = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& [file, cfg] = runs[i];
+    supervisor::ExperimentOutcome o;
+    o.config_file = file;
+    o.name = cfg.name;
+    o.thesis = cfg.thesis;
+    o.results_dir = (fs::path(opt.out_root) / cfg.name).string();
+    const auto t = Clock::now();
+    const int st = run_logged({opt.executable, "run", file, "--mode", opt.mode, "--out", o.results_dir,
+                               "--allow-divergent"},
+                              o.results_dir + ".log", stop);
+    if (st < 0) {
+      std::fprintf(stderr, "iterum reproduce: interrupted; %s not written\n", opt.write_file.c_str());
+      return 130;
+    }
+    o.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    o.wall_time_s = std::chrono::duration<double>(Clock::now() - t).count();
+    outcomes.push_back(std::move(o));
+    if (outcomes.back().exit_status != 0) ++failed;
+    std::printf("[%2zu/%zu] %-28s %6.1f s  %s\n", i + 1, runs.size(), cfg.name.c_str(), outcomes.back().wall_time_s,
+                outcomes.back().exit_status == 0 ? "ok"
+                                                 : ("FAILED (exit " + std::to_string(outcomes.back().exit_status) +
+                                                    ", see " + outcomes.back().results_dir + ".log)")
+                                                       .c_str());
+    std::fflush(stdout);
+  }
+  // Figures after every run: a figure may read a sibling experiment's results.
+  std::map<std::string, int> tally;
+  for (auto& o : outcomes) {
+    o.figures = supervisor::evaluate_thesis_figures(o.results_dir, o.thesis);
+    for (const auto& f : o.figures) ++tally[f.verdict];
+    // The run's own report gets the cross-experiment figures too.
+    supervisor::ReportInputs in = supervisor::report_inputs(o.results_dir, o.thesis);
+    in.warnings = nullptr;
+    supervisor::write_report(o.results_dir, in);
+  }
+  const double total = std::chrono::duration<double>(Clock::now() - t0).count();
+  const fs::path target = fs::absolute(opt.write_file);
+  const std::string link_base =
+      fs::relative(fs::absolute(opt.out_root), target.parent_path(), ec).string();
+  const std::string md = supervisor::reproduction_markdown(
+      outcomes, "iterum reproduce --mode " + opt.mode, supervisor::machine_description(), total,
+      opt.notes_file.empty() ? "" : read_file(opt.notes_file), ec ? opt.out_root : link_base);
+  supervisor::write_file_atomically(target.string(), md);
+  std::printf("iterum reproduce: %.0f s; wrote %s:", total, opt.write_file.c_str());
+  for (const auto& [v, n] : tally) std::printf(" %d %s,", n, v.c_str());
+  std::printf(" %d run(s) failed\n", failed);
+  return failed ? 1 : 0;
+}
+
+}  // namespace iterum::apps
