@@ -49,7 +49,7 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- configuration and roles (no DDS) -------------------------------------------------
-add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp supervisor/progress.cpp
+add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp supervisor/progress.cpp supervisor/journal.cpp
                         supervisor/report.cpp
                         supervisor/inprocess.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)

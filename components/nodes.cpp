@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <thread>
+#include <type_traits>
 
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
@@ -18,6 +20,7 @@
 #include "components/roles.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/experiment.hpp"
+#include "supervisor/journal.hpp"
 
 namespace iterum::nodes {
 namespace msg = iterum::msg;
@@ -93,15 +96,26 @@ class StatusPublisher {
   Clock::time_point next_{};
 };
 
-// Blocks until `take` yields a sample accepted by `accept`; counts the rejected ones.
+// What a node makes of a sample: use it, skip it (expected, e.g. durable history it has
+// already), or drop it (invalid, stale, foreign: counted and reported).
+enum class Sample { kUse, kSkip, kDrop };
+
+// Blocks until `take` yields a sample `accept` uses; counts the dropped ones. `accept`
+// returns a Sample, or bool (false: drop).
 template <class Msg, class Accept>
 void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
               const std::string& what, std::uint64_t& dropped) {
   const auto t0 = Clock::now();
   for (;;) {
     while (reader.take(m)) {
-      if (accept(m)) return;
-      ++dropped;
+      const auto verdict = accept(m);
+      if constexpr (std::is_same_v<decltype(verdict), const bool>) {
+        if (verdict) return;
+        ++dropped;
+      } else {
+        if (verdict == Sample::kUse) return;
+        if (verdict == Sample::kDrop) ++dropped;
+      }
     }
     if (stop.load()) throw Interrupted{};
     const double left = timeout_s - seconds_since(t0);
@@ -501,16 +515,44 @@ int run_controller_node(const NodeOptions& opt) {
   });
 }
 
-// Supervisor: owns the run (RunControl), learns between trials, writes the results.
+// Supervisor: owns the run (RunControl), learns between trials, writes the results. It
+// journals every record it learns from; restarted on the same results directory it
+// replays the journal and resumes where it died (the others wait at the barrier).
 int run_supervisor_node(const NodeOptions& opt) {
   return run_node("supervisor", [&](std::uint64_t& dropped) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     const auto t_start = Clock::now();
-    std::uint64_t run = opt.run_id;
-    if (run == 0) run = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32) | 1;
+    const std::uint64_t fresh_run =
+        std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32) | 1;
 
     supervisor::Experiment exp(cfg, opt.out_dir, stdout);
+    supervisor::SupervisorJournal journal(opt.out_dir, cfg.digest, opt.run_id, fresh_run);
+    const std::uint64_t run = journal.run_id();
+
+    // Replay: the same records through the same Experiment, in the same order.
+    roles::LearningUpdate latest = exp.initial_update();
+    std::map<int, roles::TrialData> replayed;
+    int last_recorded = 0;
+    bool learn_pending = false;
+    for (const auto& e : journal.events()) {
+      if (e.kind == supervisor::JournalEvent::Kind::kRecord) {
+        roles::TrialData d = journal.load(e.trial);
+        exp.record(d);
+        last_recorded = e.trial;
+        replayed[e.trial] = std::move(d);
+        learn_pending = true;
+      } else {
+        std::string why;
+        if (auto u = exp.learn(replayed.at(e.trial), e.trial + 1, &why)) latest = std::move(*u);
+        learn_pending = false;
+      }
+    }
+    if (journal.resumed()) {
+      std::fprintf(stderr, "iterum supervisor: resuming run %llu after trial %d from %s/state\n",
+                   static_cast<unsigned long long>(run), last_recorded, opt.out_dir.c_str());
+    }
+
     dds::Participant part(cfg.dds, "supervisor");
     StatusPublisher status(part, "supervisor", cfg);
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
@@ -525,18 +567,14 @@ int run_supervisor_node(const NodeOptions& opt) {
     rc.config_digest(std::to_string(cfg.digest));
     rc_w.write(rc);
     msg::LearningUpdate um;
-    to_message(exp.initial_update(), run, um);
+    to_message(latest, run, um);  // the initial update, or the last one learned before a restart
     upd_w.write(um);
-    status.publish(run, msg::NODE_RUNNING, 0, "");
+    status.publish(run, msg::NODE_RUNNING, last_recorded, journal.resumed() ? "resumed" : "");
 
     const bool realtime = cfg.timing == config::TimingMode::kRealtime;
     const auto n = static_cast<std::size_t>(cfg.samples_per_trial());
     msg::TrialRecord rec;
     roles::TrialData d, newest;
-    int last_recorded = 0;
-    auto record_ok = [&](const msg::TrialRecord& s) {
-      return s.run_id() == run && static_cast<int>(s.trial()) == last_recorded + 1;
-    };
     auto learn_and_publish = [&](const roles::TrialData& from) {
       if (cfg.supervisor.artificial_delay_s > 0) {
         std::this_thread::sleep_for(std::chrono::duration<double>(cfg.supervisor.artificial_delay_s));
@@ -546,30 +584,49 @@ int run_supervisor_node(const NodeOptions& opt) {
       if (!u) {
         std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); keeping the last update\n", from.trial,
                      why.c_str());
-        return;
+      } else {
+        to_message(*u, run, um);
+        if (!upd_w.write_within(um, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the learning update");
       }
-      to_message(*u, run, um);
-      if (!upd_w.write_within(um, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the learning update");
+      journal.learned(from.trial);
     };
+    // A learning step the previous supervisor died in the middle of.
+    if (learn_pending && last_recorded < cfg.trials) learn_and_publish(replayed.at(last_recorded));
+    replayed.clear();
 
+    // A record is the next one (lockstep), or any newer one (real time); older ones are
+    // the durable history a restarted supervisor receives again: already journaled.
+    auto record_ok = [&](const msg::TrialRecord& s) {
+      return s.run_id() == run &&
+             (static_cast<int>(s.trial()) == last_recorded + 1 || (realtime && static_cast<int>(s.trial()) > last_recorded));
+    };
+    auto already_have = [&](const msg::TrialRecord& s) {
+      return s.run_id() == run && static_cast<int>(s.trial()) <= last_recorded;
+    };
     while (last_recorded < cfg.trials) {
-      wait_for(rec_r, rec, record_ok, cfg.dds.trial_timeout_s, stop,
-               "trial record " + std::to_string(last_recorded + 1) + " from the controller", dropped);
+      wait_for(rec_r, rec,
+               [&](const msg::TrialRecord& s) {
+                 return already_have(s) ? Sample::kSkip : record_ok(s) ? Sample::kUse : Sample::kDrop;
+               },
+               cfg.dds.trial_timeout_s, stop, "trial record " + std::to_string(last_recorded + 1) + " from the controller",
+               dropped);
       bool have_newest = false;
       do {  // real time: drain every record that has queued up, learn from the newest
+        if (already_have(rec)) continue;
         if (!record_ok(rec)) {
           ++dropped;
           continue;
         }
         if (!to_trial(rec, n, d)) throw NodeFailure("trial record " + std::to_string(rec.trial()) + " is malformed");
+        journal.record(d);
         const auto fig = exp.record(d);
         last_recorded = d.trial;
+        newest = d;
+        have_newest = true;
         status.status().e_max(fig.metrics.e_max);
         status.status().e_rms(fig.metrics.e_rms);
         status.status().dropped(dropped);
         status.publish(run, msg::NODE_RUNNING, last_recorded, "");
-        newest = d;
-        have_newest = true;
       } while (realtime && rec_r.take(rec));
       if (have_newest && last_recorded < cfg.trials) learn_and_publish(newest);
     }

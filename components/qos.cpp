@@ -53,11 +53,20 @@ void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kin
 }
 }  // namespace
 
+// Latched topics keep their latest value for late joiners; trial records keep the last
+// 16 (history below) so a restarted supervisor receives the records it had not yet
+// journaled; servo samples are never replayed.
+namespace {
+DurabilityQosPolicyKind durability(TopicKind kind) {
+  return kind == TopicKind::kServo ? VOLATILE_DURABILITY_QOS : TRANSIENT_LOCAL_DURABILITY_QOS;
+}
+}  // namespace
+
 DataWriterQos writer_qos(TopicKind kind) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = kMaxBlocking;
-  q.durability().kind = kind == TopicKind::kLatched ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  q.durability().kind = durability(kind);
   history(q.resource_limits(), q.history(), kind);
   q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeatPeriod;
   q.reliable_writer_qos().times.nackResponseDelay = kNackResponseDelay;
@@ -69,7 +78,7 @@ DataWriterQos writer_qos(TopicKind kind) {
 DataReaderQos reader_qos(TopicKind kind) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = kind == TopicKind::kLatched ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  q.durability().kind = durability(kind);
   history(q.resource_limits(), q.history(), kind);
   q.reliable_reader_qos().times.heartbeatResponseDelay = kHeartbeatResponseDelay;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;

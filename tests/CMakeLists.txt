@@ -32,7 +32,8 @@ add_executable(unit_tests
   rbf_network_test.cpp
   reproduction_test.cpp
   progress_test.cpp
-  loop_stats_test.cpp)
+  loop_stats_test.cpp
+  journal_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)
@@ -56,5 +57,6 @@ iterum_process_test(loopback_only 106)
 iterum_process_test(node_failure_is_reported 107)
 iterum_process_test(lossy_network_repairs_fast 108)
 iterum_process_test(thesis_ch3_rbf_ilc 109)
+iterum_process_test(supervisor_restart 110)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner PROPERTIES RUN_SERIAL TRUE)

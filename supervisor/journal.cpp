@@ -1,0 +1,175 @@
+#include "supervisor/journal.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "supervisor/results.hpp"
+
+namespace iterum::supervisor {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr char kMagic[8] = {'I', 'T', 'R', 'M', 'R', 'E', 'C', '1'};
+
+template <class T>
+void put(std::string& out, T v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void put_vec(std::string& out, const Eigen::VectorXd& v) {
+  put<std::int64_t>(out, v.size());
+  out.append(reinterpret_cast<const char*>(v.data()), static_cast<std::size_t>(v.size()) * sizeof(double));
+}
+
+class Reader {
+ public:
+  explicit Reader(const std::string& b) : b_(b) {}
+  template <class T>
+  T get() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  Eigen::VectorXd vec() {
+    const auto n = get<std::int64_t>();
+    if (n < 0 || n > (1LL << 32)) throw JournalError("trial record: bad length");
+    need(static_cast<std::size_t>(n) * sizeof(double));
+    Eigen::VectorXd v(n);
+    std::memcpy(v.data(), b_.data() + pos_, static_cast<std::size_t>(n) * sizeof(double));
+    pos_ += static_cast<std::size_t>(n) * sizeof(double);
+    return v;
+  }
+  bool at_end() const { return pos_ == b_.size(); }
+
+ private:
+  void need(std::size_t k) const {
+    if (pos_ + k > b_.size()) throw JournalError("trial record: truncated");
+  }
+  const std::string& b_;
+  std::size_t pos_ = 0;
+};
+
+std::string record_path(const std::string& dir, int trial) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/trial_%03d.bin", trial);
+  return dir + name;
+}
+}  // namespace
+
+std::string serialize(const roles::TrialData& d) {
+  std::string out(kMagic, sizeof kMagic);
+  put<std::int32_t>(out, d.trial);
+  put<std::int32_t>(out, d.applied_update_trial);
+  put<std::int32_t>(out, d.held_actuations);
+  put<double>(out, d.wall_time_s);
+  for (const auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
+                        &d.feedforward_V, &d.control_V}) {
+    put_vec(out, *v);
+  }
+  put<std::int64_t>(out, d.estimates.rows());
+  put<std::int64_t>(out, d.estimates.cols());
+  out.append(reinterpret_cast<const char*>(d.estimates.data()), static_cast<std::size_t>(d.estimates.size()) * sizeof(double));
+  return out;
+}
+
+roles::TrialData deserialize(const std::string& bytes) {
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    throw JournalError("trial record: not an Iterum record");
+  }
+  Reader r(bytes);
+  for (std::size_t i = 0; i < sizeof kMagic; ++i) r.get<char>();
+  roles::TrialData d;
+  d.trial = r.get<std::int32_t>();
+  d.applied_update_trial = r.get<std::int32_t>();
+  d.held_actuations = r.get<std::int32_t>();
+  d.wall_time_s = r.get<double>();
+  for (auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
+                  &d.feedforward_V, &d.control_V}) {
+    *v = r.vec();
+  }
+  const auto rows = r.get<std::int64_t>();
+  const auto cols = r.get<std::int64_t>();
+  if (rows < 0 || cols < 0 || cols > 64) throw JournalError("trial record: bad estimates shape");
+  d.estimates.resize(rows, cols);
+  for (Eigen::Index j = 0; j < d.estimates.size(); ++j) d.estimates.data()[j] = r.get<double>();
+  if (!r.at_end()) throw JournalError("trial record: trailing bytes");
+  return d;
+}
+
+SupervisorJournal::SupervisorJournal(const std::string& results_dir, std::uint64_t digest, std::uint64_t run_id,
+                                     std::uint64_t fresh_run_id)
+    : dir_(results_dir + "/state"), run_id_(run_id != 0 ? run_id : fresh_run_id) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw JournalError("cannot create " + dir_ + ": " + ec.message());
+  const std::string path = dir_ + "/journal.txt";
+  std::ifstream in(path);
+  if (!in) {
+    append("run " + std::to_string(run_id_) + " " + std::to_string(digest));
+    return;
+  }
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (n == 1) {
+      std::uint64_t id = 0, dg = 0;
+      if (word != "run" || !(ls >> id >> dg)) throw JournalError(path + ":1: not a supervisor journal");
+      if (dg != digest) {
+        throw JournalError(path + ": the results directory holds another experiment (config digest " +
+                           std::to_string(dg) + ", ours " + std::to_string(digest) + "): choose another --out");
+      }
+      if (run_id != 0 && id != run_id) {
+        throw JournalError(path + ": the results directory belongs to run " + std::to_string(id) + ", not " +
+                           std::to_string(run_id));
+      }
+      run_id_ = id;
+      continue;
+    }
+    int trial = 0;
+    if (!(ls >> trial) || trial < 1 || in.eof()) break;  // a line cut by a crash: the event did not happen
+    if (word == "record") {
+      events_.push_back({JournalEvent::Kind::kRecord, trial});
+    } else if (word == "learn") {
+      events_.push_back({JournalEvent::Kind::kLearn, trial});
+    } else {
+      throw JournalError(path + ":" + std::to_string(n) + ": unknown event '" + word + "'");
+    }
+  }
+}
+
+void SupervisorJournal::append(const std::string& line) {
+  const std::string path = dir_ + "/journal.txt";
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw JournalError("cannot write " + path + ": " + std::strerror(errno));
+  const std::string l = line + "\n";
+  const bool ok = ::write(fd, l.data(), l.size()) == static_cast<ssize_t>(l.size()) && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok) throw JournalError("cannot write " + path + ": " + std::strerror(errno));
+}
+
+void SupervisorJournal::record(const roles::TrialData& d) {
+  write_file_atomically(record_path(dir_, d.trial), serialize(d));
+  append("record " + std::to_string(d.trial));
+}
+
+void SupervisorJournal::learned(int trial) { append("learn " + std::to_string(trial)); }
+
+roles::TrialData SupervisorJournal::load(int trial) const {
+  std::ifstream in(record_path(dir_, trial), std::ios::binary);
+  if (!in) throw JournalError("cannot read " + record_path(dir_, trial));
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return deserialize(bytes);
+}
+
+}  // namespace iterum::supervisor

@@ -1,0 +1,61 @@
+// The supervisor's journal: every trial record it learned from, persisted after each
+// trial, so a restarted supervisor replays them through the same Experiment and resumes
+// with exactly the learning state it had (lockstep: bit-identical results).
+//
+// Why records, not a snapshot of each learner's state: one format for every learning law
+// (P-type, RC's two periods, predictive ILC's observer, the tuner's phases), and replay is
+// the very code path of the uninterrupted run, so resuming cannot drift from it. Why a
+// file, not Fast DDS PERSISTENT durability: the journal must be in step with the results
+// directory it explains (same disk, same atomic renames), and readable without DDS.
+//
+// Layout: <results>/state/journal.txt, one event per line ("run ID DIGEST", then
+// "record N" / "learn N" in the order they happened), appended and fsynced; each record in
+// <results>/state/trial_NNN.bin, written whole (temporary file, rename) before its line.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "components/roles.hpp"
+
+namespace iterum::supervisor {
+
+class JournalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct JournalEvent {
+  enum class Kind { kRecord, kLearn } kind;
+  int trial = 0;
+};
+
+class SupervisorJournal {
+ public:
+  // Opens (or creates) the journal of results_dir. An existing journal must be of the same
+  // experiment (digest); its run id is adopted unless run_id is given and differs (error).
+  // A new journal takes run_id, or fresh_run_id when run_id is 0.
+  SupervisorJournal(const std::string& results_dir, std::uint64_t digest, std::uint64_t run_id,
+                    std::uint64_t fresh_run_id);
+
+  bool resumed() const { return !events_.empty(); }
+  std::uint64_t run_id() const { return run_id_; }
+  const std::vector<JournalEvent>& events() const { return events_; }  // of the earlier run(s)
+
+  void record(const roles::TrialData& d);  // persists d, then its event
+  void learned(int trial);
+  roles::TrialData load(int trial) const;
+
+ private:
+  void append(const std::string& line);
+  std::string dir_;
+  std::uint64_t run_id_ = 0;
+  std::vector<JournalEvent> events_;
+};
+
+// The binary form of a trial record (tests).
+std::string serialize(const roles::TrialData& d);
+roles::TrialData deserialize(const std::string& bytes);  // throws JournalError
+
+}  // namespace iterum::supervisor

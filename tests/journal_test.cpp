@@ -1,0 +1,66 @@
+#include "supervisor/journal.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_util.hpp"
+
+using namespace iterum;
+
+namespace {
+roles::TrialData record(int trial, int n) {
+  roles::TrialData d;
+  d.trial = trial;
+  d.applied_update_trial = trial - 1;
+  d.held_actuations = 3;
+  d.wall_time_s = 0.125;
+  for (auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
+                  &d.feedforward_V, &d.control_V}) {
+    *v = Eigen::VectorXd::Random(n);
+  }
+  d.estimates = Eigen::MatrixXd::Random(n, 4);
+  return d;
+}
+}  // namespace
+
+TEST(Journal, RecordsRoundTripBitForBit) {
+  const auto d = record(7, 101);
+  const auto e = supervisor::deserialize(supervisor::serialize(d));
+  EXPECT_EQ(e.trial, 7);
+  EXPECT_EQ(e.applied_update_trial, 6);
+  EXPECT_EQ(e.held_actuations, 3);
+  EXPECT_EQ(e.wall_time_s, 0.125);
+  EXPECT_EQ(e.position_m, d.position_m);  // exact: bits, not text
+  EXPECT_EQ(e.control_V, d.control_V);
+  EXPECT_EQ(e.estimates, d.estimates);
+  std::string bytes = supervisor::serialize(d);
+  EXPECT_THROW(supervisor::deserialize(bytes.substr(0, bytes.size() - 1)), supervisor::JournalError);
+  EXPECT_THROW(supervisor::deserialize("garbage"), supervisor::JournalError);
+}
+
+TEST(Journal, ResumesTheEventsOfTheSameExperimentOnly) {
+  const std::string dir = test::scratch_dir("journal");
+  std::filesystem::remove_all(dir);
+  {
+    supervisor::SupervisorJournal j(dir, 42, 0, 99);
+    EXPECT_FALSE(j.resumed());
+    EXPECT_EQ(j.run_id(), 99u);  // fresh
+    j.record(record(1, 5));
+    j.learned(1);
+    j.record(record(2, 5));
+  }
+  // A crash in the middle of writing an event: the cut line did not happen.
+  std::ofstream(dir + "/state/journal.txt", std::ios::app) << "learn 2";
+  supervisor::SupervisorJournal j(dir, 42, 0, 1234);
+  ASSERT_TRUE(j.resumed());
+  EXPECT_EQ(j.run_id(), 99u);  // adopted from the journal
+  ASSERT_EQ(j.events().size(), 3u);
+  EXPECT_EQ(j.events()[1].kind, supervisor::JournalEvent::Kind::kLearn);
+  EXPECT_EQ(j.events()[2].trial, 2);
+  EXPECT_EQ(j.load(2).position_m.size(), 5);
+  EXPECT_THROW(supervisor::SupervisorJournal(dir, 43, 0, 1), supervisor::JournalError);   // another experiment
+  EXPECT_THROW(supervisor::SupervisorJournal(dir, 42, 77, 1), supervisor::JournalError);  // another run
+  std::filesystem::remove_all(dir);
+}
