@@ -530,6 +530,31 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     c.plant.substeps = static_cast<int>(s.integer("substeps", 1));
     if (c.plant.substeps < 1 || c.plant.substeps > 1000) s.fail("substeps", "must be between 1 and 1000");
+    if (s.has_child("limits")) {
+      Section l = s.child("limits");
+      auto& lim = c.plant.limits;
+      lim.input_max = l.has("input_max") ? l.positive("input_max") : (l.mark_used("input_max"), 1e300);
+      lim.force_N = l.has("force_N") ? l.positive("force_N") : (l.mark_used("force_N"), 1e300);
+      if (l.has("force_N") && c.plant.type == PlantType::kLti) l.fail("force_N", "an LTI plant has no drive force");
+      if (l.has("end_stops_m")) {
+        if (c.plant.type == PlantType::kLti) l.fail("end_stops_m", "an LTI plant has no travel");
+        const auto e = l.numbers("end_stops_m", 2);
+        if (!(e[0] < e[1])) l.fail("end_stops_m", "expected [low, high] with low < high");
+        lim.end_stops = true;
+        lim.end_stop_low_m = e[0];
+        lim.end_stop_high_m = e[1];
+      } else {
+        l.mark_used("end_stops_m");
+      }
+      l.done();
+      c.plant.pmlm.max_force_N = lim.force_N;
+      if (lim.force_N < 1e300) {
+        c.plant.lpm.limit_output_force = true;
+        c.plant.lpm.max_output_force_N = lim.force_N;
+      }
+    } else {
+      s.mark_used("limits");
+    }
     if (c.plant.type != PlantType::kLti && s.has_child("initial_state")) {
       Section i = s.child("initial_state");
       c.plant.initial_state.position_m = i.number("position_m", 0.0);
@@ -709,6 +734,13 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
          << " m leaves the plant's travel [0, " << c.plant.travel_m << "] m (plant.travel_m)";
       s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
     }
+    const auto& lim = c.plant.limits;
+    if (lim.end_stops && (lo <= lim.end_stop_low_m || hi >= lim.end_stop_high_m)) {
+      std::ostringstream os;
+      os << "the move [" << lo << ", " << hi << "] m reaches the end stops [" << lim.end_stop_low_m << ", "
+         << lim.end_stop_high_m << "] m (plant.limits.end_stops_m)";
+      s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
+    }
     const std::string period_key = jerk ? "move_time_s" : t.type == TrajectoryType::kSinusoid ? "period_s" : "duration_s";
     if (t.type == TrajectoryType::kStep && t.step_time_s >= t.duration_s) s.fail("step_time_s", "must lie within the trial");
     if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
@@ -756,6 +788,14 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   {
     Section s = top.child("learning");
+    if (s.has_child("guard")) {
+      Section g = s.child("guard");
+      c.learning.guard.max_error_growth = g.number("max_error_growth", c.learning.guard.max_error_growth);
+      if (!(c.learning.guard.max_error_growth > 1.0)) g.fail("max_error_growth", "must be above 1");
+      g.done();
+    } else {
+      s.mark_used("guard");
+    }
     const std::string law =
         s.choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control", "predictive_ilc"}, nullptr);
     auto& l = c.learning;

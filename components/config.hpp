@@ -41,6 +41,15 @@ struct Disturbance {
   double frequency_rad_s = 0.0;
 };
 
+// Physical limits the plant enforces, counted per trial (safety): input saturation, the
+// drive's force limit, and end stops that halt the axis.
+struct PlantLimits {
+  double input_max = 1e300;  // |u|: volts for the motors (LD3810: 320 V continuous)
+  double force_N = 1e300;    // drive force (PMLM peak 1300 N; LPM Table 4.1: 40 N)
+  bool end_stops = false;
+  double end_stop_low_m = 0.0, end_stop_high_m = 0.0;  // positions where the axis hits its stops
+};
+
 struct PlantConfig {
   PlantType type = PlantType::kPmlm;
   plant::PmlmParameters pmlm;
@@ -56,6 +65,7 @@ struct PlantConfig {
   // Initial-state error: at every reset, Gaussian noise of this spread on the position
   // (motors) or on every state (LTI), seeded.
   plant::MeasurementNoiseParameters initial_state_error;
+  PlantLimits limits;
 };
 
 enum class FeedforwardType {
@@ -131,8 +141,17 @@ struct RbfConfig {
   double gain = 0.015;      // gamma of (3.6)
 };
 
+// The supervisor's guard on learning: an update is never applied when it is non-finite,
+// when the trial it was learned from had an error beyond max_error_growth times trial 1's,
+// or when it would command a reference beyond the end stops (an input beyond input_max);
+// the last good update stays.
+struct LearningGuard {
+  double max_error_growth = 10.0;  // e_RMS of the trial / e_RMS of trial 1
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
+  LearningGuard guard;
   double gain = 0.0;      // ILC gain K of (3.8)
   int shift_steps = 1;
   LearningTarget target = LearningTarget::kReference;

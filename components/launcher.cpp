@@ -196,6 +196,8 @@ int launch_local(const LaunchOptions& opt) {
       std::string unit;
       if (supervisor::parse_trial_line(line, trial, e_max, e_rms, unit)) {
         progress->trial_done(trial, e_max, e_rms, unit == "1" ? "" : unit);
+      } else if (line.rfind("learning guard:", 0) == 0) {
+        progress->note(line);  // safety events reach the terminal, not only the log
       }
     });
     if (watcher) {

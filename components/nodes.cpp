@@ -179,6 +179,8 @@ void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& 
   m.trial(static_cast<uint32_t>(d.trial));
   m.applied_update_trial(static_cast<uint32_t>(d.applied_update_trial));
   m.held_actuations(static_cast<uint32_t>(d.held_actuations));
+  m.saturated_samples(static_cast<uint32_t>(d.limits.saturated));
+  m.end_stop_samples(static_cast<uint32_t>(d.limits.end_stop));
   m.wall_time_s(d.wall_time_s);
   assign(m.reference_m(), d.reference_m);
   assign(m.reference_offset_m(), d.reference_offset_m);
@@ -213,6 +215,7 @@ bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
   d.trial = static_cast<int>(m.trial());
   d.applied_update_trial = static_cast<int>(m.applied_update_trial());
   d.held_actuations = static_cast<int>(m.held_actuations());
+  d.limits = {static_cast<int>(m.saturated_samples()), static_cast<int>(m.end_stop_samples())};
   d.wall_time_s = m.wall_time_s();
   d.reference_m = map(m.reference_m());
   d.reference_offset_m = map(m.reference_offset_m());
@@ -316,6 +319,8 @@ int run_plant_node(const NodeOptions& opt) {
         m.step(static_cast<uint32_t>(k));
         m.position_m(plant.measure_m());
         m.held_actuations(static_cast<uint32_t>(held));
+        m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
+        m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
         status.tick(trial, k, dropped);
         const auto t_sent = Clock::now();
         if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
@@ -459,6 +464,7 @@ int run_controller_node(const NodeOptions& opt) {
       ctl.begin_trial(trial, update);
       const auto t0 = Clock::now();
       uint32_t held = 0;
+      roles::LimitCounts limits;
       for (int k = 0; k < n; ++k) {
         status.tick(trial, k, dropped);
         wait_for(meas_r, m,
@@ -470,6 +476,7 @@ int run_controller_node(const NodeOptions& opt) {
                  "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
                  dropped);
         held = m.held_actuations();
+        limits = {static_cast<int>(m.saturated()), static_cast<int>(m.end_stop())};
         a.trial(static_cast<uint32_t>(trial));
         a.step(static_cast<uint32_t>(k));
         a.control_V(ctl.step(k, m.position_m()));
@@ -488,6 +495,7 @@ int run_controller_node(const NodeOptions& opt) {
       auto& d = ctl.record();
       d.wall_time_s = seconds_since(t0);
       d.held_actuations = static_cast<int>(held);
+      d.limits = limits;
       to_message(d, run, rec);
       if (!rec_w.write_within(rec, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the trial record");
       if (trial == cfg.trials) break;
@@ -544,7 +552,8 @@ int run_supervisor_node(const NodeOptions& opt) {
         learn_pending = true;
       } else {
         std::string why;
-        if (auto u = exp.learn(replayed.at(e.trial), e.trial + 1, &why)) latest = std::move(*u);
+        auto u = exp.learn(replayed.at(e.trial), e.trial + 1, &why);
+        latest = u ? std::move(*u) : exp.last_good_update(e.trial + 1);
         learn_pending = false;
       }
     }
@@ -575,6 +584,7 @@ int run_supervisor_node(const NodeOptions& opt) {
     const auto n = static_cast<std::size_t>(cfg.samples_per_trial());
     msg::TrialRecord rec;
     roles::TrialData d, newest;
+    std::string last_why;  // a reason is reported once, not every trial
     auto learn_and_publish = [&](const roles::TrialData& from) {
       if (cfg.supervisor.artificial_delay_s > 0) {
         std::this_thread::sleep_for(std::chrono::duration<double>(cfg.supervisor.artificial_delay_s));
@@ -582,12 +592,16 @@ int run_supervisor_node(const NodeOptions& opt) {
       std::string why;
       auto u = exp.learn(from, from.trial + 1, &why);
       if (!u) {
-        std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); keeping the last update\n", from.trial,
-                     why.c_str());
-      } else {
-        to_message(*u, run, um);
-        if (!upd_w.write_within(um, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the learning update");
+        // Never leave the loop without an update for the next trial: the last good one again.
+        if (why != last_why) {
+          std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); the last good update stays\n",
+                       from.trial, why.c_str());
+        }
+        last_why = why;
+        u = exp.last_good_update(from.trial + 1);
       }
+      to_message(*u, run, um);
+      if (!upd_w.write_within(um, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the learning update");
       journal.learned(from.trial);
     };
     // A learning step the previous supervisor died in the middle of.

@@ -13,6 +13,7 @@ PlantRole::PlantRole(const config::ExperimentConfig& cfg)
       input_disturbance_(cfg.plant.input_disturbance),
       sample_time_s_(cfg.sample_time_s),
       reset_(cfg.plant.reset_between_trials) {
+  limits_ = cfg.plant.limits;
   if (cfg.plant.type == config::PlantType::kPmlm) {
     pmlm_.emplace(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps);
   } else if (cfg.plant.type == config::PlantType::kLpm) {
@@ -44,6 +45,7 @@ void PlantRole::reset_state() {
 void PlantRole::begin_trial(int /*trial*/) {
   if (reset_ && started_) reset_state();
   started_ = true;
+  counts_ = {};
 }
 
 namespace {
@@ -58,15 +60,45 @@ double PlantRole::measure_m() {
 }
 
 void PlantRole::apply(double control_V) {
-  const double u = control_V + sinusoid(input_disturbance_, sample_, sample_time_s_);
+  double u = control_V + sinusoid(input_disturbance_, sample_, sample_time_s_);
+  bool saturated = false;
+  if (std::abs(u) > limits_.input_max) {  // the amplifier's rail
+    u = std::copysign(limits_.input_max, u);
+    saturated = true;
+  }
   if (pmlm_) {
     pmlm_->step(u);
+    saturated = saturated || pmlm_->force_limited();
   } else if (lpm_) {
+    saturated = saturated || std::abs(lpm_->drive_force_N(u)) >= limits_.force_N;  // clipped inside the plant
     lpm_->step(u);
   } else {
     lti_->step(u);
   }
+  if (saturated) ++counts_.saturated;
+  if (limits_.end_stops) enforce_end_stops();
   ++sample_;
+}
+
+// A hard stop: the axis halts where the stop is (no bounce), and pushing on stays there.
+void PlantRole::enforce_end_stops() {
+  auto stop = [&](double x, double v, auto&& set) {
+    if (x <= limits_.end_stop_low_m && v <= 0.0) {
+      set(limits_.end_stop_low_m);
+    } else if (x >= limits_.end_stop_high_m && v >= 0.0) {
+      set(limits_.end_stop_high_m);
+    } else {
+      return;
+    }
+    ++counts_.end_stop;
+  };
+  if (pmlm_) {
+    const auto st = pmlm_->state();
+    stop(st.position_m, st.velocity_m_s, [&](double at) { pmlm_->reset({at, 0.0, 0.0}); });
+  } else if (lpm_) {
+    const auto st = lpm_->state();
+    stop(st.position_m, st.velocity_m_s, [&](double at) { lpm_->reset({at, 0.0}); });
+  }
 }
 
 ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)

@@ -32,10 +32,17 @@ struct LearningUpdate {
 };
 
 // One trial as the controller saw it, sample k = 0..N.
+// What the plant's limits did in one trial (safety: counted, reported, never silent).
+struct LimitCounts {
+  int saturated = 0;  // samples whose input was clipped to the input or force limit
+  int end_stop = 0;   // samples the axis spent against an end stop
+};
+
 struct TrialData {
   int trial = 0;
   int applied_update_trial = 0;  // based_on_trial of the update applied in this trial
   int held_actuations = 0;       // real-time mode: late actuations the plant held
+  LimitCounts limits;            // the plant's, this trial
   double wall_time_s = 0.0;      // filled in by whoever has a clock
   Eigen::VectorXd reference_m;         // x_d
   Eigen::VectorXd reference_offset_m;  // x_ILC: the learned offset the supervisor sent
@@ -60,9 +67,14 @@ class PlantRole {
   void begin_trial(int trial);  // resets the state when the config asks for it
   // The sensor's reading of the output: call once per sample (noise draws advance).
   double measure_m();
+  // Applies u through the plant's limits (input saturation, force limit, end stops).
   void apply(double control_V);
+  const LimitCounts& limit_counts() const { return counts_; }  // since begin_trial
 
  private:
+  void enforce_end_stops();
+  config::PlantLimits limits_;
+  LimitCounts counts_;
   std::optional<plant::PmlmPlant> pmlm_;
   std::optional<plant::LtiPlant> lti_;
   std::optional<plant::LpmPlant> lpm_;

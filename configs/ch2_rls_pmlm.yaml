@@ -18,6 +18,10 @@ plant:
   inductance_H: 0.0174
   electrical_dynamics: false # the reduced model (2.10) itself
   travel_m: 2.054
+  limits:                    # enforced by the plant, counted per trial (LD3810 data sheet)
+    input_max: 320           # V, continuous working voltage
+    force_N: 1300            # peak force
+    end_stops_m: [-0.1, 1.954]  # 2054 mm of travel; the moves start 100 mm from the lower stop
   ripple:                    # section 2.5: 8 sin(2 pi 0.0143 x[mm]); no friction in chapter 2
     - amplitude_N: 8
       spatial_frequency_per_mm: 0.0143

@@ -18,6 +18,10 @@ plant:
   inductance_H: 0.0174
   electrical_dynamics: true  # the full model (2.4)-(2.6): current lags the voltage (tau_e = 1.03 ms)
   travel_m: 2.054
+  limits:                    # enforced by the plant, counted per trial (LD3810 data sheet)
+    input_max: 320           # V, continuous working voltage
+    force_N: 1300            # peak force
+    end_stops_m: [-0.1, 1.954]  # 2054 mm of travel; the moves start 100 mm from the lower stop
   ripple:                    # (2.30): 8 sin(2 pi 0.0143 x) + 0.4 sin(2 pi 0.0286 x), x in mm
     - amplitude_N: 8
       spatial_frequency_per_mm: 0.0143

@@ -17,6 +17,10 @@ plant:
   inductance_H: 0.0174       # Table 2.1; unused: (3.10) ignores the electrical lag (tau_e = 1.03 ms)
   electrical_dynamics: false # section 3.3 drops the electrical response, as (3.10) does
   travel_m: 2.054            # Table 2.1 length of travel
+  limits:                    # enforced by the plant, counted per trial (LD3810 data sheet)
+    input_max: 320           # V, continuous working voltage
+    force_N: 1300            # peak force
+    end_stops_m: [-0.1, 1.954]  # 2054 mm of travel; the moves start 100 mm from the lower stop
   friction:                  # (3.55), section 3.4: f_c = 10 N, f_v = 10 N (per m/s)
     coulomb_N: 10
     viscous_N_s_per_m: 10

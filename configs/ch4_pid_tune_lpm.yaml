@@ -20,6 +20,9 @@ plant:
   damping_N_s_per_m: 35.1
   force_gain_N_per_V: 8.1
   travel_m: 0.2              # Table 4.1
+  limits:                    # enforced by the plant, counted per trial
+    end_stops_m: [-0.02, 0.22]  # Table 4.1's 200 mm travel, 20 mm margins (the moves use 0..0.085 m)
+    # force_N: 40            # Table 4.1's peak force; not applied: the thesis' simulation shows no limit
   friction:                  # section 4.3, model (3.55)
     coulomb_N: 3
     viscous_N_s_per_m: 10

@@ -1,5 +1,6 @@
 #include "plant/pmlm_plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,7 @@ PmlmPlant::PmlmPlant(const PmlmParameters& params, double sample_time_s, int sub
   require_positive(p_.force_constant_N_per_A, "force constant");
   require_positive(p_.resistance_ohm, "resistance");
   require_positive(p_.mass_kg, "mass");
+  require_positive(p_.max_force_N, "max force");
   require_positive(sample_time_s_, "sample time");
   if (p_.back_emf_V_s_per_m < 0.0) throw std::invalid_argument("PmlmPlant: back EMF must be >= 0");
   if (p_.electrical_dynamics) require_positive(p_.inductance_H, "inductance");
@@ -49,6 +51,12 @@ double PmlmPlant::friction_force_N(double v) const {
   return (p_.coulomb_friction_N + p_.viscous_friction_N_s_per_m * std::abs(v)) * sign(v);  // (3.55)
 }
 
+double PmlmPlant::drive_force_N(const PmlmState& x, double u) const {
+  // (2.1)-(2.3): K_f i, the current following the voltage at once without electrical dynamics (3.10)
+  const double i = p_.electrical_dynamics ? x.current_A : (u - p_.back_emf_V_s_per_m * x.velocity_m_s) / p_.resistance_ohm;
+  return std::clamp(p_.force_constant_N_per_A * i, -p_.max_force_N, p_.max_force_N);
+}
+
 PmlmState PmlmPlant::derivative(const PmlmState& x, double u) const {
   PmlmState d;
   d.position_m = x.velocity_m_s;
@@ -56,13 +64,10 @@ PmlmState PmlmPlant::derivative(const PmlmState& x, double u) const {
   if (p_.electrical_dynamics) {
     // (2.1) L di/dt = u - K_e v - R i;  (2.2)-(2.3) M a = K_f i - f_ripple - f_fric
     d.current_A = (u - p_.back_emf_V_s_per_m * x.velocity_m_s - p_.resistance_ohm * x.current_A) / p_.inductance_H;
-    d.velocity_m_s = (p_.force_constant_N_per_A * x.current_A - load) / p_.mass_kg;
   } else {
-    // (3.10) with f_nl = 0: the current follows the voltage instantly.
-    const double i = (u - p_.back_emf_V_s_per_m * x.velocity_m_s) / p_.resistance_ohm;
-    d.current_A = 0.0;
-    d.velocity_m_s = (p_.force_constant_N_per_A * i - load) / p_.mass_kg;
+    d.current_A = 0.0;  // (3.10) with f_nl = 0: the current follows the voltage instantly
   }
+  d.velocity_m_s = (drive_force_N(x, u) - load) / p_.mass_kg;
   return d;
 }
 
@@ -71,7 +76,9 @@ void PmlmPlant::step(double u) {
     return PmlmState{x.position_m + a * k.position_m, x.velocity_m_s + a * k.velocity_m_s,
                      x.current_A + a * k.current_A};
   };
+  force_limited_ = false;
   for (int s = 0; s < substeps_; ++s) {
+    if (std::abs(drive_force_N(state_, u)) >= p_.max_force_N) force_limited_ = true;
     const PmlmState k1 = derivative(state_, u);
     const PmlmState k2 = derivative(axpy(state_, dt_ / 2, k1), u);
     const PmlmState k3 = derivative(axpy(state_, dt_ / 2, k2), u);

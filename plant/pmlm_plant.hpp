@@ -19,6 +19,7 @@ struct PmlmParameters {
   double resistance_ohm = 16.8;            // R
   double back_emf_V_s_per_m = 123.0;       // K_e
   double mass_kg = 5.4;                    // M
+  double max_force_N = 1e300;              // the drive's peak force (LD3810: 1300 N); the amplifier's current limit
   double inductance_H = 17.4e-3;           // L, only with electrical_dynamics
   bool electrical_dynamics = false;        // false: (3.10), L ignored; true: (2.1)-(2.3)
   double coulomb_friction_N = 0.0;         // f_c of (3.55)
@@ -45,6 +46,8 @@ class PmlmPlant {
   void step(double voltage_V);  // advance one sample period
 
   const PmlmState& state() const { return state_; }
+  // The last step() reached max_force_N (the drive force was clipped).
+  bool force_limited() const { return force_limited_; }
   double position_m() const { return state_.position_m; }
   double sample_time_s() const { return sample_time_s_; }
 
@@ -59,6 +62,8 @@ class PmlmPlant {
   int substeps_;
   double dt_;
   PmlmState state_{};
+  bool force_limited_ = false;
+  double drive_force_N(const PmlmState& x, double u) const;
 };
 
 }  // namespace iterum::plant

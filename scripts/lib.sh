@@ -25,6 +25,7 @@ ITERUM_PACKAGES=(
   iproute2             # ip netns: tests on interfaces of their own
   nftables             # packet loss inside a test namespace
   procps               # pgrep/ps in process tests
+  fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
 )
 
 iterum_install_deps() {

@@ -75,6 +75,7 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
   s.metrics = learning::tracking_metrics(d.error_m() * cfg_.output.scale);
   s.lag_trials = d.trial - 1 - d.applied_update_trial;  // 0 when learning keeps up
   s.held_actuations = d.held_actuations;
+  s.limits = d.limits;
   s.wall_time_s = d.wall_time_s;
   if (d.estimates.rows() > 0) s.final_estimates = d.estimates.row(d.estimates.rows() - 1).transpose();
   trials_.push_back(s);
@@ -123,6 +124,29 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
 
 std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d, int apply_to_trial,
                                                        std::string* why) {
+  // The guard's bound on the error: a trial beyond it condemns the update applied in it;
+  // learning then stops for the rest of the run (a law that diverged once will again).
+  if (!trials_.empty() && trials_.front().metrics.e_rms > 0.0) {
+    const double growth = learning::tracking_metrics(d.error_m()).e_rms * cfg_.output.scale / trials_.front().metrics.e_rms;
+    if (growth > cfg_.learning.guard.max_error_growth && !learning_suspended_) {
+      learning_suspended_ = true;
+      char b[160];
+      std::snprintf(b, sizeof b, "e_RMS grew to %.3g times trial 1's (limit %g): learning stops", growth,
+                    cfg_.learning.guard.max_error_growth);
+      guard_events_.push_back({d.trial, b});
+      if (progress_) {
+        std::fprintf(progress_, "learning guard: trial %d: %s; the update applied before it stays\n", d.trial, b);
+        std::fflush(progress_);
+      }
+    } else if (!learning_suspended_) {
+      const auto it = issued_.find(d.applied_update_trial);
+      good_ = d.applied_update_trial == 0 ? initial_update() : it != issued_.end() ? it->second : good_;
+    }
+  }
+  if (learning_suspended_) {
+    if (why) *why = "learning guard: learning stopped after an error beyond the bound";
+    return std::nullopt;
+  }
   roles::LearningUpdate u;
   u.apply_to_trial = apply_to_trial;
   u.based_on_trial = d.trial;
@@ -181,13 +205,53 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
     if (why) *why = status == learning::UpdateStatus::kNonFinite ? "non-finite samples" : "wrong record length";
     return std::nullopt;
   }
+  if (const std::string g = guard(d, u); !g.empty()) {
+    guard_events_.push_back({d.trial, g});
+    if (progress_) {
+      std::fprintf(progress_, "learning guard: trial %d's update not applied (%s); the last good update stays\n",
+                   d.trial, g.c_str());
+      std::fflush(progress_);
+    }
+    if (why) *why = "learning guard: " + g;
+    return std::nullopt;
+  }
   issued_[d.trial] = u;
   while (!issued_.empty() && issued_.begin()->first + 8 < d.trial) issued_.erase(issued_.begin());
   return u;
 }
 
+std::string Experiment::guard(const roles::TrialData& d, const roles::LearningUpdate& u) const {
+  char b[200];
+  for (const auto* v : {&u.reference_offset_m, &u.feedforward_V, &u.reference_m, &u.pid_gains}) {
+    if (!v->allFinite()) return "non-finite values";
+  }
+  const auto& lim = cfg_.plant.limits;
+  if (lim.end_stops && u.reference_offset_m.size() == d.samples()) {
+    const Eigen::VectorXd& base = u.reference_m.size() == d.samples() ? u.reference_m : d.reference_m;
+    const Eigen::VectorXd r = base + u.reference_offset_m;
+    if (r.minCoeff() <= lim.end_stop_low_m || r.maxCoeff() >= lim.end_stop_high_m) {
+      std::snprintf(b, sizeof b, "the reference would reach [%.4g, %.4g] m, the end stops are at [%g, %g] m", r.minCoeff(),
+                    r.maxCoeff(), lim.end_stop_low_m, lim.end_stop_high_m);
+      return b;
+    }
+  }
+  if (u.feedforward_V.size() > 0 && u.feedforward_V.cwiseAbs().maxCoeff() > lim.input_max) {
+    std::snprintf(b, sizeof b, "the input would reach %.4g, the limit is %g", u.feedforward_V.cwiseAbs().maxCoeff(),
+                  lim.input_max);
+    return b;
+  }
+  return "";
+}
+
+roles::LearningUpdate Experiment::last_good_update(int apply_to_trial) const {
+  roles::LearningUpdate u = good_ ? *good_ : initial_update();
+  u.apply_to_trial = apply_to_trial;
+  return u;
+}
+
 void Experiment::finish(const std::string& mode, double wall_time_s, const std::string& status) {
   if (!writer_) return;
+  writer_->set_guard_events(guard_events_);
   writer_->write_summary(mode, wall_time_s, status);
   // Plots and report.md/html from the files just written; a missing gnuplot only warns.
   write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis));

@@ -34,7 +34,12 @@ class Experiment {
   // good update.
   std::optional<roles::LearningUpdate> learn(const roles::TrialData& data, int apply_to_trial, std::string* why);
 
+  // The update to re-issue when learn() rejected one: the last applied in a trial within
+  // the guard's error bound (or the initial one), for trial apply_to_trial.
+  roles::LearningUpdate last_good_update(int apply_to_trial) const;
+
   void finish(const std::string& mode, double wall_time_s, const std::string& status);
+  const std::vector<GuardEvent>& guard_events() const { return guard_events_; }
   const std::vector<TrialSummary>& trials() const { return trials_; }
 
  private:
@@ -58,6 +63,11 @@ class Experiment {
   std::optional<PidTuning> tuning_;
   Phase3 phase3_;
   std::vector<TrialSummary> trials_;
+  // The learning guard (config::LearningGuard): why `u` must not be applied ("" : it may).
+  std::string guard(const roles::TrialData& d, const roles::LearningUpdate& u) const;
+  std::vector<GuardEvent> guard_events_;
+  std::optional<roles::LearningUpdate> good_;
+  bool learning_suspended_ = false;
 };
 
 }  // namespace iterum::supervisor

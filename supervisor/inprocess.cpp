@@ -18,6 +18,7 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
   roles::ControllerRole ctl(cfg);
   const int n = ctl.samples_per_trial();
   roles::LearningUpdate update = exp.initial_update();
+  std::string last_why;  // a reason is reported once, not every trial
   for (int trial = 1; trial <= cfg.trials; ++trial) {
     if (stop && stop->load()) return trial - 1;
     const auto t0 = Clock::now();
@@ -30,6 +31,7 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
     }
     auto& d = ctl.record();
     d.wall_time_s = seconds_since(t0);
+    d.limits = plant.limit_counts();
     const auto fig = exp.record(d);
     if (progress) progress->trial_done(trial, fig.metrics.e_max, fig.metrics.e_rms, cfg.output.unit);
     if (trial < cfg.trials) {
@@ -37,7 +39,11 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
       if (auto next = exp.learn(d, trial + 1, &why)) {
         update = std::move(*next);
       } else {
-        std::fprintf(stderr, "iterum: trial %d not learned from (%s); keeping the last update\n", trial, why.c_str());
+        if (why != last_why) {
+          std::fprintf(stderr, "iterum: trial %d not learned from (%s); the last good update stays\n", trial, why.c_str());
+        }
+        last_why = why;
+        update = exp.last_good_update(trial + 1);
       }
     }
   }

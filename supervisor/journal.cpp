@@ -15,7 +15,7 @@ namespace iterum::supervisor {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr char kMagic[8] = {'I', 'T', 'R', 'M', 'R', 'E', 'C', '1'};
+constexpr char kMagic[8] = {'I', 'T', 'R', 'M', 'R', 'E', 'C', '2'};
 
 template <class T>
 void put(std::string& out, T v) {
@@ -68,6 +68,8 @@ std::string serialize(const roles::TrialData& d) {
   put<std::int32_t>(out, d.trial);
   put<std::int32_t>(out, d.applied_update_trial);
   put<std::int32_t>(out, d.held_actuations);
+  put<std::int32_t>(out, d.limits.saturated);
+  put<std::int32_t>(out, d.limits.end_stop);
   put<double>(out, d.wall_time_s);
   for (const auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
                         &d.feedforward_V, &d.control_V}) {
@@ -89,6 +91,8 @@ roles::TrialData deserialize(const std::string& bytes) {
   d.trial = r.get<std::int32_t>();
   d.applied_update_trial = r.get<std::int32_t>();
   d.held_actuations = r.get<std::int32_t>();
+  d.limits.saturated = r.get<std::int32_t>();
+  d.limits.end_stop = r.get<std::int32_t>();
   d.wall_time_s = r.get<double>();
   for (auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
                   &d.feedforward_V, &d.control_V}) {

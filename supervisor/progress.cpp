@@ -50,6 +50,16 @@ void ProgressLine::trial_done(int trial, double e_max, double e_rms, const std::
   }
 }
 
+void ProgressLine::note(const std::string& line) {
+  if (!out_) return;
+  if (interactive_ && drawn_) {
+    std::fprintf(out_, "\r%-*s\r", static_cast<int>(last_width_), "");  // wipe the progress line
+  }
+  std::fprintf(out_, "%s\n", line.c_str());
+  if (interactive_ && drawn_) draw(true);
+  std::fflush(out_);
+}
+
 void ProgressLine::finish(const std::string& outcome) {
   if (interactive_ && drawn_) {
     draw(true);

@@ -17,6 +17,8 @@ class ProgressLine {
   void running(int trial, double fraction);
   // A trial finished with these figures (unit as in the config, e.g. "um").
   void trial_done(int trial, double e_max, double e_rms, const std::string& unit);
+  // A line of its own (e.g. a safety event), above the progress line on a terminal.
+  void note(const std::string& line);
   // Ends the line on a terminal; `outcome` (e.g. "done", "failed") is printed after it.
   void finish(const std::string& outcome);
   bool interactive() const { return interactive_; }

@@ -91,7 +91,7 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
   // The per-trial table: deterministic figures only (wall time goes to timing.csv).
   // Units in the header (the plant's own unit "1" has no suffix).
   const std::string u = cfg_.output.unit == "1" ? "" : "_" + cfg_.output.unit;
-  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations\n";
+  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations,saturated,end_stop\n";
   std::string timing = "trial,wall_time_s\n";
   for (const auto& t : trials_) {
     table += std::to_string(t.trial);
@@ -99,7 +99,8 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
     append_number(table, "%.17g", t.metrics.e_max);
     table += ',';
     append_number(table, "%.17g", t.metrics.e_rms);
-    table += ',' + std::to_string(t.lag_trials) + ',' + std::to_string(t.held_actuations) + '\n';
+    table += ',' + std::to_string(t.lag_trials) + ',' + std::to_string(t.held_actuations) + ',' +
+             std::to_string(t.limits.saturated) + ',' + std::to_string(t.limits.end_stop) + '\n';
     timing += std::to_string(t.trial) + ',';
     append_number(timing, "%.6f", t.wall_time_s);
     timing += '\n';
@@ -126,7 +127,9 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
                     {"e_max", t.metrics.e_max},
                     {"e_rms", t.metrics.e_rms},
                     {"lag_trials", t.lag_trials},
-                    {"held_actuations", t.held_actuations}});
+                    {"held_actuations", t.held_actuations},
+                    {"saturated", t.limits.saturated},
+                    {"end_stop", t.limits.end_stop}});
   }
   j["per_trial"] = rows;
   if (!trials_.empty()) {
@@ -140,6 +143,16 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
       j["final_estimates"] = e;
     }
   }
+  // Safety: what the plant's limits and the learning guard did over the run.
+  int saturated = 0, end_stop = 0;
+  for (const auto& t : trials_) {
+    saturated += t.limits.saturated;
+    end_stop += t.limits.end_stop;
+  }
+  j["limits"] = {{"saturated_samples", saturated}, {"end_stop_samples", end_stop}};
+  auto guard = nlohmann::ordered_json::array();
+  for (const auto& g : guard_events_) guard.push_back({{"trial", g.trial}, {"reason", g.reason}});
+  j["learning_guard"] = {{"rejected_updates", guard_events_.size()}, {"events", guard}};
   j["wall_time_s"] = wall_time_s;
   write_file_atomically(dir_ + "/summary.json", j.dump(2) + "\n");
 }

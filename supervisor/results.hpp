@@ -16,8 +16,15 @@ struct TrialSummary {
   learning::TrackingMetrics metrics;  // in the config's output unit
   int lag_trials = 0;                 // trials between the record learned from and this one, minus one
   int held_actuations = 0;
+  roles::LimitCounts limits;          // what the plant's limits did in the trial
   double wall_time_s = 0.0;
   Eigen::VectorXd final_estimates;    // online estimates at the trial's last sample (if any)
+};
+
+// An update the learning guard kept from the plant.
+struct GuardEvent {
+  int trial = 0;  // learned from
+  std::string reason;
 };
 
 // Writes `content` to `path` atomically (temp file + rename). Throws std::runtime_error.
@@ -31,8 +38,10 @@ class ResultsWriter {
   const std::string& dir() const { return dir_; }
   void write_trial(const roles::TrialData& data, const TrialSummary& summary);
   void write_summary(const std::string& mode, double wall_time_s, const std::string& status);
+  void set_guard_events(std::vector<GuardEvent> e) { guard_events_ = std::move(e); }
 
  private:
+  std::vector<GuardEvent> guard_events_;
   std::string dir_;
   const config::ExperimentConfig& cfg_;
   std::vector<TrialSummary> trials_;

@@ -58,5 +58,12 @@ iterum_process_test(node_failure_is_reported 107)
 iterum_process_test(lossy_network_repairs_fast 108)
 iterum_process_test(thesis_ch3_rbf_ilc 109)
 iterum_process_test(supervisor_restart 110)
+iterum_process_test(learning_guard 111)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner PROPERTIES RUN_SERIAL TRUE)
+# Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.
+iterum_process_test(multihost_discovery 130)
+iterum_process_test(multihost_lossy 131)
+iterum_process_test(multihost_link_cut 132)
+iterum_process_test(multihost_realtime_lossy_learner 133)
+set_tests_properties(multihost_link_cut multihost_realtime_lossy_learner PROPERTIES RUN_SERIAL TRUE)

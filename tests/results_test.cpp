@@ -47,7 +47,7 @@ TEST(Results, TrialFilesAndTable) {
   w.write_summary("inprocess", 1.0, "complete");
   const std::string table = test::read_text(dir + "/trials.csv");
   EXPECT_EQ(table.rfind("trial,e_max_um,e_rms_um", 0), 0u);
-  EXPECT_NE(table.find("\n1,10,10,0,0\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("\n1,10,10,0,0,0,0\n"), std::string::npos) << table;
   const std::string trial = test::read_text(dir + "/trial_001.csv");
   EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V,x_ilc_um,x_rbf_um,"
                         "feedback_V,feedforward_V\n", 0), 0u);

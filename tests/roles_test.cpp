@@ -71,3 +71,70 @@ TEST(Roles, InitialStateErrorAndDisturbancesAreConfigOptionsOfEveryPlant) {
   EXPECT_NE(q.measure_m(), r.measure_m());
   EXPECT_EQ(r.measure_m(), 0.0);
 }
+
+TEST(Roles, PlantSaturatesTheInputAndCountsIt) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                                 config::parse_overrides({"plant.limits.input_max=5"}));
+  roles::PlantRole plant(cfg);
+  plant.begin_trial(1);
+  plant.apply(4.0);  // within the rail
+  EXPECT_EQ(plant.limit_counts().saturated, 0);
+  // 100 V clipped to 5 V: the same motion as applying 5 V.
+  roles::PlantRole same(cfg);
+  same.begin_trial(1);
+  same.apply(4.0);
+  plant.apply(100.0);
+  same.apply(5.0);
+  EXPECT_EQ(plant.limit_counts().saturated, 1);
+  EXPECT_EQ(plant.measure_m(), same.measure_m());
+  plant.begin_trial(2);
+  EXPECT_EQ(plant.limit_counts().saturated, 0);  // per trial
+}
+
+TEST(Roles, PmlmForceLimitClipsTheDriveForce) {
+  // 1300 N peak: at rest, u = 320 V would give K_f/R u = 2476 N; clipped to 1300 N.
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml");
+  roles::PlantRole plant(cfg);
+  plant.begin_trial(1);
+  plant.apply(320.0);
+  EXPECT_EQ(plant.limit_counts().saturated, 1);
+  const double h = cfg.sample_time_s;
+  const double x = plant.measure_m();
+  // One sample at most 1300 N / 5.4 kg from rest: x <= a h^2 / 2.
+  EXPECT_LE(x, 0.5 * 1300.0 / 5.4 * h * h * 1.0001);
+  EXPECT_GT(x, 0.5 * 1200.0 / 5.4 * h * h);  // friction and ripple take a little
+}
+
+TEST(Roles, EndStopHaltsTheAxisAndCountsEverySampleAgainstIt) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                                 config::parse_overrides({"plant.limits.end_stops_m=[-0.001, 0.31]"}));
+  roles::PlantRole plant(cfg);
+  plant.begin_trial(1);
+  for (int k = 0; k < 200; ++k) plant.apply(-20.0);  // drive into the lower stop
+  EXPECT_DOUBLE_EQ(plant.measure_m(), -0.001);
+  EXPECT_GT(plant.limit_counts().end_stop, 100);
+  const int against = plant.limit_counts().end_stop;
+  plant.apply(20.0);  // pulling away leaves the stop
+  EXPECT_GT(plant.measure_m(), -0.001);
+  EXPECT_EQ(plant.limit_counts().end_stop, against);
+}
+
+TEST(Roles, LearningGuardStopsADivergingLawAndKeepsTheLastGoodUpdate) {
+  // Chapter 5's usual RC diverges slowly (factor 1.038 per two cycles): a bound of 1.5x
+  // trial 1's e_RMS stops it; without the guard e_RMS keeps growing.
+  const std::string f = test::source_dir() + "/configs/ch5_rc_usual_delay.yaml";
+  auto guarded = config::load_config(f, config::parse_overrides({"experiment.trials=50", "learning.guard.max_error_growth=1.5"}));
+  auto free = config::load_config(f, config::parse_overrides({"experiment.trials=50", "learning.guard.max_error_growth=1e9"}));
+  supervisor::Experiment a(guarded, "", nullptr), b(free, "", nullptr);
+  supervisor::run_trials(guarded, a);
+  supervisor::run_trials(free, b);
+  ASSERT_EQ(a.guard_events().size(), 1u);
+  EXPECT_NE(a.guard_events()[0].reason.find("learning stops"), std::string::npos);
+  const double first = a.trials().front().metrics.e_rms;
+  double worst = 0;
+  for (const auto& t : a.trials()) worst = std::max(worst, t.metrics.e_rms);
+  EXPECT_LT(worst, 1.6 * first);                         // bounded near the guard
+  EXPECT_EQ(a.trials()[48].metrics.e_rms, a.trials()[49].metrics.e_rms);  // the same input every period since
+  EXPECT_GT(b.trials().back().metrics.e_rms, 2.5 * first);  // unguarded: still growing
+  EXPECT_TRUE(b.guard_events().empty());
+}
