@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <random>
 #include <thread>
@@ -102,11 +103,16 @@ enum class Sample { kUse, kSkip, kDrop };
 
 // Blocks until `take` yields a sample `accept` uses; counts the dropped ones. `accept`
 // returns a Sample, or bool (false: drop).
+// `watchdog` (optional), asked every 0.1 s while waiting, names a reason to give up ("" : none).
 template <class Msg, class Accept>
 void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
-              const std::string& what, std::uint64_t& dropped) {
+              const std::string& what, std::uint64_t& dropped,
+              const std::function<std::string()>& watchdog = {}) {
   const auto t0 = Clock::now();
   for (;;) {
+    if (watchdog) {
+      if (const std::string why = watchdog(); !why.empty()) throw NodeFailure(why + "; no " + what);
+    }
     while (reader.take(m)) {
       const auto verdict = accept(m);
       if constexpr (std::is_same_v<decltype(verdict), const bool>) {
@@ -123,6 +129,53 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
     reader.wait(std::min(left, 0.1));
   }
 }
+
+// The supervisor's view of the servo nodes: each publishes its status every
+// StatusPublisher::kStatusPeriod while it runs; one silent for longer than silence_s
+// (and not done) is presumed dead.
+class PeerWatch {
+ public:
+  PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s)
+      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)), run_(run), silence_s_(silence_s) {}
+  std::string check() {
+    msg::NodeStatus s;
+    while (r_.take(s)) {
+      if (s.run_id() != run_ || (s.role() != "plant" && s.role() != "controller")) continue;
+      auto& p = peers_[s.role()];
+      p.seen = Clock::now();
+      p.state = s.state();
+      p.trial = s.trial();
+      p.step = s.step();
+    }
+    // The one silent the longest is the one to blame (the other may have given up on it).
+    const std::string* worst = nullptr;
+    double longest = silence_s_;
+    for (const auto& [role, p] : peers_) {
+      const double quiet = seconds_since(p.seen);
+      if (p.state != msg::NODE_DONE && quiet > longest) {
+        longest = quiet;
+        worst = &role;
+      }
+    }
+    if (!worst) return "";
+    const Peer& p = peers_.at(*worst);
+    char b[200];
+    std::snprintf(b, sizeof b, "the %s has sent no status for %.1f s (last seen in trial %u, step %u): presumed dead",
+                  worst->c_str(), longest, p.trial, p.step);
+    return b;
+  }
+
+ private:
+  struct Peer {
+    Clock::time_point seen;
+    msg::NodeState state = msg::NODE_STARTING;
+    uint32_t trial = 0, step = 0;
+  };
+  dds::Reader<msg::NodeStatus> r_;
+  std::uint64_t run_;
+  double silence_s_;
+  std::map<std::string, Peer> peers_;
+};
 
 // Join the supervisor's run: the RunControl must carry our config's digest.
 msg::RunControl join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped) {
@@ -310,9 +363,17 @@ int run_plant_node(const NodeOptions& opt) {
     double worst_wake_late_s = 0.0;
     components::LoopStats loop;  // measurement written -> its actuation taken
     status.watch_loop(&loop);
+    // Blocked at a lockstep barrier the plant is still alive: its status says so (made
+    // once: no allocation per step).
+    int trial_now = 0, step_now = 0;
+    const std::function<std::string()> alive = [&] {
+      status.tick(trial_now, step_now, dropped);
+      return std::string();
+    };
 
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       plant.begin_trial(trial);
+      trial_now = trial;
       int held = 0;
       for (int k = 0; k < n; ++k) {
         m.trial(static_cast<uint32_t>(trial));
@@ -332,9 +393,15 @@ int run_plant_node(const NodeOptions& opt) {
                  std::isfinite(s.control_V());
         };
         if (!realtime) {
-          wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
-                   "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
-                   dropped);
+          try {
+            step_now = k;
+            wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
+                     "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
+                     dropped, alive);
+          } catch (const NodeFailure& e) {
+            // The axis does not move on without its controller: zero input, the run ends.
+            throw NodeFailure(std::string(e.what()) + ": controller presumed dead, input set to zero (safe state)");
+          }
           u = a.control_V();
           loop.record(1e6 * seconds_since(t_sent));
         } else {
@@ -460,13 +527,20 @@ int run_controller_node(const NodeOptions& opt) {
     msg::Actuation a;
     msg::TrialRecord rec;
     a.run_id(run);
+    int trial_now = 0, step_now = 0;  // as the plant's: alive while blocked
+    const std::function<std::string()> alive = [&] {
+      status.tick(trial_now, step_now, dropped);
+      return std::string();
+    };
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       ctl.begin_trial(trial, update);
+      trial_now = trial;
       const auto t0 = Clock::now();
       uint32_t held = 0;
       roles::LimitCounts limits;
       for (int k = 0; k < n; ++k) {
         status.tick(trial, k, dropped);
+        step_now = k;
         wait_for(meas_r, m,
                  [&](const msg::Measurement& s) {
                    return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) &&
@@ -474,7 +548,7 @@ int run_controller_node(const NodeOptions& opt) {
                  },
                  cfg.dds.stall_timeout_s, stop,
                  "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
-                 dropped);
+                 dropped, alive);
         held = m.held_actuations();
         limits = {static_cast<int>(m.saturated()), static_cast<int>(m.end_stop())};
         a.trial(static_cast<uint32_t>(trial));
@@ -503,7 +577,7 @@ int run_controller_node(const NodeOptions& opt) {
       if (!realtime) {
         // Lockstep barrier: trial i+1 starts with the update learned from trial i.
         wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
-                 cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(next), dropped);
+                 cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(next), dropped, alive);
         update = to_update(um);
       } else {
         // Real time: never wait; the newest update that has arrived wins.
@@ -567,6 +641,8 @@ int run_supervisor_node(const NodeOptions& opt) {
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);
     auto rec_r = part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
+    PeerWatch peers(part, run, cfg.dds.stall_timeout_s);
+    const std::function<std::string()> watchdog = [&] { return peers.check(); };
 
     msg::RunControl rc;
     rc.run_id(run);
@@ -617,21 +693,36 @@ int run_supervisor_node(const NodeOptions& opt) {
     auto already_have = [&](const msg::TrialRecord& s) {
       return s.run_id() == run && static_cast<int>(s.trial()) <= last_recorded;
     };
+    // What a failing run leaves: every finished trial's files, and a summary saying why.
+    struct Finish {
+      supervisor::Experiment& exp;
+      Clock::time_point t0;
+      std::string status = "failed";
+      ~Finish() {
+        try {
+          exp.finish("distributed", seconds_since(t0), status);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "iterum supervisor: cannot write the summary: %s\n", e.what());
+        }
+      }
+    } finish{exp, t_start};
+    try {
     while (last_recorded < cfg.trials) {
       wait_for(rec_r, rec,
                [&](const msg::TrialRecord& s) {
-                 return already_have(s) ? Sample::kSkip : record_ok(s) ? Sample::kUse : Sample::kDrop;
+                 if (already_have(s)) return Sample::kSkip;
+                 // Malformed (wrong length, non-finite): dropped and counted, never learned from.
+                 return record_ok(s) && to_trial(s, n, d) ? Sample::kUse : Sample::kDrop;
                },
                cfg.dds.trial_timeout_s, stop, "trial record " + std::to_string(last_recorded + 1) + " from the controller",
-               dropped);
+               dropped, watchdog);
       bool have_newest = false;
       do {  // real time: drain every record that has queued up, learn from the newest
         if (already_have(rec)) continue;
-        if (!record_ok(rec)) {
+        if (!record_ok(rec) || !to_trial(rec, n, d)) {
           ++dropped;
           continue;
         }
-        if (!to_trial(rec, n, d)) throw NodeFailure("trial record " + std::to_string(rec.trial()) + " is malformed");
         journal.record(d);
         const auto fig = exp.record(d);
         last_recorded = d.trial;
@@ -644,7 +735,14 @@ int run_supervisor_node(const NodeOptions& opt) {
       } while (realtime && rec_r.take(rec));
       if (have_newest && last_recorded < cfg.trials) learn_and_publish(newest);
     }
-    exp.finish("distributed", seconds_since(t_start), "complete");
+    } catch (const NodeFailure& e) {
+      finish.status = std::string("failed: ") + e.what();
+      throw;
+    } catch (const Interrupted&) {
+      finish.status = "interrupted";
+      throw;
+    }
+    finish.status = "complete";
     rc.command(msg::RUN_STOP);
     rc_w.write(rc);
     upd_w.wait_acked(2.0);

@@ -59,6 +59,7 @@ iterum_process_test(lossy_network_repairs_fast 108)
 iterum_process_test(thesis_ch3_rbf_ilc 109)
 iterum_process_test(supervisor_restart 110)
 iterum_process_test(learning_guard 111)
+iterum_process_test(servo_node_death 112)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner PROPERTIES RUN_SERIAL TRUE)
 # Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.
