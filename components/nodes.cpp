@@ -104,14 +104,24 @@ enum class Sample { kUse, kSkip, kDrop };
 // Blocks until `take` yields a sample `accept` uses; counts the dropped ones. `accept`
 // returns a Sample, or bool (false: drop).
 // `watchdog` (optional), asked every 0.1 s while waiting, names a reason to give up ("" : none).
-template <class Msg, class Accept>
+// `what` names the awaited sample for a failure: a string, or a callable making one (the
+// servo loop's, so no string is built per step).
+template <class What>
+std::string describe(const What& what) {
+  if constexpr (std::is_invocable_v<What>) {
+    return what();
+  } else {
+    return std::string(what);
+  }
+}
+
+template <class Msg, class Accept, class What>
 void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
-              const std::string& what, std::uint64_t& dropped,
-              const std::function<std::string()>& watchdog = {}) {
+              const What& what, std::uint64_t& dropped, const std::function<std::string()>& watchdog = {}) {
   const auto t0 = Clock::now();
   for (;;) {
     if (watchdog) {
-      if (const std::string why = watchdog(); !why.empty()) throw NodeFailure(why + "; no " + what);
+      if (const std::string why = watchdog(); !why.empty()) throw NodeFailure(why + "; no " + describe(what));
     }
     while (reader.take(m)) {
       const auto verdict = accept(m);
@@ -125,7 +135,7 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
     }
     if (stop.load()) throw Interrupted{};
     const double left = timeout_s - seconds_since(t0);
-    if (left <= 0) throw NodeFailure("no " + what + " within " + std::to_string(timeout_s) + " s");
+    if (left <= 0) throw NodeFailure("no " + describe(what) + " within " + std::to_string(timeout_s) + " s");
     reader.wait(std::min(left, 0.1));
   }
 }
@@ -396,7 +406,7 @@ int run_plant_node(const NodeOptions& opt) {
           try {
             step_now = k;
             wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
-                     "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
+                     [&] { return "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")"; },
                      dropped, alive);
           } catch (const NodeFailure& e) {
             // The axis does not move on without its controller: zero input, the run ends.
@@ -547,7 +557,7 @@ int run_controller_node(const NodeOptions& opt) {
                           s.step() == static_cast<uint32_t>(k) && std::isfinite(s.position_m());
                  },
                  cfg.dds.stall_timeout_s, stop,
-                 "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")",
+                 [&] { return "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")"; },
                  dropped, alive);
         held = m.held_actuations();
         limits = {static_cast<int>(m.saturated()), static_cast<int>(m.end_stop())};

@@ -26,6 +26,7 @@ ITERUM_PACKAGES=(
   nftables             # packet loss inside a test namespace
   procps               # pgrep/ps in process tests
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
+  openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
 )
 
 iterum_install_deps() {

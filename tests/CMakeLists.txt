@@ -60,6 +60,10 @@ iterum_process_test(thesis_ch3_rbf_ilc 109)
 iterum_process_test(supervisor_restart 110)
 iterum_process_test(learning_guard 111)
 iterum_process_test(servo_node_death 112)
+iterum_process_test(rogue_samples 113)
+# DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
+iterum_process_test(security 120)
+add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner PROPERTIES RUN_SERIAL TRUE)
 # Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.
