@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -176,8 +177,16 @@ int main(int argc, char** argv) {
     if (*report) {
       const std::string cfg_file = report_dir + "/config.yaml";
       iterum::config::ThesisConfig thesis;
-      if (std::filesystem::exists(cfg_file)) thesis = iterum::config::load_thesis_section(cfg_file);
-      const auto st = iterum::supervisor::write_report(report_dir, iterum::supervisor::report_inputs(report_dir, thesis));
+      std::optional<iterum::config::ExperimentConfig> as_run;  // for the convergence check, when it still loads
+      if (std::filesystem::exists(cfg_file)) {
+        thesis = iterum::config::load_thesis_section(cfg_file);
+        try {
+          as_run = iterum::config::load_config(cfg_file);
+        } catch (const iterum::config::ConfigError&) {
+        }
+      }
+      const auto st = iterum::supervisor::write_report(
+          report_dir, iterum::supervisor::report_inputs(report_dir, thesis, as_run ? &*as_run : nullptr));
       if (!st.written) return iterum::nodes::kExitFailure;
       std::printf("iterum: wrote %s/report.md and report.html (%zu plots)\n", report_dir.c_str(), st.plots.size());
       return 0;

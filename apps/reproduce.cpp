@@ -131,7 +131,8 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     o.figures = supervisor::evaluate_thesis_figures(o.results_dir, o.thesis);
     for (const auto& f : o.figures) ++tally[f.verdict];
     // The run's own report gets the cross-experiment figures too.
-    supervisor::ReportInputs in = supervisor::report_inputs(o.results_dir, o.thesis);
+    const auto& cfg = runs[static_cast<std::size_t>(&o - outcomes.data())].second;
+    supervisor::ReportInputs in = supervisor::report_inputs(o.results_dir, o.thesis, &cfg);
     in.warnings = nullptr;
     supervisor::write_report(o.results_dir, in);
   }

@@ -254,7 +254,7 @@ void Experiment::finish(const std::string& mode, double wall_time_s, const std::
   writer_->set_guard_events(guard_events_);
   writer_->write_summary(mode, wall_time_s, status);
   // Plots and report.md/html from the files just written; a missing gnuplot only warns.
-  write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis));
+  write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis, &cfg_));
 }
 
 }  // namespace iterum::supervisor

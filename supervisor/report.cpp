@@ -669,6 +669,31 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
       }
     }
 
+    // Figure 4.10: the PID tuner's step responses, PID1 and the tuned PID, on the same
+    // set-point sequence (its last two trials).
+    if (is_file(dir + "/pid_tuning.json") && trials.size() >= 2) {
+      const int tuned = trials.back().trial, pid1 = tuned - 1;
+      const CsvShape a = scan_csv(dir + "/" + trial_file("trial", pid1));
+      const int t = a.index("time_s"), ref = a.index("reference_"), pos = a.index("position_");
+      if (t > 0 && ref > 0 && pos > 0 && is_file(dir + "/" + trial_file("trial", tuned))) {
+        const std::string col = a.columns[static_cast<std::size_t>(pos - 1)];
+        const std::string pu = pretty_unit(col.substr(std::string("position_").size()));
+        Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, ""};
+        std::string& b = f.body;
+        b += "  set title " + gp(title_head + "step response, PID1 (trial " + std::to_string(pid1) + ") and tuned PID (trial " +
+                                 std::to_string(tuned) + ")") + "\n";
+        b += "  set xlabel 'time (s)'\n  set ylabel " + gp(with_unit("position", pu)) + "\n  set key bottom right\n" +
+             time_axis(a, 10);
+        b += "  plot " + gp(trial_file("trial", pid1)) + " skip 1 using " + std::to_string(t) + ":" + std::to_string(ref) +
+             " with lines ls 4 title 'set-point', \\\n       " + gp(trial_file("trial", pid1)) + " skip 1 using " +
+             std::to_string(t) + ":" + std::to_string(pos) + " with lines ls 2 title 'PID1', \\\n       " +
+             gp(trial_file("trial", tuned)) + " skip 1 using " + std::to_string(t) + ":" + std::to_string(pos) +
+             " with lines ls 1 title 'tuned PID'\n";
+        f.note = "Rise, settling and overshoot of each step are in pid_tuning.json.";
+        figs.push_back(f);
+      }
+    }
+
     // ------------------------------------------------ draw them
     std::vector<const Figure*> drawn;
     bool gnuplot_missing = false;
@@ -803,6 +828,10 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
       }
       return t;
     };
+    if (!in.convergence.empty()) {
+      out += "\n## Convergence check (`iterum check`)\n\n";
+      for (const auto& l : in.convergence) out += "- " + md(l) + "\n";
+    }
     if (!frows.empty()) {
       out += "\n## Thesis vs ours\n\n" +
              md_table({"figure", "thesis", "ours", "difference", "verdict", "why"}, frows, true) +
@@ -867,6 +896,11 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
       hp += "<tr><th>" + html(k) + "</th><td>" + val + "</td></tr>\n";
     }
     hp += "</table>\n";
+    if (!in.convergence.empty()) {
+      hp += "<h2>Convergence check</h2>\n<ul>\n";
+      for (const auto& l : in.convergence) hp += "<li>" + html(l) + "</li>\n";
+      hp += "</ul>\n";
+    }
     if (!frows.empty()) {
       hp += "<h2>Thesis vs ours</h2>\n" + html_table({"figure", "thesis", "ours", "difference", "verdict", "why"}, frows, true) +
             "<p>Difference: (ours − thesis) / |thesis|.</p>\n";

@@ -33,6 +33,7 @@ struct ReportInputs {
   std::string timing;  // "lockstep", "realtime"
   std::string unit;    // "um", "mm", "m" or "1"
   std::vector<ThesisRow> thesis_figures;
+  std::vector<std::string> convergence;  // the convergence check's figures and verdict, a line each
   // A name looked up on PATH, or a path. Never passed to a shell.
   std::string gnuplot_executable = "gnuplot";
   std::FILE* warnings = stderr;  // one line per warning; nullptr: silent

@@ -1,5 +1,7 @@
 #include "supervisor/reproduction.hpp"
 
+#include "supervisor/convergence.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -164,8 +166,17 @@ std::vector<FigureOutcome> evaluate_thesis_figures(const std::string& results_di
   return out;
 }
 
-ReportInputs report_inputs(const std::string& results_dir, const config::ThesisConfig& t) {
+ReportInputs report_inputs(const std::string& results_dir, const config::ThesisConfig& t,
+                           const config::ExperimentConfig* cfg) {
   ReportInputs in;
+  if (cfg) {
+    const auto r = check_convergence(*cfg);
+    if (r.applies) {
+      for (const auto& f : r.figures) in.convergence.push_back(f.name + ": " + fmt("%.7g", f.value) + " (" + f.meaning + ")");
+      for (const auto& w : r.warnings) in.convergence.push_back("warning: " + w);
+      in.convergence.push_back(std::string("verdict: ") + (r.converges ? "converges" : "does NOT converge"));
+    }
+  }
   for (const auto& o : evaluate_thesis_figures(results_dir, t)) {
     if (!o.available) continue;
     const auto& f = o.figure;

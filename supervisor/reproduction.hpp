@@ -28,8 +28,10 @@ std::string verdict_of(const config::ThesisFigure& f, double ours, double* diffe
 // directories named by EXPERIMENT:: prefixes.
 std::vector<FigureOutcome> evaluate_thesis_figures(const std::string& results_dir, const config::ThesisConfig& t);
 
-// The report's inputs with the thesis figures of `t` evaluated in results_dir.
-ReportInputs report_inputs(const std::string& results_dir, const config::ThesisConfig& t);
+// The report's inputs with the thesis figures of `t` evaluated in results_dir, and the
+// convergence check of cfg (when given).
+ReportInputs report_inputs(const std::string& results_dir, const config::ThesisConfig& t,
+                           const config::ExperimentConfig* cfg = nullptr);
 
 struct ExperimentOutcome {
   std::string config_file;  // as given to reproduce, e.g. configs/ch3_ilc_pmlm.yaml
