@@ -61,6 +61,7 @@ iterum_process_test(supervisor_restart 110)
 iterum_process_test(learning_guard 111)
 iterum_process_test(servo_node_death 112)
 iterum_process_test(rogue_samples 113)
+iterum_process_test(monitor_shows_nodes 114)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 add_subdirectory(tools)
