@@ -4,14 +4,14 @@
 source "$(dirname "$0")/lib.sh"
 out="$(iterum monitor --once --duration 1.5 --domain "$ITERUM_DOMAIN")" && fail "an empty domain reported nodes: $out"
 grep -q "no node seen" <<< "$out" || fail "empty domain not reported: $out"
-args=(--set experiment.trials=8 --set trajectory.move_time_s=1 --domain "$ITERUM_DOMAIN")
+args=(--set experiment.trials=20 --set trajectory.move_time_s=1 --domain "$ITERUM_DOMAIN")
 iterum run "$CONFIG" --out "$WORK/run" "${args[@]}" > "$WORK/run.log" 2>&1 & run=$!
 for _ in $(seq 600); do [ -f "$WORK/run/trials.csv" ] && [ "$(tail -n +2 "$WORK/run/trials.csv" | wc -l)" -ge 2 ] && break; sleep 0.05; done
-iterum monitor --once --domain "$ITERUM_DOMAIN" > "$WORK/monitor.txt" || fail "monitor saw nothing: $(cat "$WORK/monitor.txt")"
+iterum monitor --once --duration 1.5 --domain "$ITERUM_DOMAIN" > "$WORK/monitor.txt" || fail "monitor saw nothing: $(cat "$WORK/monitor.txt")"
 wait $run || fail "run failed: $(tail -5 "$WORK/run.log")"
 cat "$WORK/monitor.txt"
 for role in plant controller supervisor; do
-  grep -Eq "^$role +[^ ]+ +[0-9]+ +[0-9a-f]{16} +running +[0-9]+/8" "$WORK/monitor.txt" || fail "no running $role row"
+  grep -Eq "^$role +[^ ]+ +[0-9]+ +[0-9a-f]{16} +running +[0-9]+/20" "$WORK/monitor.txt" || fail "no running $role row"
 done
 grep -Eq "^supervisor .* [0-9.]+ / [0-9.]+ um" "$WORK/monitor.txt" || fail "no e_max / e_rms of the supervisor"
 grep -Eq "^plant .* [0-9]+ / [0-9]+ / [0-9]+ " "$WORK/monitor.txt" || fail "no loop statistics of the plant"
