@@ -57,7 +57,8 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
 add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
-                              components/realtime.cpp components/security.cpp components/monitor.cpp)
+                              components/realtime.cpp components/security.cpp components/monitor.cpp
+                              components/sample_checks.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 
@@ -72,7 +73,16 @@ endif()
 
 # Benchmarks (BENCHMARKS.md): `cmake --build build --target bench` builds and runs them.
 add_subdirectory(bench)
+# Two-process DDS benchmarks: servo ping-pong and trial-record delivery (domains 200-209).
+add_executable(transport_pingpong bench/transport_pingpong.cpp)
+add_executable(trial_record_bench bench/trial_record_bench.cpp)
+foreach(b transport_pingpong trial_record_bench)
+  target_link_libraries(${b} PRIVATE iterum_components)
+  target_compile_options(${b} PRIVATE ${ITERUM_WARNINGS})
+endforeach()
 add_custom_target(bench
   COMMAND learning_updates_bench --benchmark_repetitions=5 --benchmark_min_time=0.2
-  DEPENDS learning_updates_bench
+  COMMAND transport_pingpong --domain 200 --round-trips 20000
+  COMMAND trial_record_bench --domain 203 --records 50
+  DEPENDS learning_updates_bench transport_pingpong trial_record_bench
   USES_TERMINAL)

@@ -20,7 +20,10 @@
 //                      /proc/self/clear_refs): the peak while constructing (for dense
 //                      predictive ILC this includes G, a G'G + gamma I and its factor);
 //   resident_bytes   = VmRSS with the objects alive, after one update - VmRSS before: what
-//                      the law keeps between trials.
+//                      the law keeps between trials;
+//   update_peak_bytes = VmHWM during a second update - VmRSS just before it, the mark reset
+//                      just before that update: the temporary memory one update needs on
+//                      top of what the law keeps (its working vectors and matrices).
 // "Objects" are the law and the trial vectors it reads and writes (input, error, next).
 // glibc's mmap threshold is fixed at 64 KiB (mallopt), so every large block is fresh
 // mmapped memory that is counted when touched and returned when freed; blocks below
@@ -91,6 +94,7 @@ bool reset_peak_rss() {
 struct Memory {
   double setup_peak_bytes = 0.0;
   double resident_bytes = 0.0;
+  double update_peak_bytes = 0.0;
 };
 std::map<std::string, Memory> g_memory;  // key: "<family>/<N>"
 bool g_peak_reset_works = true;
@@ -106,6 +110,12 @@ auto measure(const std::string& key, Make make) {
   Memory m;
   m.setup_peak_bytes = 1024.0 * static_cast<double>(std::max(peak, after) - before);
   m.resident_bytes = 1024.0 * static_cast<double>(after - before);
+  // The update on its own: a second one, from the steady state the first one left.
+  const long before_update = status_kib("VmRSS");
+  g_peak_reset_works = reset_peak_rss() && g_peak_reset_works;
+  objects->run();
+  const long update_peak = status_kib("VmHWM");
+  m.update_peak_bytes = 1024.0 * static_cast<double>(std::max(update_peak, before_update) - before_update);
   g_memory[key] = m;
   return objects;
 }
@@ -117,6 +127,8 @@ void set_memory_counters(benchmark::State& state, const std::string& key) {
       benchmark::Counter(it->second.setup_peak_bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
   state.counters["resident_bytes"] =
       benchmark::Counter(it->second.resident_bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+  state.counters["update_peak_bytes"] =
+      benchmark::Counter(it->second.update_peak_bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
 }
 
 // ---- trial data ------------------------------------------------------------------------
@@ -435,8 +447,9 @@ void print_table(const TableReporter& rep) {
   };
   const double target_bytes = 100e6;
   std::printf("\n## Medians of %zu repetitions; trial duration = N x 0.4 ms (2.5 kHz)\n\n", rep.repetitions());
-  std::printf("| law | N | wall | CPU | trial | wall / trial | setup peak RSS | resident RSS | N = 15000 target |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  std::printf("| law | N | wall | CPU | trial | wall / trial | setup peak RSS | resident RSS | update peak RSS | N = 15000 target |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  std::vector<std::string> missed;  // N = 15000 rows over 60 ms or 100 MB
   for (const Row& row : rows) {
     for (int n : kLengths) {
       const Result* r = rep.find(std::string(row.name) + "/" + std::to_string(n));
@@ -446,18 +459,21 @@ void print_table(const TableReporter& rep) {
       const Memory m = mem == g_memory.end() ? Memory{} : mem->second;
       std::string verdict = "";
       if (n == 15000 && row.per_trial) {
-        const bool ok = f < 0.01 && m.setup_peak_bytes < target_bytes;
+        const bool ok = f < 0.01 && m.setup_peak_bytes < target_bytes && m.update_peak_bytes < target_bytes;
         verdict = ok ? "met" : "NOT met";
+        if (!ok) missed.push_back(std::string(row.label) + " (" + time_text(t) + ", " + bytes_text(m.setup_peak_bytes) + ")");
       } else if (!row.per_trial) {
         verdict = "(once per run)";
       }
-      std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s |\n", row.label, n, time_text(t).c_str(),
+      std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", row.label, n, time_text(t).c_str(),
                   time_text(r->median_cpu()).c_str(), time_text(trial).c_str(), percent_text(f).c_str(),
-                  bytes_text(m.setup_peak_bytes).c_str(), bytes_text(m.resident_bytes).c_str(), verdict.c_str());
+                  bytes_text(m.setup_peak_bytes).c_str(), bytes_text(m.resident_bytes).c_str(),
+                  bytes_text(m.update_peak_bytes).c_str(), verdict.c_str());
     }
   }
   if (rep.find("PILC_dense/update/200") || rep.find("PILC_dense/update/2000")) {
-    std::printf("| predictive ILC update, dense | 15000 | not run | | 6.00 s | | G alone: 1.8 GB | | NOT met |\n");
+    std::printf("| predictive ILC update, dense | 15000 | not run | | 6.00 s | | G alone: 1.8 GB | | | NOT met |\n");
+    missed.push_back("predictive ILC update, dense (not run: G alone is 1.8 GB, 4 N^2 doubles = 7.2 GB while constructing)");
   }
   // The online RBF runs in the servo loop: its per-sample cost against the 0.4 ms sample.
   std::string online;
@@ -470,6 +486,13 @@ void print_table(const TableReporter& rep) {
     online += b;
   }
   std::printf("\n");
+  if (missed.empty()) {
+    std::printf("N = 15000 target (update <= 60 ms, peak < 100 MB): met by every law measured\n");
+  } else {
+    std::string text;
+    for (const auto& m : missed) text += (text.empty() ? "" : "; ") + m;
+    std::printf("N = 15000 target (update <= 60 ms, peak < 100 MB): NOT met by %s\n", text.c_str());
+  }
   if (!online.empty()) std::printf("RBF online, per sample (wall): %s\n", online.c_str());
   for (int n : kDenseLengths) {
     const std::string sn = std::to_string(n);

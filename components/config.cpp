@@ -31,7 +31,7 @@ class Section {
     } else {
       os << " (--set)";
     }
-    os << ": " << full(key) << ": " << what;
+    os << ": " << shown(full(key)) << ": " << what;
     throw ConfigError(os.str());
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -43,7 +43,7 @@ class Section {
     os << file_;
     const int line = header_line_ == -2 ? node_.Mark().line : header_line_;
     if (line >= 0) os << ':' << line + 1;
-    os << ": " << full(key) << ": " << what;
+    os << ": " << shown(full(key)) << ": " << what;
     throw ConfigError(os.str());
   }
 
@@ -74,7 +74,7 @@ class Section {
     try {
       return n.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(key, "expected true or false, got '" + n.Scalar() + "'");
+      fail(key, "expected true or false, got '" + shown(n.Scalar()) + "'");
     }
   }
 
@@ -88,7 +88,7 @@ class Section {
     }
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    fail(key, "'" + v + "' is not one of: " + list);
+    fail(key, "'" + shown(v) + "' is not one of: " + list);
   }
 
   Section child(const std::string& key) {
@@ -153,7 +153,14 @@ class Section {
  private:
   std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   std::string scalar_text(const std::string& key) const {
-    return node_[key].IsScalar() ? node_[key].Scalar() : std::string("(not a value)");
+    return node_[key].IsScalar() ? shown(node_[key].Scalar()) : std::string("(not a value)");
+  }
+  // A value as an error message shows it: one line, at most 60 characters.
+  static std::string shown(std::string v) {
+    for (char& c : v) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';  // control characters
+    }
+    return v.size() > 60 ? v.substr(0, 57) + "..." : v;
   }
 
   double number_impl(const std::string& key, const double* fallback) {
@@ -168,9 +175,9 @@ class Section {
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, "expected a number, got '" + n.Scalar() + "'");
+      fail(key, "expected a number, got '" + shown(n.Scalar()) + "'");
     }
-    if (!std::isfinite(v)) fail(key, "must be finite, got '" + n.Scalar() + "'");
+    if (!std::isfinite(v)) fail(key, "must be finite, got '" + shown(n.Scalar()) + "'");
     return v;
   }
 
@@ -432,7 +439,7 @@ ThesisConfig load_thesis_section(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(path + ":1: the config must be a mapping of sections");
+  if (!root.IsMap()) throw ConfigError(path + ":1: (document): the config must be a mapping of sections, e.g. experiment: ...");
   ThesisConfig t;
   Section top(path, root, "", 0);
   parse_thesis(top, path, t);
@@ -452,7 +459,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(path + ":1: the config must be a mapping of sections");
+  if (!root.IsMap()) throw ConfigError(path + ":1: (document): the config must be a mapping of sections, e.g. experiment: ...");
   for (const auto& [key, value] : overrides) {
     try {
       apply_override(root, key, value);

@@ -19,6 +19,7 @@
 #include "components/loop_stats.hpp"
 #include "components/realtime.hpp"
 #include "components/roles.hpp"
+#include "components/sample_checks.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/experiment.hpp"
 #include "supervisor/journal.hpp"
@@ -258,40 +259,6 @@ void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& 
   m.parameter_estimates().assign(rows.data(), rows.data() + rows.size());
 }
 
-bool all_finite(const std::vector<double>& v) {
-  for (double x : v) {
-    if (!std::isfinite(x)) return false;
-  }
-  return true;
-}
-
-// A trial record is used only if every channel has the trial's length and is finite.
-bool to_trial(const msg::TrialRecord& m, std::size_t n, roles::TrialData& d) {
-  for (const auto* ch : {&m.reference_m(), &m.reference_offset_m(), &m.rbf_offset_m(), &m.position_m(),
-                         &m.feedback_V(), &m.feedforward_V(), &m.control_V()}) {
-    if (ch->size() != n || !all_finite(*ch)) return false;
-  }
-  if (m.parameter_estimates().size() != n * m.parameter_count() || !all_finite(m.parameter_estimates())) return false;
-  auto map = [](const std::vector<double>& v) {
-    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-  };
-  d.trial = static_cast<int>(m.trial());
-  d.applied_update_trial = static_cast<int>(m.applied_update_trial());
-  d.held_actuations = static_cast<int>(m.held_actuations());
-  d.limits = {static_cast<int>(m.saturated_samples()), static_cast<int>(m.end_stop_samples())};
-  d.wall_time_s = m.wall_time_s();
-  d.reference_m = map(m.reference_m());
-  d.reference_offset_m = map(m.reference_offset_m());
-  d.rbf_offset_m = map(m.rbf_offset_m());
-  d.position_m = map(m.position_m());
-  d.feedback_V = map(m.feedback_V());
-  d.feedforward_V = map(m.feedforward_V());
-  d.control_V = map(m.control_V());
-  d.estimates = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      m.parameter_estimates().data(), static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(m.parameter_count()));
-  return true;
-}
-
 template <class Body>
 int run_node(const char* role, Body body) {
   std::uint64_t dropped = 0;
@@ -519,13 +486,7 @@ int run_controller_node(const NodeOptions& opt) {
     const int publish_every = cfg.controller.publish_estimates_every;
     msg::LearningUpdate um;
     auto update_ok = [&](const msg::LearningUpdate& s, uint32_t min_trial) {
-      const auto len_ok = [&](std::size_t len) { return len == 0 || len == static_cast<std::size_t>(n); };
-      return s.run_id() == run && s.apply_to_trial() >= min_trial && len_ok(s.reference_offset_m().size()) &&
-             len_ok(s.feedforward_V().size()) && len_ok(s.reference_m().size()) &&
-             (s.pid_gains().empty() || s.pid_gains().size() == 3) &&
-             std::all_of(s.pid_gains().begin(), s.pid_gains().end(), [](double g) { return g >= 0.0; }) &&
-             all_finite(s.reference_offset_m()) &&
-             all_finite(s.feedforward_V()) && all_finite(s.reference_m()) && all_finite(s.pid_gains());
+      return checks::valid_update(s, run, min_trial, static_cast<std::size_t>(n));
     };
     // Trial 1 waits for the supervisor's initial update in both modes: the run is set.
     wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
@@ -722,14 +683,14 @@ int run_supervisor_node(const NodeOptions& opt) {
                [&](const msg::TrialRecord& s) {
                  if (already_have(s)) return Sample::kSkip;
                  // Malformed (wrong length, non-finite): dropped and counted, never learned from.
-                 return record_ok(s) && to_trial(s, n, d) ? Sample::kUse : Sample::kDrop;
+                 return record_ok(s) && checks::to_trial(s, n, d) ? Sample::kUse : Sample::kDrop;
                },
                cfg.dds.trial_timeout_s, stop, "trial record " + std::to_string(last_recorded + 1) + " from the controller",
                dropped, watchdog);
       bool have_newest = false;
       do {  // real time: drain every record that has queued up, learn from the newest
         if (already_have(rec)) continue;
-        if (!record_ok(rec) || !to_trial(rec, n, d)) {
+        if (!record_ok(rec) || !checks::to_trial(rec, n, d)) {
           ++dropped;
           continue;
         }

@@ -72,6 +72,11 @@ DataWriterQos writer_qos(TopicKind kind) {
   q.reliable_writer_qos().times.nackResponseDelay = kNackResponseDelay;
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Data sharing off (Fast DDS' default is automatic): the servo samples, the only bounded
+  // types, would otherwise use it between processes of one host, with either transport
+  // (so "udp" would not be UDP), and their round trip was slower with it: median RTT
+  // 1.0-1.5 x that without over five runs, lockstep step 1.15-1.25 x (BENCHMARKS.md).
+  q.data_sharing().off();
   return q;
 }
 
@@ -82,6 +87,7 @@ DataReaderQos reader_qos(TopicKind kind) {
   history(q.resource_limits(), q.history(), kind);
   q.reliable_reader_qos().times.heartbeatResponseDelay = kHeartbeatResponseDelay;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.data_sharing().off();  // as writer_qos
   return q;
 }
 

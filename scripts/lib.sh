@@ -25,6 +25,7 @@ ITERUM_PACKAGES=(
   iproute2             # ip netns: tests on interfaces of their own
   nftables             # packet loss inside a test namespace
   procps               # pgrep/ps in process tests
+  librapidcheck-dev    # property-based fuzzing of the config loader and the sample checks
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
 )
@@ -37,6 +38,29 @@ iterum_install_deps() {
   done
   if ((${#missing[@]})); then
     echo "iterum: installing missing Debian packages: ${missing[*]}"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "iterum: need root to install packages (run as root or install them yourself)" >&2
+      exit 1
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# Benchmarks only (scripts/bench), not needed to build, test or run.
+ITERUM_BENCH_PACKAGES=(
+  cyclonedds-tools     # ddsperf: the Cyclone DDS ping-pong anchor of BENCHMARKS.md
+)
+
+iterum_install_bench_deps() {
+  local missing=()
+  local p
+  for p in "${ITERUM_BENCH_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "iterum: installing missing Debian packages for benchmarks: ${missing[*]}"
     if [ "$(id -u)" -ne 0 ]; then
       echo "iterum: need root to install packages (run as root or install them yourself)" >&2
       exit 1

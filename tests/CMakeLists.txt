@@ -73,3 +73,10 @@ iterum_process_test(multihost_lossy 131)
 iterum_process_test(multihost_link_cut 132)
 iterum_process_test(multihost_realtime_lossy_learner 133)
 set_tests_properties(multihost_link_cut multihost_realtime_lossy_learner PROPERTIES RUN_SERIAL TRUE)
+# Fuzzing (rapidcheck): the config loader and the sample checks, a bounded number of
+# cases here; RC_PARAMS="max_success=100000" build/bin/fuzz_tests for a long campaign.
+find_package(rapidcheck REQUIRED)
+add_executable(fuzz_tests fuzz_test.cpp)
+target_link_libraries(fuzz_tests PRIVATE iterum_components rapidcheck rapidcheck_gtest GTest::gtest_main)
+target_compile_definitions(fuzz_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(fuzz_tests DISCOVERY_TIMEOUT 30 PROPERTIES ENVIRONMENT "RC_PARAMS=max_success=300")
