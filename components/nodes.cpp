@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <map>
 #include <random>
@@ -31,9 +32,15 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// The reason of the failure being thrown, for the status a dying node leaves behind.
+std::string& last_failure() {
+  static std::string why;
+  return why;
+}
+
 class NodeFailure : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit NodeFailure(const std::string& what) : std::runtime_error(what) { last_failure() = what; }
 };
 struct Interrupted {};
 
@@ -98,6 +105,26 @@ class StatusPublisher {
   Clock::time_point next_{};
 };
 
+// Leaves a NODE_FAILED status (with the reason) when a node's body unwinds on a failure,
+// so its peers learn why at once instead of waiting for its silence.
+class FailureStatus {
+ public:
+  FailureStatus(StatusPublisher& s, const std::uint64_t& run) : s_(s), run_(run), exceptions_(std::uncaught_exceptions()) {}
+  ~FailureStatus() {
+    if (std::uncaught_exceptions() <= exceptions_ || last_failure().empty()) return;
+    try {
+      s_.publish(run_, msg::NODE_FAILED, static_cast<int>(s_.status().trial()), last_failure());
+      s_.flush();
+    } catch (...) {
+    }
+  }
+
+ private:
+  StatusPublisher& s_;
+  const std::uint64_t& run_;
+  int exceptions_;
+};
+
 // What a node makes of a sample: use it, skip it (expected, e.g. durable history it has
 // already), or drop it (invalid, stale, foreign: counted and reported).
 enum class Sample { kUse, kSkip, kDrop };
@@ -157,6 +184,11 @@ class PeerWatch {
       p.state = s.state();
       p.trial = s.trial();
       p.step = s.step();
+      p.message = s.message();
+    }
+    // A peer that failed says why (e.g. the controller: no measurement from the plant).
+    for (const auto& [role, p] : peers_) {
+      if (p.state == msg::NODE_FAILED) return "the " + role + " stopped: " + p.message;
     }
     // The one silent the longest is the one to blame (the other may have given up on it).
     const std::string* worst = nullptr;
@@ -181,6 +213,7 @@ class PeerWatch {
     Clock::time_point seen;
     msg::NodeState state = msg::NODE_STARTING;
     uint32_t trial = 0, step = 0;
+    std::string message;
   };
   dds::Reader<msg::NodeStatus> r_;
   std::uint64_t run_;
@@ -309,6 +342,7 @@ int run_plant_node(const NodeOptions& opt) {
 
     auto status_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
     const auto run = join_run(rc_r, opt, dropped).run_id();
+    FailureStatus on_failure(status, run);
     require_matched(dds::wait_until([&] { return meas_w.matched() > 0 && act_r.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
                     "the controller");
@@ -470,6 +504,7 @@ int run_controller_node(const NodeOptions& opt) {
     status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
 
     const auto run = join_run(rc_r, opt, dropped).run_id();
+    FailureStatus on_failure(status, run);
     require_matched(dds::wait_until([&] { return act_w.matched() > 0 && meas_r.matched() > 0 && rec_w.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
                     "the plant and the supervisor");

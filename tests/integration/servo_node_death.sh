@@ -45,10 +45,15 @@ for victim in controller plant; do
           fail "$name: controller did not name the plant: $(tail -2 "$WORK/$name-controller.log")" ;;
     esac
     # The supervisor names the dead node (it may be waiting for a record or for discovery).
+    # Either it saw the dead node fall silent, or the survivor's failure status names it.
+    case $victim in
+      plant) named="the plant has sent no status for|the controller stopped: no measurement from the plant" ;;
+      controller) named="the controller has sent no status for|the plant stopped: no actuation from the controller" ;;
+    esac
     if [ "$point" != early ]; then
-      grep -q "the $victim has sent no status for" "$WORK/$name-supervisor.log" ||
+      grep -Eq "iterum supervisor: ($named)" "$WORK/$name-supervisor.log" ||
         fail "$name: supervisor did not name the $victim: $(tail -2 "$WORK/$name-supervisor.log")"
-      grep -q '"status": "failed: the '"$victim"' has sent no status' "$out/summary.json" || fail "$name: summary does not say why"
+      grep -Eq '"status": "failed: ('"$named"')' "$out/summary.json" || fail "$name: summary does not say why"
     fi
     # What was written before the death is intact: the reference's first rows and files.
     n="$(rows "$out")"
