@@ -1,6 +1,6 @@
 #include "reproduce.hpp"
 
-#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "components/config.hpp"
+#include "components/launcher.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/reproduction.hpp"
 #include "supervisor/results.hpp"
@@ -27,19 +28,9 @@ using Clock = std::chrono::steady_clock;
 namespace {
 // Runs args with stdout+stderr to log; returns the wait status, or -1 when interrupted.
 int run_logged(const std::vector<std::string>& args, const std::string& log, const std::atomic<bool>& stop) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
+  std::error_code ec;
+  std::filesystem::remove(log, ec);  // a fresh log per run
+  const pid_t pid = launcher::spawn(args, log);
   if (pid < 0) return 1 << 8;
   for (;;) {
     int st = 0;

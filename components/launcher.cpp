@@ -29,7 +29,8 @@ struct Child {
   int status = 0;
 };
 
-// log: the child's stdout and stderr, appended ("" : the launcher's own).
+}  // namespace
+
 pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
@@ -53,6 +54,8 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   std::fprintf(stderr, "iterum: cannot start %s: %s\n", argv[0], std::strerror(errno));
   ::_exit(127);
 }
+
+namespace {
 
 std::string describe(int status) {
   if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));

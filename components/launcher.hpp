@@ -3,6 +3,8 @@
 #pragma once
 
 #include <atomic>
+#include <sys/types.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,6 +27,10 @@ struct LaunchOptions {
   // A dead supervisor is restarted this many times; it resumes from its journal.
   int supervisor_restarts = 3;
 };
+
+// Starts args[0] with args as a child that dies with this process (PR_SET_PDEATHSIG);
+// its stdout and stderr are appended to `log` ("" : this process's own). -1: fork failed.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log);
 
 // Returns 0 when every node finished cleanly, 1 (naming the node, with the end of its
 // log) when one failed, 130 when interrupted.

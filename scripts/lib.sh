@@ -30,14 +30,17 @@ ITERUM_PACKAGES=(
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
 )
 
-iterum_install_deps() {
+# Installs those of the given packages that are missing (as root; apt-get).
+iterum_install_packages() {
+  local what="$1"
+  shift
   local missing=()
   local p
-  for p in "${ITERUM_PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if ((${#missing[@]})); then
-    echo "iterum: installing missing Debian packages: ${missing[*]}"
+    echo "iterum: installing missing Debian packages${what}: ${missing[*]}"
     if [ "$(id -u)" -ne 0 ]; then
       echo "iterum: need root to install packages (run as root or install them yourself)" >&2
       exit 1
@@ -47,29 +50,15 @@ iterum_install_deps() {
     apt-get install -y -qq --no-install-recommends "${missing[@]}"
   fi
 }
+
+iterum_install_deps() { iterum_install_packages "" "${ITERUM_PACKAGES[@]}"; }
 
 # Benchmarks only (scripts/bench), not needed to build, test or run.
 ITERUM_BENCH_PACKAGES=(
   cyclonedds-tools     # ddsperf: the Cyclone DDS ping-pong anchor of BENCHMARKS.md
 )
 
-iterum_install_bench_deps() {
-  local missing=()
-  local p
-  for p in "${ITERUM_BENCH_PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-  done
-  if ((${#missing[@]})); then
-    echo "iterum: installing missing Debian packages for benchmarks: ${missing[*]}"
-    if [ "$(id -u)" -ne 0 ]; then
-      echo "iterum: need root to install packages (run as root or install them yourself)" >&2
-      exit 1
-    fi
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq --no-install-recommends "${missing[@]}"
-  fi
-}
+iterum_install_bench_deps() { iterum_install_packages " for benchmarks" "${ITERUM_BENCH_PACKAGES[@]}"; }
 
 iterum_build() {
   local jobs
