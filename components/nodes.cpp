@@ -588,7 +588,9 @@ int run_controller_node(const NodeOptions& opt) {
       } else {
         // Real time: never wait; the newest update that has arrived wins.
         while (upd_r.take(um)) {
-          if (update_ok(um, 1) && static_cast<int>(um.based_on_trial()) > update.based_on_trial) {
+          // Newest by the trial it is for: the guard's fallback (an older update re-issued
+          // for a later trial) replaces the update it condemned.
+          if (update_ok(um, 1) && static_cast<int>(um.apply_to_trial()) > update.apply_to_trial) {
             update = to_update(um);
           } else if (!update_ok(um, 1)) {
             ++dropped;
