@@ -226,7 +226,8 @@ int launch_local(const LaunchOptions& opt) {
     show_progress();
     // A supervisor that died is restarted (it resumes from its journal), a few times.
     for (auto& c : children) {
-      const bool died = !c.running && !(WIFEXITED(c.status) && (WEXITSTATUS(c.status) == 0 || WEXITSTATUS(c.status) == 130));
+      // Killed (a crash, SIGKILL): restart. An exit with a status said why; a peer is to blame.
+      const bool died = !c.running && WIFSIGNALED(c.status);
       if (c.role != "supervisor" || !died || opt.stop->load() || restarts >= opt.supervisor_restarts) continue;
       ++restarts;
       std::fprintf(stderr, "\niterum: supervisor died (%s); restarting it (%d of %d), it resumes from its journal\n",
@@ -253,7 +254,23 @@ int launch_local(const LaunchOptions& opt) {
     if (failed) {
       const bool interrupted = opt.stop->load();
       if (!interrupted) {
+        // The others usually fail within moments of the first (each names what it lost):
+        // collect them for a second, then report every failed node, the killed one first.
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+        while (any_running(children) && std::chrono::steady_clock::now() < until) {
+          reap(children, false);
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        for (const auto& c : children) {
+          if (c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
+          if (!failed || (WIFSIGNALED(c.status) && !WIFSIGNALED(failed->status))) failed = &c;
+        }
         report_failure(*failed);
+        for (const auto& c : children) {
+          if (&c == failed || c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
+          std::fprintf(stderr, "iterum: node %s failed too (%s):\n%s", c.role.c_str(), describe(c.status).c_str(),
+                       opt.verbose ? "" : tail(log_of(c.role), 2).c_str());
+        }
       } else if (progress) {
         progress->finish("");
       }
