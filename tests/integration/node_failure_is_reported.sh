@@ -25,7 +25,10 @@ sleep 2
 kill -STOP "$plant"
 set +e; wait "$pid"; rc=$?; set -e
 [ $rc -eq 1 ] || fail "exit status $rc after the plant hung: $(cat "$WORK/hung.log")"
-grep -q "controller: no measurement from the plant" "$WORK/hung.log" || fail "hang not reported: $(cat "$WORK/hung.log")"
-grep -q "node controller failed" "$WORK/hung.log" || fail "controller not named"
+# Whichever peer notices first names the plant: the controller (no measurement) or the
+# supervisor (no status from the plant); the launcher names the node that gave up.
+grep -Eq "controller: no measurement from the plant|supervisor: the plant has sent no status for" "$WORK/hung.log" ||
+  fail "hang not reported: $(cat "$WORK/hung.log")"
+grep -Eq "node (controller|supervisor) failed" "$WORK/hung.log" || fail "the node that gave up is not named"
 [ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
-pass "hung plant noticed: $(grep -m1 'no measurement' "$WORK/hung.log")"
+pass "hung plant noticed: $(grep -m1 -E 'no measurement|no status' "$WORK/hung.log")"
