@@ -430,16 +430,26 @@ void parse_thesis(Section& top, const std::string& path, ThesisConfig& out) {
   s.done();
 }
 
-ThesisConfig load_thesis_section(const std::string& path) {
+// The file's text and its YAML mapping; every problem a ConfigError naming file and line.
+YAML::Node load_yaml(const std::string& path, std::string& text) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the config file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  text = buf.str();
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(path + ":1: (document): the config must be a mapping of sections, e.g. experiment: ...");
+  return root;
+}
+
+ThesisConfig load_thesis_section(const std::string& path) {
+  std::string text;
+  YAML::Node root = load_yaml(path, text);
   ThesisConfig t;
   Section top(path, root, "", 0);
   parse_thesis(top, path, t);
@@ -447,19 +457,8 @@ ThesisConfig load_thesis_section(const std::string& path) {
 }
 
 ExperimentConfig load_config(const std::string& path, const Overrides& overrides) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the config file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string original = buf.str();
-
-  YAML::Node root;
-  try {
-    root = YAML::Load(original);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  if (!root.IsMap()) throw ConfigError(path + ":1: (document): the config must be a mapping of sections, e.g. experiment: ...");
+  std::string original;
+  YAML::Node root = load_yaml(path, original);
   for (const auto& [key, value] : overrides) {
     try {
       apply_override(root, key, value);
