@@ -940,6 +940,13 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     s.done();
   }
+  if (top.has_child("realtime")) {
+    Section s = top.child("realtime");
+    c.realtime.fifo_priority = static_cast<int>(s.integer("fifo_priority", c.realtime.fifo_priority));
+    if (c.realtime.fifo_priority < 1 || c.realtime.fifo_priority > 98) s.fail("fifo_priority", "must be between 1 and 98");
+    c.realtime.keep_cpus_awake = s.boolean("keep_cpus_awake", c.realtime.keep_cpus_awake);
+    s.done();
+  }
   parse_thesis(top, path, c.thesis);
   top.done();
 
@@ -950,10 +957,12 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     out << root;
     c.as_run_yaml = "# " + path + " as run, with command-line overrides applied\n" + std::string(out.c_str()) + "\n";
   }
-  // The experiment's digest: everything but the deployment (dds) section, as parsed, so
-  // hosts may differ in interfaces, peers and timeouts but never in the experiment.
+  // The experiment's digest: everything but the deployment (dds, realtime) sections, as
+  // parsed, so hosts may differ in interfaces, peers, timeouts and scheduling but never in
+  // the experiment.
   YAML::Node experiment = YAML::Clone(root);
   experiment.remove("dds");
+  experiment.remove("realtime");
   experiment.remove("thesis");
   YAML::Emitter canonical;
   canonical << experiment;

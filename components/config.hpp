@@ -196,6 +196,15 @@ struct SecurityConfig {
 
 // Deployment, not experiment: this section is left out of the config digest, so each
 // host may name its own interfaces and peers.
+// How this host runs the servo nodes in timing: realtime (deployment, like dds:).
+struct RealtimeConfig {
+  int fifo_priority = 40;  // above ordinary processes, below the kernel's own (50, 99)
+  // Keep every CPU out of its idle state while the loop runs (/dev/cpu_dma_latency = 0 and a
+  // SCHED_IDLE poller per CPU): a halted CPU, above all a virtual one, can wake a
+  // millisecond late (BENCHMARKS.md section 7).
+  bool keep_cpus_awake = true;
+};
+
 struct DdsConfig {
   int domain_id = 0;
   Transport transport = Transport::kSharedMemoryAndUdp;
@@ -254,6 +263,7 @@ struct ExperimentConfig {
   LearningConfig learning;
   SupervisorConfig supervisor;
   DdsConfig dds;
+  RealtimeConfig realtime;
   ThesisConfig thesis;
 
   std::string as_run_yaml;      // the configuration as run (overrides applied)

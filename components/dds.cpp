@@ -48,4 +48,12 @@ DataReader* Participant::create_reader(const char* name, TopicDataType* type, To
   return r;
 }
 
+DataCallback* Participant::attach(DataReader* r, std::function<void()> on_data) {
+  callbacks_.push_back(std::make_unique<DataCallback>(std::move(on_data)));
+  if (r->set_listener(callbacks_.back().get(), StatusMask::data_available()) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("cannot attach a listener to the reader of " + r->get_topicdescription()->get_name());
+  }
+  return callbacks_.back().get();
+}
+
 }  // namespace iterum::dds

@@ -6,6 +6,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -14,9 +15,13 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "components/config.hpp"
 #include "components/qos.hpp"
@@ -95,9 +100,52 @@ class Reader {
     r_->get_subscription_matched_status(s);
     return s.current_count;
   }
+  eprosima::fastdds::dds::DataReader* native() const { return r_; }
 
  private:
   eprosima::fastdds::dds::DataReader* r_ = nullptr;
+};
+
+// A reader's data-available callback, owned by the Participant (Fast DDS may still hold
+// a pointer to it until the reader is deleted). stop() returns once no call is running
+// and none will follow, so what the callback uses may then go.
+class DataCallback : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  explicit DataCallback(std::function<void()> f) : f_(std::move(f)) {}
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(m_);
+    if (f_) f_();
+  }
+  void stop() {
+    std::lock_guard<std::mutex> lock(m_);
+    f_ = nullptr;
+  }
+
+ private:
+  std::mutex m_;
+  std::function<void()> f_;
+};
+
+// Stops a DataCallback when it goes out of scope: declare it after what the callback uses.
+class Listening {
+ public:
+  explicit Listening(DataCallback* c = nullptr) : c_(c) {}
+  Listening(Listening&& o) noexcept : c_(o.c_) { o.c_ = nullptr; }
+  Listening& operator=(Listening&& o) noexcept {
+    if (this != &o) {
+      if (c_) c_->stop();
+      c_ = o.c_;
+      o.c_ = nullptr;
+    }
+    return *this;
+  }
+  Listening(const Listening&) = delete;
+  ~Listening() {
+    if (c_) c_->stop();
+  }
+
+ private:
+  DataCallback* c_;
 };
 
 class Participant {
@@ -116,6 +164,13 @@ class Participant {
   Reader<typename PubSubType::type> reader(const char* topic, TopicKind kind) {
     return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), kind));
   }
+  // Calls on_data on Fast DDS' receive thread whenever samples arrive at `r` (samples that
+  // arrived before are left for on_data's owner to take). The servo nodes answer there: a
+  // thread hand-off less per step than waiting on the reader (BENCHMARKS.md section 6).
+  template <class Msg>
+  Listening listen(Reader<Msg>& r, std::function<void()> on_data) {
+    return Listening(attach(r.native(), std::move(on_data)));
+  }
 
  private:
   eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TopicDataType* type);
@@ -124,6 +179,9 @@ class Participant {
   eprosima::fastdds::dds::DataReader* create_reader(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
                                                     TopicKind kind);
 
+  DataCallback* attach(eprosima::fastdds::dds::DataReader* r, std::function<void()> on_data);
+
+  std::vector<std::unique_ptr<DataCallback>> callbacks_;  // outlive the readers (see ~Participant)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -11,7 +11,10 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <condition_variable>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 #include <type_traits>
@@ -43,10 +46,6 @@ class NodeFailure : public std::runtime_error {
   explicit NodeFailure(const std::string& what) : std::runtime_error(what) { last_failure() = what; }
 };
 struct Interrupted {};
-
-// Servo nodes' SCHED_FIFO priority in real-time mode: above ordinary processes, below
-// the kernel's own real-time threads (which run at 50 and 99).
-constexpr int kServoPriority = 40;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -222,7 +221,7 @@ class PeerWatch {
 };
 
 // Join the supervisor's run: the RunControl must carry our config's digest.
-msg::RunControl join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped) {
+msg::RunControl join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped) {
   msg::RunControl m;
   const auto& cfg = *opt.config;
   const std::string digest = std::to_string(cfg.digest);
@@ -239,6 +238,8 @@ msg::RunControl join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& op
         return true;
       },
       cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped);
+  std::fprintf(stderr, "iterum %s: joined run %llu on DDS domain %d\n", role, static_cast<unsigned long long>(m.run_id()),
+               cfg.dds.domain_id);
   return m;
 }
 
@@ -331,7 +332,7 @@ int run_plant_node(const NodeOptions& opt) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
-      std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(kServoPriority).c_str());
+      std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority).c_str());
     }
     dds::Participant part(cfg.dds, "plant");
     StatusPublisher status(part, "plant", cfg);
@@ -341,7 +342,7 @@ int run_plant_node(const NodeOptions& opt) {
     status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
 
     auto status_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
-    const auto run = join_run(rc_r, opt, dropped).run_id();
+    const auto run = join_run("plant", rc_r, opt, dropped).run_id();
     FailureStatus on_failure(status, run);
     require_matched(dds::wait_until([&] { return meas_w.matched() > 0 && act_r.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
@@ -382,6 +383,47 @@ int run_plant_node(const NodeOptions& opt) {
       return std::string();
     };
 
+    // Real time: the actuation is latched on arrival, in the reader's callback on Fast DDS'
+    // receive thread, as a drive latches its DAC; the loop thread only wakes on its clock
+    // (BENCHMARKS.md section 7). One actuation per step counts: the awaited one, received by
+    // the deadline. Both threads may take from the reader; `latch.m` is never held while
+    // taking, so neither waits for Fast DDS' reader lock while holding it.
+    struct Latch {
+      std::mutex m;
+      bool open = false;
+      uint32_t trial = 0, step = 0;
+      std::int64_t deadline_real_ns = 0;
+      bool got = false;
+      double u = 0.0;
+      Clock::time_point at{};
+      std::uint64_t late = 0;  // actuations of earlier steps, or received after the deadline
+    } latch;
+    auto consider = [&](const msg::Actuation& s, std::int64_t received_ns) {
+      std::lock_guard<std::mutex> lock(latch.m);
+      if (latch.open && s.run_id() == run && s.trial() == latch.trial && s.step() == latch.step &&
+          std::isfinite(s.control_V()) && received_ns <= latch.deadline_real_ns) {
+        latch.got = true;
+        latch.open = false;
+        latch.u = s.control_V();
+        latch.at = Clock::now();
+      } else {
+        ++latch.late;
+      }
+    };
+    msg::Actuation latched_a;  // the callback's sample (the loop thread takes into `a`)
+    dds::Listening listening;
+    std::optional<realtime::CpuWakeGuard> awake;
+    if (realtime && cfg.realtime.keep_cpus_awake) {
+      awake.emplace();
+      std::fprintf(stderr, "iterum plant: %s\n", awake->description().c_str());
+    }
+    if (realtime) {
+      listening = part.listen(act_r, [&] {
+        std::int64_t received_ns = 0;
+        while (act_r.take(latched_a, &received_ns)) consider(latched_a, received_ns);
+      });
+    }
+
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       plant.begin_trial(trial);
       trial_now = trial;
@@ -394,6 +436,22 @@ int run_plant_node(const NodeOptions& opt) {
         m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
         m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
         status.tick(trial, k, dropped);
+        if (realtime) {
+          add_ns(tick, period_ns);  // deadline of this step = next tick
+          // The deadline on the system clock too: DDS stamps receptions with it, so an
+          // actuation that arrived in time counts as in time even when its callback or this
+          // thread ran late.
+          timespec mono{}, real{};
+          clock_gettime(CLOCK_MONOTONIC, &mono);
+          clock_gettime(CLOCK_REALTIME, &real);
+          std::lock_guard<std::mutex> lock(latch.m);
+          latch.deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
+                                   static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
+          latch.trial = static_cast<uint32_t>(trial);
+          latch.step = static_cast<uint32_t>(k);
+          latch.got = false;
+          latch.open = true;
+        }
         const auto t_sent = Clock::now();
         if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
           throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
@@ -416,40 +474,27 @@ int run_plant_node(const NodeOptions& opt) {
           u = a.control_V();
           loop.record(1e6 * seconds_since(t_sent));
         } else {
-          add_ns(tick, period_ns);  // deadline of this step = next tick
-          // The deadline on the system clock too: DDS stamps receptions with it, so an
-          // actuation that arrived in time counts as in time even when this thread was
-          // scheduled late (the simulated drive would have latched it on arrival).
-          timespec mono{}, real{};
-          clock_gettime(CLOCK_MONOTONIC, &mono);
-          clock_gettime(CLOCK_REALTIME, &real);
-          const auto deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
-                                        static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
-          bool got = false;
+          sleep_until(tick);
+          timespec now{};
+          clock_gettime(CLOCK_MONOTONIC, &now);
+          worst_wake_late_s = std::max(worst_wake_late_s, ts_seconds(now) - ts_seconds(tick));
+          // A last look: what was received by the deadline counts even if its callback has
+          // not run yet.
           std::int64_t received_ns = 0;
-          for (bool last_look = false;;) {
-            while (act_r.take(a, &received_ns)) {
-              if (accept(a) && (!last_look || received_ns <= deadline_real_ns)) {
-                got = true;
-                break;
-              }
-              ++dropped;  // late actuation of an earlier step: too late to apply
-            }
-            if (got || stop.load() || last_look) break;
-            timespec now{};
-            clock_gettime(CLOCK_MONOTONIC, &now);
-            const double left = ts_seconds(tick) - ts_seconds(now);
-            if (left <= 0) {
-              last_look = true;  // one more look: what arrived before the deadline still counts
-              continue;
-            }
-            act_r.wait(left);
+          while (act_r.take(a, &received_ns)) consider(a, received_ns);
+          bool got = false;
+          {
+            std::lock_guard<std::mutex> lock(latch.m);
+            latch.open = false;
+            got = latch.got;
+            u = got ? latch.u : u;
+            if (got) loop.record(1e6 * std::chrono::duration<double>(latch.at - t_sent).count());
+            dropped += latch.late;
+            latch.late = 0;
           }
           if (stop.load()) throw Interrupted{};
           if (got) {
-            u = a.control_V();
             consecutive_late = 0;
-            loop.record(1e6 * seconds_since(t_sent));
           } else {
             ++held;  // hold the last input, as a drive's DAC would
             ++total_held;
@@ -460,10 +505,6 @@ int run_plant_node(const NodeOptions& opt) {
                                 " s: controller presumed dead, input set to zero (safe state)");
             }
           }
-          sleep_until(tick);
-          timespec now{};
-          clock_gettime(CLOCK_MONOTONIC, &now);
-          worst_wake_late_s = std::max(worst_wake_late_s, ts_seconds(now) - ts_seconds(tick));
         }
         if (k + 1 < n) plant.apply(u);
       }
@@ -492,7 +533,7 @@ int run_controller_node(const NodeOptions& opt) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
-      std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(kServoPriority).c_str());
+      std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority).c_str());
     }
     dds::Participant part(cfg.dds, "controller");
     StatusPublisher status(part, "controller", cfg);
@@ -503,7 +544,7 @@ int run_controller_node(const NodeOptions& opt) {
     auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
 
-    const auto run = join_run(rc_r, opt, dropped).run_id();
+    const auto run = join_run("controller", rc_r, opt, dropped).run_id();
     FailureStatus on_failure(status, run);
     require_matched(dds::wait_until([&] { return act_w.matched() > 0 && meas_r.matched() > 0 && rec_w.matched() > 0; },
                                     cfg.dds.trial_timeout_s, stop),
@@ -527,51 +568,132 @@ int run_controller_node(const NodeOptions& opt) {
     wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
              cfg.dds.trial_timeout_s, stop, "initial learning update from the supervisor", dropped);
     roles::LearningUpdate update = to_update(um);
-    status.publish(run, msg::NODE_RUNNING, 0, "");
 
-    msg::Measurement m;
-    msg::Actuation a;
     msg::TrialRecord rec;
-    a.run_id(run);
-    int trial_now = 0, step_now = 0;  // as the plant's: alive while blocked
+    int trial_now = 0;  // as the plant's: alive while blocked
     const std::function<std::string()> alive = [&] {
-      status.tick(trial_now, step_now, dropped);
+      status.tick(trial_now, 0, dropped);
       return std::string();
     };
+
+    // The servo answer runs on Fast DDS' receive thread, inside the measurement reader's
+    // callback: a thread hand-off less per step (BENCHMARKS.md section 6). This thread arms
+    // it for a trial and waits for the trial's last step. Everything in `servo` is guarded
+    // by servo.m, so the callback and this thread never touch the controller at once; only
+    // the callback takes from the reader (this thread would otherwise wait for Fast DDS'
+    // reader lock while holding servo.m, which the callback may be waiting for).
+    struct Servo {
+      std::mutex m;
+      std::condition_variable done_cv;
+      int trial = 0;       // trial being answered; 0 between trials
+      int answered = 0;    // the last trial whose every step was answered
+      int next_step = 0;
+      bool done = false;
+      std::string failure;
+      uint32_t held = 0;
+      roles::LimitCounts limits;
+      std::uint64_t dropped = 0;
+      std::vector<msg::Measurement> early;  // the next trial's first steps, before it is armed
+      msg::Measurement sample;
+      msg::Actuation a;
+    } servo;
+    servo.a.run_id(run);
+    servo.early.reserve(4096);  // as deep as the servo reader's history (qos.cpp)
+    auto answer = [&](const msg::Measurement& s) {  // with servo.m held; s is the awaited step
+      const int k = servo.next_step;
+      servo.held = s.held_actuations();
+      servo.limits = {static_cast<int>(s.saturated()), static_cast<int>(s.end_stop())};
+      servo.a.trial(s.trial());
+      servo.a.step(s.step());
+      servo.a.control_V(ctl.step(k, s.position_m()));
+      if (!act_w.write_within(servo.a, cfg.dds.stall_timeout_s)) {
+        servo.failure = "cannot publish an actuation: the plant acknowledged nothing for " +
+                        std::to_string(cfg.dds.stall_timeout_s) + " s";
+      } else if (ctl.has_estimates() && (k % publish_every == 0 || k + 1 == n)) {
+        const auto& row = ctl.record().estimates.row(k);
+        for (Eigen::Index j = 0; j < row.size(); ++j) est.values()[static_cast<std::size_t>(j)] = row[j];
+        est.trial(s.trial());
+        est.step(s.step());
+        est_w.write(est);
+      }
+      servo.next_step = k + 1;
+      if (servo.next_step == n || !servo.failure.empty()) {
+        servo.done = true;
+        servo.answered = servo.trial;
+        servo.trial = 0;
+        servo.done_cv.notify_one();
+      }
+    };
+    auto in_order = [&](const msg::Measurement& s, int trial, std::size_t step) {
+      return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) && s.step() == step &&
+             std::isfinite(s.position_m());
+    };
+    const dds::Listening listening = part.listen(meas_r, [&] {
+      std::lock_guard<std::mutex> lock(servo.m);
+      while (meas_r.take(servo.sample)) {
+        const auto& s = servo.sample;
+        if (servo.trial != 0 && in_order(s, servo.trial, static_cast<std::size_t>(servo.next_step))) {
+          answer(s);
+        } else if (servo.trial == 0 && servo.failure.empty() && servo.early.size() < servo.early.capacity() &&
+                   in_order(s, servo.answered + 1, servo.early.size())) {
+          servo.early.push_back(s);  // the plant has begun the next trial (real time)
+        } else {
+          ++servo.dropped;
+        }
+      }
+    });
+    std::optional<realtime::CpuWakeGuard> awake;  // see the plant's
+    if (realtime && cfg.realtime.keep_cpus_awake) {
+      awake.emplace();
+      std::fprintf(stderr, "iterum controller: %s\n", awake->description().c_str());
+    }
+    // Running (the plant's first measurement waits for this): the callback is attached.
+    status.publish(run, msg::NODE_RUNNING, 0, "");
+
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       ctl.begin_trial(trial, update);
       trial_now = trial;
       const auto t0 = Clock::now();
-      uint32_t held = 0;
-      roles::LimitCounts limits;
-      for (int k = 0; k < n; ++k) {
-        status.tick(trial, k, dropped);
-        step_now = k;
-        wait_for(meas_r, m,
-                 [&](const msg::Measurement& s) {
-                   return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) &&
-                          s.step() == static_cast<uint32_t>(k) && std::isfinite(s.position_m());
-                 },
-                 cfg.dds.stall_timeout_s, stop,
-                 [&] { return "measurement from the plant (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")"; },
-                 dropped, alive);
-        held = m.held_actuations();
-        limits = {static_cast<int>(m.saturated()), static_cast<int>(m.end_stop())};
-        a.trial(static_cast<uint32_t>(trial));
-        a.step(static_cast<uint32_t>(k));
-        a.control_V(ctl.step(k, m.position_m()));
-        if (!act_w.write_within(a, cfg.dds.stall_timeout_s)) {
-          throw NodeFailure("cannot publish an actuation: the plant acknowledged nothing for " +
-                            std::to_string(cfg.dds.stall_timeout_s) + " s");
+      {
+        std::unique_lock<std::mutex> lock(servo.m);
+        servo.trial = trial;
+        servo.next_step = 0;
+        servo.done = false;
+        for (const auto& e : servo.early) {  // what arrived before the trial was armed
+          if (servo.trial != 0) answer(e);
         }
-        if (ctl.has_estimates() && (k % publish_every == 0 || k + 1 == n)) {
-          const auto& row = ctl.record().estimates.row(k);
-          for (Eigen::Index j = 0; j < row.size(); ++j) est.values()[static_cast<std::size_t>(j)] = row[j];
-          est.trial(static_cast<uint32_t>(trial));
-          est.step(static_cast<uint32_t>(k));
-          est_w.write(est);
+        servo.early.clear();
+        // Wait for the trial's last step; a plant that sends nothing for stall_timeout_s is
+        // presumed dead. The status goes out meanwhile (outside the lock).
+        int last_step = -1;
+        auto last_progress = Clock::now();
+        while (!servo.done) {
+          servo.done_cv.wait_for(lock, std::chrono::milliseconds(100));
+          if (servo.done) break;
+          if (servo.next_step != last_step) {
+            last_step = servo.next_step;
+            last_progress = Clock::now();
+          }
+          const int step = servo.next_step;
+          const std::uint64_t servo_dropped = servo.dropped;
+          lock.unlock();
+          status.tick(trial, step, dropped + servo_dropped);
+          if (stop.load()) {
+            lock.lock();
+            servo.trial = 0;
+            throw Interrupted{};
+          }
+          lock.lock();
+          if (!servo.done && seconds_since(last_progress) > cfg.dds.stall_timeout_s) {
+            servo.trial = 0;
+            throw NodeFailure("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
+                              std::to_string(servo.next_step) + ") within " + std::to_string(cfg.dds.stall_timeout_s) + " s");
+          }
         }
+        if (!servo.failure.empty()) throw NodeFailure(servo.failure);
       }
+      const uint32_t held = servo.held;
+      const roles::LimitCounts limits = servo.limits;
       auto& d = ctl.record();
       d.wall_time_s = seconds_since(t0);
       d.held_actuations = static_cast<int>(held);
@@ -600,6 +722,11 @@ int run_controller_node(const NodeOptions& opt) {
     }
     rec_w.wait_acked(cfg.dds.trial_timeout_s);
     act_w.wait_acked(2.0);
+    {
+      std::lock_guard<std::mutex> lock(servo.m);
+      dropped += servo.dropped;
+    }
+    status.status().dropped(dropped);
     status.publish(run, msg::NODE_DONE, cfg.trials, "");
     status.flush();
   });

@@ -1,9 +1,13 @@
 #include "components/realtime.hpp"
 
+#include <fcntl.h>
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 namespace iterum::realtime {
@@ -23,6 +27,56 @@ std::string prepare_process(int fifo_priority) {
     out += std::string(", warning: SCHED_FIFO not permitted (") + std::strerror(errno) + "), running SCHED_OTHER";
   }
   return out;
+}
+
+namespace {
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+}  // namespace
+
+CpuWakeGuard::CpuWakeGuard() {
+  latency_fd_ = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (latency_fd_ >= 0) {
+    const std::int32_t zero = 0;
+    if (::write(latency_fd_, &zero, sizeof zero) != static_cast<ssize_t>(sizeof zero)) {
+      ::close(latency_fd_);
+      latency_fd_ = -1;
+    }
+  }
+  what_ = latency_fd_ >= 0 ? "cpu_dma_latency 0" : std::string("cpu_dma_latency not set (") + std::strerror(errno) + ")";
+
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  int started = 0;
+  std::string failed;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (!CPU_ISSET(cpu, &allowed)) continue;
+    pollers_.emplace_back([this, cpu] {
+      // First of all below every other thread (the process may be SCHED_FIFO: its threads
+      // inherit that), then on its own CPU.
+      sched_param none{};
+      ::pthread_setschedparam(::pthread_self(), SCHED_IDLE, &none);
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(cpu, &one);
+      ::pthread_setaffinity_np(::pthread_self(), sizeof one, &one);
+      while (!stop_.load(std::memory_order_relaxed)) cpu_relax();
+    });
+    ++started;
+  }
+  what_ += ", " + std::to_string(started) + " idle poller" + (started == 1 ? "" : "s") + " (SCHED_IDLE)";
+}
+
+CpuWakeGuard::~CpuWakeGuard() {
+  stop_.store(true);
+  for (auto& t : pollers_) t.join();
+  if (latency_fd_ >= 0) ::close(latency_fd_);
 }
 
 }  // namespace iterum::realtime

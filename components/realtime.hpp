@@ -1,13 +1,39 @@
 // Real-time practice for the servo nodes: lock memory and run under SCHED_FIFO when
-// the system permits, so page faults and ordinary processes do not delay the loop.
+// the system permits, so page faults and ordinary processes do not delay the loop; keep
+// the CPUs from idling while the loop runs, so a wake-up is not delayed by the CPU's own.
 #pragma once
 
+#include <atomic>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace iterum::realtime {
 
 // Call before creating the DDS participant: its threads inherit the policy. Returns a
 // one-line description of what was (or could not be) done, for the node's log.
 std::string prepare_process(int fifo_priority);
+
+// While it lives, no CPU enters an idle state: it asks the kernel for zero wake-up latency
+// (/dev/cpu_dma_latency, as cyclictest does; honoured where a cpuidle driver is loaded) and
+// runs one SCHED_IDLE thread per CPU that only spins. SCHED_IDLE yields to every other
+// thread at once, so it takes no time from any of them; what it buys is that the CPU is
+// running when the servo thread's timer or a sample's interrupt arrives, instead of halted
+// (a halted virtual CPU waited for its host to schedule it: up to milliseconds here).
+class CpuWakeGuard {
+ public:
+  CpuWakeGuard();
+  ~CpuWakeGuard();
+  CpuWakeGuard(const CpuWakeGuard&) = delete;
+  CpuWakeGuard& operator=(const CpuWakeGuard&) = delete;
+  // What was done, for the node's log.
+  const std::string& description() const { return what_; }
+
+ private:
+  int latency_fd_ = -1;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> pollers_;
+  std::string what_;
+};
 
 }  // namespace iterum::realtime

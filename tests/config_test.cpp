@@ -126,6 +126,22 @@ TEST(Config, DdsSectionIsDeploymentAndLeftOutOfTheDigest) {
   EXPECT_EQ(s.dds.server_port, 11811);
 }
 
+TEST(Config, RealtimeSectionIsDeploymentAndLeftOutOfTheDigest) {
+  using iterum::config::parse_overrides;
+  const std::string f = source_dir() + "/configs/ch3_ilc_pmlm.yaml";
+  const auto a = load_config(f);
+  EXPECT_EQ(a.realtime.fifo_priority, 40);
+  EXPECT_TRUE(a.realtime.keep_cpus_awake);
+  const auto b = load_config(f, parse_overrides({"realtime.fifo_priority=60", "realtime.keep_cpus_awake=false"}));
+  EXPECT_EQ(b.realtime.fifo_priority, 60);
+  EXPECT_FALSE(b.realtime.keep_cpus_awake);
+  EXPECT_EQ(a.digest, b.digest);  // hosts may schedule differently
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.fifo_priority: must be between 1 and 98",
+                      error_of("dds:\n", "realtime:\n  fifo_priority: 99\ndds:\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.spin",
+                      error_of("dds:\n", "realtime:\n  spin: true\ndds:\n"));
+}
+
 TEST(Config, BadDdsAndThesisSectionsNameTheKey) {
   EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.interfaces: '10.0.0' is not an IPv4 address",
                       error_of("dds:\n", "dds:\n  interfaces: [10.0.0]\n"));

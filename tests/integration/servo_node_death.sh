@@ -20,7 +20,10 @@ for victim in controller plant; do
     node controller > "$WORK/$name-controller.log" 2>&1 & ctl=$!
     node plant > "$WORK/$name-plant.log" 2>&1 & plant=$!
     case $point in
-      early) sleep 0.5 ;;  # discovery, or the first trial
+      # Early: just after it joined the run (a node killed before it ever joined cannot be
+      # missed by the others: they wait for it up to dds.trial_timeout_s, as at any start).
+      early) for _ in $(seq 600); do grep -q "joined run" "$WORK/$name-$victim.log" && break; sleep 0.02; done
+             sleep 0.2 ;;
       mid_trial) wait_rows "$out" 1; sleep 0.4 ;;
       boundary) wait_rows "$out" 2 ;;
     esac
