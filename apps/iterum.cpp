@@ -125,7 +125,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"plant", "controller", "supervisor"}));
   node->add_option("--config", node_file, "experiment config (YAML)")->required();
   node->add_option("--run-id", node_run_id, "run to join (0: the supervisor's, whichever it is)")->capture_default_str();
-  node->add_option("--out", node_out, "supervisor: results directory (default results/<date>-<time>-<name>)");
+  node->add_option("--out", node_out,
+                   "supervisor: results directory (default results/<date>-<time>-<name>); controller: where its "
+                   "journal goes (<out>/state/controller), so that a restarted controller can resume the run");
   add_common(node, node_common);
 
   Common check_common;
@@ -218,6 +220,7 @@ int main(int argc, char** argv) {
       opt.run_id = node_run_id;
       opt.stop = &g_stop;
       if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
+      opt.out_dir = node_out;
       if (node_role == "controller") return iterum::nodes::run_controller_node(opt);
       opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;
       return iterum::nodes::run_supervisor_node(opt);

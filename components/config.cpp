@@ -889,7 +889,10 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     if (!(c.dds.stall_timeout_s > 0)) s.fail("stall_timeout_s", "must be positive");
     c.dds.trial_timeout_s = s.number("trial_timeout_s", c.dds.trial_timeout_s);
     if (!(c.dds.trial_timeout_s > 0)) s.fail("trial_timeout_s", "must be positive");
+    c.dds.controller_resume_s = s.non_negative("controller_resume_s", 0.0);
     c.dds.profiles_file = s.text("profiles_file", "");
+    c.dds.participant_id = static_cast<int>(s.integer("participant_id", -1));
+    if (c.dds.participant_id < -1 || c.dds.participant_id > 119) s.fail("participant_id", "must be -1 (automatic) or 0-119");
     if (s.has("interfaces")) {
       c.dds.interfaces = s.text_list("interfaces");
       for (const auto& a : c.dds.interfaces) {

@@ -218,7 +218,12 @@ struct DdsConfig {
   SecurityConfig security;
   double stall_timeout_s = 10.0;   // longest wait for the next servo sample
   double trial_timeout_s = 300.0;  // longest wait for a trial record or learning update
+  // > 0: a controller presumed dead may be replaced: the plant holds its safe state that
+  // long for a controller to resume the run from the last completed trial (iterum run
+  // restarts a killed one). 0: the run ends.
+  double controller_resume_s = 0.0;
   std::string profiles_file;       // optional Fast DDS XML profiles
+  int participant_id = -1;         // RTPS participant id (ports); -1: the first free one
 };
 
 // A figure the thesis gives for this experiment, and how to read ours from the results

@@ -13,6 +13,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -157,7 +158,7 @@ int launch_local(const LaunchOptions& opt) {
     std::vector<std::string> args{opt.executable, "node", role, "--config", opt.config_path, "--run-id",
                                   std::to_string(opt.run_id)};
     args.insert(args.end(), opt.node_args.begin(), opt.node_args.end());
-    if (role == "supervisor") {
+    if (role == "supervisor" || role == "controller") {  // the controller's journal lives there too
       args.push_back("--out");
       args.push_back(opt.out_dir);
     }
@@ -220,27 +221,34 @@ int launch_local(const LaunchOptions& opt) {
     }
   };
 
-  int restarts = 0;
+  std::map<std::string, int> restarts;
+  const bool controller_resumes = opt.config && opt.config->dds.controller_resume_s > 0;
   for (;;) {
     reap(children, false);
     show_progress();
-    // A supervisor that died is restarted (it resumes from its journal), a few times.
+    // A supervisor that died is restarted (it resumes from its journal), a few times; so is
+    // a controller when the plant waits for one to resume.
     for (auto& c : children) {
       // Killed (a crash, SIGKILL): restart. An exit with a status said why; a peer is to blame.
       const bool died = !c.running && WIFSIGNALED(c.status);
-      if (c.role != "supervisor" || !died || opt.stop->load() || restarts >= opt.supervisor_restarts) continue;
-      ++restarts;
-      std::fprintf(stderr, "\niterum: supervisor died (%s); restarting it (%d of %d), it resumes from its journal\n",
-                   describe(c.status).c_str(), restarts, opt.supervisor_restarts);
+      const bool restartable = c.role == "supervisor" || (c.role == "controller" && controller_resumes);
+      if (!restartable || !died || opt.stop->load() || restarts[c.role] >= opt.supervisor_restarts) continue;
+      const int r = ++restarts[c.role];
+      std::fprintf(stderr, "\niterum: %s died (%s); restarting it (%d of %d), it resumes from its journal\n",
+                   c.role.c_str(), describe(c.status).c_str(), r, opt.supervisor_restarts);
       if (!opt.verbose) {
-        std::FILE* f = std::fopen(log_of("supervisor").c_str(), "a");
+        std::FILE* f = std::fopen(log_of(c.role).c_str(), "a");
         if (f) {
-          std::fprintf(f, "iterum: --- supervisor restarted by the launcher (%d of %d) ---\n", restarts,
+          std::fprintf(f, "iterum: --- %s restarted by the launcher (%d of %d) ---\n", c.role.c_str(), r,
                        opt.supervisor_restarts);
           std::fclose(f);
         }
       }
-      c.pid = spawn(args_of("supervisor"), log_of("supervisor"));
+      // Not the dead node's participant id (its ports): see dds.participant_id.
+      auto args = args_of(c.role);
+      args.push_back("--set");
+      args.push_back("dds.participant_id=" + std::to_string((c.role == "supervisor" ? 20 : 30) + r));
+      c.pid = spawn(args, log_of(c.role));
       c.running = c.pid > 0;
       c.status = 0;
     }

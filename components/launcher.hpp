@@ -24,7 +24,8 @@ struct LaunchOptions {
   // false: each node's output goes to out_dir/logs/<role>.log and the terminal shows one
   // progress line; true: the nodes write to the terminal.
   bool verbose = false;
-  // A dead supervisor is restarted this many times; it resumes from its journal.
+  // A dead supervisor is restarted this many times; it resumes from its journal. So is a
+  // dead controller when the config lets the plant wait for one (dds.controller_resume_s).
   int supervisor_restarts = 3;
 };
 

@@ -12,6 +12,7 @@
 #include <exception>
 #include <functional>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -46,6 +47,10 @@ class NodeFailure : public std::runtime_error {
   explicit NodeFailure(const std::string& what) : std::runtime_error(what) { last_failure() = what; }
 };
 struct Interrupted {};
+// The plant's controller stopped answering (why); the plant decides what follows.
+struct ControllerLost {
+  std::string why;
+};
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -172,8 +177,12 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
 // (and not done) is presumed dead.
 class PeerWatch {
  public:
-  PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s)
-      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)), run_(run), silence_s_(silence_s) {}
+  // A controller may be replaced within controller_resume_s: silent that much longer.
+  PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s, double controller_resume_s)
+      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)),
+        run_(run),
+        silence_s_(silence_s),
+        controller_resume_s_(controller_resume_s) {}
   std::string check() {
     msg::NodeStatus s;
     while (r_.take(s)) {
@@ -191,10 +200,11 @@ class PeerWatch {
     }
     // The one silent the longest is the one to blame (the other may have given up on it).
     const std::string* worst = nullptr;
-    double longest = silence_s_;
+    double longest = 0.0;
     for (const auto& [role, p] : peers_) {
       const double quiet = seconds_since(p.seen);
-      if (p.state != msg::NODE_DONE && quiet > longest) {
+      const double allowed = silence_s_ + (role == "controller" ? controller_resume_s_ : 0.0);
+      if (p.state != msg::NODE_DONE && quiet > allowed && quiet > longest) {
         longest = quiet;
         worst = &role;
       }
@@ -217,6 +227,7 @@ class PeerWatch {
   dds::Reader<msg::NodeStatus> r_;
   std::uint64_t run_;
   double silence_s_;
+  double controller_resume_s_;
   std::map<std::string, Peer> peers_;
 };
 
@@ -356,6 +367,12 @@ int run_plant_node(const NodeOptions& opt) {
                return s.role() == "controller" && s.run_id() == run && s.state() == msg::NODE_RUNNING;
              },
              cfg.dds.trial_timeout_s, stop, "ready controller", other_status);
+    if (peer.trial() > 1) {
+      throw NodeFailure("the controller resumes the run at trial " + std::to_string(peer.trial()) +
+                        ": a new plant cannot join a run in progress (its state is lost)");
+    }
+    auto identity = [](const msg::NodeStatus& s) { return s.host() + ":" + std::to_string(s.pid()); };
+    std::string controller_id = identity(peer);
     status.publish(run, msg::NODE_RUNNING, 0, "");
 
     roles::PlantRole plant(cfg);
@@ -424,10 +441,17 @@ int run_plant_node(const NodeOptions& opt) {
       });
     }
 
+    // The plant as it was before each of the last two trials began: a controller that
+    // resumes redoes a trial from there (the supervisor may not have its last record yet).
+    std::deque<std::pair<int, roles::PlantRole>> before_trial;
     for (int trial = 1; trial <= cfg.trials; ++trial) {
+      while (!before_trial.empty() && before_trial.back().first >= trial) before_trial.pop_back();
+      before_trial.emplace_back(trial, plant);
+      if (before_trial.size() > 2) before_trial.pop_front();
       plant.begin_trial(trial);
       trial_now = trial;
       int held = 0;
+      try {
       for (int k = 0; k < n; ++k) {
         m.trial(static_cast<uint32_t>(trial));
         m.step(static_cast<uint32_t>(k));
@@ -468,8 +492,7 @@ int run_plant_node(const NodeOptions& opt) {
                      [&] { return "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")"; },
                      dropped, alive);
           } catch (const NodeFailure& e) {
-            // The axis does not move on without its controller: zero input, the run ends.
-            throw NodeFailure(std::string(e.what()) + ": controller presumed dead, input set to zero (safe state)");
+            throw ControllerLost{e.what()};  // the axis does not move on without its controller
           }
           u = a.control_V();
           loop.record(1e6 * seconds_since(t_sent));
@@ -500,13 +523,58 @@ int run_plant_node(const NodeOptions& opt) {
             ++total_held;
             status.status().held_actuations(static_cast<unsigned long long>(total_held));
             if (++consecutive_late > max_consecutive_late) {
-              u = 0.0;
-              throw NodeFailure("no actuation for " + std::to_string(cfg.dds.stall_timeout_s) +
-                                " s: controller presumed dead, input set to zero (safe state)");
+              throw ControllerLost{"no actuation for " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
             }
           }
         }
         if (k + 1 < n) plant.apply(u);
+      }
+      } catch (const ControllerLost& lost) {
+        u = 0.0;  // the safe state: zero input
+        const std::string what = lost.why + ": controller presumed dead, input set to zero (safe state)";
+        if (cfg.dds.controller_resume_s <= 0) throw NodeFailure(what);
+        std::fprintf(stderr, "iterum plant: %s; waiting up to %.0f s for a controller to resume the run\n", what.c_str(),
+                     cfg.dds.controller_resume_s);
+        status.publish(run, msg::NODE_RUNNING, trial, "controller lost in trial " + std::to_string(trial) +
+                                                          ": safe state, waiting for a controller to resume");
+        try {
+          wait_for(status_r, peer,
+                   [&](const msg::NodeStatus& s) {
+                     return s.role() == "controller" && s.run_id() == run && s.state() == msg::NODE_RUNNING &&
+                            identity(s) != controller_id;
+                   },
+                   cfg.dds.controller_resume_s, stop, "controller to resume the run", other_status, alive);
+        } catch (const NodeFailure&) {
+          throw NodeFailure(what + "; none resumed the run within " + std::to_string(cfg.dds.controller_resume_s) + " s");
+        }
+        const int resume = static_cast<int>(peer.trial());
+        auto from = std::find_if(before_trial.begin(), before_trial.end(), [&](const auto& b) { return b.first == resume; });
+        if (from == before_trial.end()) {
+          throw NodeFailure("the controller resumes at trial " + std::to_string(resume) + ", the plant can redo only trial " +
+                            std::to_string(before_trial.front().first) + " or " + std::to_string(before_trial.back().first));
+        }
+        // The dead controller's reader stays matched until its lease runs out, and the
+        // measurement writer keeps every sample until all matched readers acknowledge it:
+        // go on once it is gone, or the writer's history would fill up.
+        const auto lost_at = Clock::now();
+        while (meas_w.matched() > 1) {
+          if (stop.load()) throw Interrupted{};
+          if (seconds_since(lost_at) > cfg.dds.controller_resume_s) {
+            throw NodeFailure(what + "; the dead controller's reader did not go within " +
+                              std::to_string(cfg.dds.controller_resume_s) + " s");
+          }
+          alive();
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        controller_id = identity(peer);
+        plant = from->second;
+        msg::Actuation stale;
+        while (act_r.take(stale)) ++dropped;  // the dead controller's, still queued
+        std::fprintf(stderr, "iterum plant: a controller resumed the run at trial %d\n", resume);
+        status.publish(run, msg::NODE_RUNNING, resume, "controller resumed at trial " + std::to_string(resume));
+        clock_gettime(CLOCK_MONOTONIC, &tick);  // real time: a new start
+        consecutive_late = 0;
+        trial = resume - 1;
       }
     }
     if (realtime) {
@@ -564,10 +632,64 @@ int run_controller_node(const NodeOptions& opt) {
     auto update_ok = [&](const msg::LearningUpdate& s, uint32_t min_trial) {
       return checks::valid_update(s, run, min_trial, static_cast<std::size_t>(n));
     };
-    // Trial 1 waits for the supervisor's initial update in both modes: the run is set.
-    wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, 1) && s.apply_to_trial() == 1; },
-             cfg.dds.trial_timeout_s, stop, "initial learning update from the supervisor", dropped);
+    // Where the run stands: the supervisor's status carries the last trial it recorded. A
+    // fresh run starts at trial 1; a controller started again after one died resumes after
+    // the last trial the supervisor holds (dds.controller_resume_s), replaying its journal.
+    auto sup_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
+    msg::NodeStatus sup;
+    std::uint64_t other_status = 0;
+    wait_for(sup_r, sup,
+             [&](const msg::NodeStatus& s) {
+               return s.role() == "supervisor" && s.run_id() == run && s.state() == msg::NODE_RUNNING;
+             },
+             cfg.dds.trial_timeout_s, stop, "the supervisor's status", other_status);
+    int last_recorded = static_cast<int>(sup.trial());
+    do {  // the newest: the durable history holds a few, arriving one after the other
+      while (sup_r.take(sup)) {
+        if (sup.role() == "supervisor" && sup.run_id() == run && sup.state() == msg::NODE_RUNNING) {
+          last_recorded = std::max(last_recorded, static_cast<int>(sup.trial()));
+        }
+      }
+    } while (sup_r.wait(0.1));
+    const int first_trial = last_recorded + 1;
+    std::optional<supervisor::ControllerJournal> journal;
+    if (!opt.out_dir.empty()) journal.emplace(opt.out_dir + "/state/controller", run);
+    if (first_trial > cfg.trials) throw NodeFailure("the run is complete: nothing to resume");
+    if (first_trial > 1) {
+      if (!journal) {
+        throw NodeFailure("cannot resume the run at trial " + std::to_string(first_trial) +
+                          ": no controller journal (give the results directory, --out)");
+      }
+      roles::LearningUpdate applied;
+      Eigen::VectorXd y;
+      for (int i = 1; i < first_trial; ++i) {
+        try {
+          journal->load(i, applied, y);
+        } catch (const supervisor::JournalError& e) {
+          throw NodeFailure(std::string("cannot resume the run: ") + e.what());
+        }
+        if (y.size() != n) throw NodeFailure("cannot resume the run: " + journal->dir() + " holds trials of another length");
+        ctl.begin_trial(i, applied);
+        for (int k = 0; k < n; ++k) ctl.step(k, y[k]);
+      }
+      std::fprintf(stderr, "iterum controller: resuming run %llu at trial %d (replayed trials 1-%d from %s)\n",
+                   static_cast<unsigned long long>(run), first_trial, first_trial - 1, journal->dir().c_str());
+    }
+    // The first trial waits for its update in both modes (lockstep: exactly its own; real
+    // time: the newest there is).
+    const auto first = static_cast<uint32_t>(first_trial);
+    wait_for(upd_r, um,
+             [&](const msg::LearningUpdate& s) {
+               return update_ok(s, 1) && (realtime ? s.apply_to_trial() <= first : s.apply_to_trial() == first);
+             },
+             cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(first_trial) + " from the supervisor",
+             dropped);
     roles::LearningUpdate update = to_update(um);
+    while (realtime && upd_r.take(um)) {
+      if (update_ok(um, 1) && um.apply_to_trial() <= first && static_cast<int>(um.apply_to_trial()) > update.apply_to_trial) {
+        update = to_update(um);
+      }
+    }
 
     msg::TrialRecord rec;
     int trial_now = 0;  // as the plant's: alive while blocked
@@ -598,6 +720,7 @@ int run_controller_node(const NodeOptions& opt) {
       msg::Actuation a;
     } servo;
     servo.a.run_id(run);
+    servo.answered = first_trial - 1;
     servo.early.reserve(4096);  // as deep as the servo reader's history (qos.cpp)
     auto answer = [&](const msg::Measurement& s) {  // with servo.m held; s is the awaited step
       const int k = servo.next_step;
@@ -648,9 +771,10 @@ int run_controller_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum controller: %s\n", awake->description().c_str());
     }
     // Running (the plant's first measurement waits for this): the callback is attached.
-    status.publish(run, msg::NODE_RUNNING, 0, "");
+    // The status' trial tells the plant where to start.
+    status.publish(run, msg::NODE_RUNNING, first_trial, first_trial > 1 ? "resumed" : "");
 
-    for (int trial = 1; trial <= cfg.trials; ++trial) {
+    for (int trial = first_trial; trial <= cfg.trials; ++trial) {
       ctl.begin_trial(trial, update);
       trial_now = trial;
       const auto t0 = Clock::now();
@@ -684,16 +808,29 @@ int run_controller_node(const NodeOptions& opt) {
             throw Interrupted{};
           }
           lock.lock();
-          if (!servo.done && seconds_since(last_progress) > cfg.dds.stall_timeout_s) {
+          // A controller replacing a dead one (any may be, with controller_resume_s) gets
+          // its first measurement once the plant has seen the dead one's reader go.
+          const double allowed = cfg.dds.stall_timeout_s +
+                                 (trial == first_trial && servo.next_step == 0 ? cfg.dds.controller_resume_s : 0.0);
+          if (!servo.done && seconds_since(last_progress) > allowed) {
             servo.trial = 0;
             throw NodeFailure("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
-                              std::to_string(servo.next_step) + ") within " + std::to_string(cfg.dds.stall_timeout_s) + " s");
+                              std::to_string(servo.next_step) + ") within " + std::to_string(allowed) + " s");
           }
         }
         if (!servo.failure.empty()) throw NodeFailure(servo.failure);
       }
       const uint32_t held = servo.held;
       const roles::LimitCounts limits = servo.limits;
+      // Journaled before the record goes out: whatever the supervisor holds, a restarted
+      // controller can replay.
+      if (journal) {
+        try {
+          journal->completed(trial, update, ctl.record().position_m);
+        } catch (const std::exception& e) {
+          throw NodeFailure(std::string("cannot journal trial ") + std::to_string(trial) + ": " + e.what());
+        }
+      }
       auto& d = ctl.record();
       d.wall_time_s = seconds_since(t0);
       d.held_actuations = static_cast<int>(held);
@@ -776,7 +913,7 @@ int run_supervisor_node(const NodeOptions& opt) {
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);
     auto rec_r = part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
-    PeerWatch peers(part, run, cfg.dds.stall_timeout_s);
+    PeerWatch peers(part, run, cfg.dds.stall_timeout_s, cfg.dds.controller_resume_s);
     const std::function<std::string()> watchdog = [&] { return peers.check(); };
 
     msg::RunControl rc;

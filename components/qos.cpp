@@ -96,6 +96,10 @@ DomainParticipantQos participant_qos(const config::DdsConfig& cfg, const std::st
   DomainParticipantQos q = use_xml_default ? DomainParticipantFactory::get_instance()->get_default_participant_qos()
                                            : PARTICIPANT_QOS_DEFAULT;
   q.name(name);
+  // A node started in place of a killed one takes another id (iterum run does this): with
+  // the dead one's id it would get the dead one's shared-memory ports, which the other
+  // nodes still write to, and its discovery could stall there (seen: often).
+  if (cfg.participant_id >= 0) q.wire_protocol().participant_id = cfg.participant_id;
   if (cfg.security.enabled) apply_security(q, cfg.security, role);
   if (use_xml_default) return q;
   q.transport().use_builtin_transports = false;

@@ -176,4 +176,49 @@ roles::TrialData SupervisorJournal::load(int trial) const {
   return deserialize(bytes);
 }
 
+namespace {
+constexpr char kControllerMagic[8] = {'I', 'T', 'R', 'M', 'C', 'T', 'L', '1'};
+}  // namespace
+
+ControllerJournal::ControllerJournal(const std::string& dir, std::uint64_t run_id) : dir_(dir), run_id_(run_id) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw JournalError("cannot create " + dir_ + ": " + ec.message());
+}
+
+std::string ControllerJournal::path(int trial) const {
+  char name[40];
+  std::snprintf(name, sizeof name, "/controller_%03d.bin", trial);
+  return dir_ + name;
+}
+
+void ControllerJournal::completed(int trial, const roles::LearningUpdate& u, const Eigen::VectorXd& position_m) {
+  std::string out(kControllerMagic, sizeof kControllerMagic);
+  put<std::uint64_t>(out, run_id_);
+  put<std::int32_t>(out, trial);
+  put<std::int32_t>(out, u.apply_to_trial);
+  put<std::int32_t>(out, u.based_on_trial);
+  for (const auto* v : {&u.reference_offset_m, &u.feedforward_V, &u.pid_gains, &u.reference_m, &position_m}) put_vec(out, *v);
+  write_file_atomically(path(trial), out);
+}
+
+bool ControllerJournal::has(int trial) const { return fs::exists(path(trial)); }
+
+void ControllerJournal::load(int trial, roles::LearningUpdate& u, Eigen::VectorXd& position_m) const {
+  std::ifstream in(path(trial), std::ios::binary);
+  if (!in) throw JournalError("cannot read " + path(trial));
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < sizeof kControllerMagic || std::memcmp(bytes.data(), kControllerMagic, sizeof kControllerMagic) != 0) {
+    throw JournalError(path(trial) + ": not a controller journal entry");
+  }
+  Reader r(bytes);
+  for (std::size_t i = 0; i < sizeof kControllerMagic; ++i) r.get<char>();
+  if (r.get<std::uint64_t>() != run_id_) throw JournalError(path(trial) + ": of another run");
+  if (r.get<std::int32_t>() != trial) throw JournalError(path(trial) + ": holds another trial");
+  u.apply_to_trial = r.get<std::int32_t>();
+  u.based_on_trial = r.get<std::int32_t>();
+  for (auto* v : {&u.reference_offset_m, &u.feedforward_V, &u.pid_gains, &u.reference_m, &position_m}) *v = r.vec();
+  if (!r.at_end()) throw JournalError(path(trial) + ": trailing bytes");
+}
+
 }  // namespace iterum::supervisor

@@ -54,6 +54,27 @@ class SupervisorJournal {
   std::vector<JournalEvent> events_;
 };
 
+// The controller's journal: for each trial it completed, the learning update it applied and
+// the measurements it answered. A restarted controller replays them through a fresh
+// ControllerRole and so holds exactly the cross-trial state it had (the online RBF weights
+// of (3.6), RLS' θ̂ and P of chapter 2, the gains of chapter 4), as the supervisor's journal
+// does for learning. Files <dir>/controller_NNN.bin, written whole (temporary file,
+// rename) before the trial's record is published, tagged with the run id.
+class ControllerJournal {
+ public:
+  ControllerJournal(const std::string& dir, std::uint64_t run_id);
+  void completed(int trial, const roles::LearningUpdate& applied, const Eigen::VectorXd& position_m);
+  bool has(int trial) const;
+  // Throws JournalError (missing, damaged, or of another run).
+  void load(int trial, roles::LearningUpdate& applied, Eigen::VectorXd& position_m) const;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string path(int trial) const;
+  std::string dir_;
+  std::uint64_t run_id_;
+};
+
 // The binary form of a trial record (tests).
 std::string serialize(const roles::TrialData& d);
 roles::TrialData deserialize(const std::string& bytes);  // throws JournalError

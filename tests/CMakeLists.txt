@@ -63,6 +63,7 @@ iterum_process_test(servo_node_death 112)
 iterum_process_test(rogue_samples 113)
 iterum_process_test(monitor_shows_nodes 114)
 iterum_process_test(realtime_supervisor_death 115)
+iterum_process_test(controller_resume 116)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 add_subdirectory(tools)

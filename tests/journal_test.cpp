@@ -64,3 +64,35 @@ TEST(Journal, ResumesTheEventsOfTheSameExperimentOnly) {
   EXPECT_THROW(supervisor::SupervisorJournal(dir, 42, 77, 1), supervisor::JournalError);  // another run
   std::filesystem::remove_all(dir);
 }
+
+TEST(ControllerJournal, TrialsRoundTripBitForBitAndBelongToOneRun) {
+  const std::string dir = test::scratch_dir("controller_journal");
+  std::filesystem::remove_all(dir);
+  supervisor::ControllerJournal j(dir, 77);
+  roles::LearningUpdate u;
+  u.apply_to_trial = 3;
+  u.based_on_trial = 2;
+  u.reference_offset_m = Eigen::VectorXd::LinSpaced(5, -1e-6, 1e-6);
+  u.pid_gains = Eigen::Vector3d(1.5, 2.5, 0.125);
+  const Eigen::VectorXd y = Eigen::VectorXd::Random(5);
+  EXPECT_FALSE(j.has(3));
+  j.completed(3, u, y);
+  ASSERT_TRUE(j.has(3));
+  roles::LearningUpdate back;
+  Eigen::VectorXd y_back;
+  j.load(3, back, y_back);
+  EXPECT_EQ(back.apply_to_trial, 3);
+  EXPECT_EQ(back.based_on_trial, 2);
+  EXPECT_EQ(back.reference_offset_m, u.reference_offset_m);
+  EXPECT_EQ(back.feedforward_V.size(), 0);  // empty stays empty: "no adjustment"
+  EXPECT_EQ(back.pid_gains, u.pid_gains);
+  EXPECT_EQ(y_back, y);
+  // Another run's controller must not replay it; a missing or cut file is an error.
+  supervisor::ControllerJournal other(dir, 78);
+  EXPECT_THROW(other.load(3, back, y_back), supervisor::JournalError);
+  EXPECT_THROW(j.load(4, back, y_back), supervisor::JournalError);
+  const std::string f = dir + "/controller_003.bin";
+  std::filesystem::resize_file(f, std::filesystem::file_size(f) - 3);
+  EXPECT_THROW(j.load(3, back, y_back), supervisor::JournalError);
+  std::filesystem::remove_all(dir);
+}
