@@ -231,6 +231,11 @@ class PeerWatch {
   std::map<std::string, Peer> peers_;
 };
 
+// A status saying that `role` runs in `run`.
+bool is_running(const msg::NodeStatus& s, const char* role, std::uint64_t run) {
+  return s.role() == role && s.run_id() == run && s.state() == msg::NODE_RUNNING;
+}
+
 // Join the supervisor's run: the RunControl must carry our config's digest.
 msg::RunControl join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped) {
   msg::RunControl m;
@@ -362,10 +367,7 @@ int run_plant_node(const NodeOptions& opt) {
     // real-time run does not start by holding actuations.
     msg::NodeStatus peer;
     std::uint64_t other_status = 0;
-    wait_for(status_r, peer,
-             [&](const msg::NodeStatus& s) {
-               return s.role() == "controller" && s.run_id() == run && s.state() == msg::NODE_RUNNING;
-             },
+    wait_for(status_r, peer, [&](const msg::NodeStatus& s) { return is_running(s, "controller", run); },
              cfg.dds.trial_timeout_s, stop, "ready controller", other_status);
     if (peer.trial() > 1) {
       throw NodeFailure("the controller resumes the run at trial " + std::to_string(peer.trial()) +
@@ -539,10 +541,7 @@ int run_plant_node(const NodeOptions& opt) {
                                                           ": safe state, waiting for a controller to resume");
         try {
           wait_for(status_r, peer,
-                   [&](const msg::NodeStatus& s) {
-                     return s.role() == "controller" && s.run_id() == run && s.state() == msg::NODE_RUNNING &&
-                            identity(s) != controller_id;
-                   },
+                   [&](const msg::NodeStatus& s) { return is_running(s, "controller", run) && identity(s) != controller_id; },
                    cfg.dds.controller_resume_s, stop, "controller to resume the run", other_status, alive);
         } catch (const NodeFailure&) {
           throw NodeFailure(what + "; none resumed the run within " + std::to_string(cfg.dds.controller_resume_s) + " s");
@@ -638,17 +637,12 @@ int run_controller_node(const NodeOptions& opt) {
     auto sup_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
     msg::NodeStatus sup;
     std::uint64_t other_status = 0;
-    wait_for(sup_r, sup,
-             [&](const msg::NodeStatus& s) {
-               return s.role() == "supervisor" && s.run_id() == run && s.state() == msg::NODE_RUNNING;
-             },
+    wait_for(sup_r, sup, [&](const msg::NodeStatus& s) { return is_running(s, "supervisor", run); },
              cfg.dds.trial_timeout_s, stop, "the supervisor's status", other_status);
     int last_recorded = static_cast<int>(sup.trial());
     do {  // the newest: the durable history holds a few, arriving one after the other
       while (sup_r.take(sup)) {
-        if (sup.role() == "supervisor" && sup.run_id() == run && sup.state() == msg::NODE_RUNNING) {
-          last_recorded = std::max(last_recorded, static_cast<int>(sup.trial()));
-        }
+        if (is_running(sup, "supervisor", run)) last_recorded = std::max(last_recorded, static_cast<int>(sup.trial()));
       }
     } while (sup_r.wait(0.1));
     const int first_trial = last_recorded + 1;
