@@ -391,6 +391,10 @@ int run_plant_node(const NodeOptions& opt) {
     clock_gettime(CLOCK_MONOTONIC, &tick);
     double u = 0.0;
     long total_held = 0, consecutive_late = 0;
+    // Misses after the plant's own thread started the step more than half a period late:
+    // the simulator's scheduling, not the loop's round trip (BENCHMARKS.md section 7).
+    long held_after_late_start = 0;
+    double step_budget_s = 0.0;  // real time: this step's measurement left this long before its deadline
     double worst_wake_late_s = 0.0;
     components::LoopStats loop;  // measurement written -> its actuation taken
     status.watch_loop(&loop);
@@ -470,6 +474,7 @@ int run_plant_node(const NodeOptions& opt) {
           timespec mono{}, real{};
           clock_gettime(CLOCK_MONOTONIC, &mono);
           clock_gettime(CLOCK_REALTIME, &real);
+          step_budget_s = ts_seconds(tick) - ts_seconds(mono);
           std::lock_guard<std::mutex> lock(latch.m);
           latch.deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
                                    static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
@@ -523,6 +528,7 @@ int run_plant_node(const NodeOptions& opt) {
           } else {
             ++held;  // hold the last input, as a drive's DAC would
             ++total_held;
+            if (step_budget_s < 0.5 * cfg.sample_time_s) ++held_after_late_start;
             status.status().held_actuations(static_cast<unsigned long long>(total_held));
             if (++consecutive_late > max_consecutive_late) {
               throw ControllerLost{"no actuation for " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
@@ -577,8 +583,10 @@ int run_plant_node(const NodeOptions& opt) {
       }
     }
     if (realtime) {
-      std::fprintf(stderr, "iterum plant: %ld held actuations of %ld steps, worst wake-up %.3f ms late\n", total_held,
-                   static_cast<long>(n) * cfg.trials, worst_wake_late_s * 1e3);
+      std::fprintf(stderr,
+                   "iterum plant: %ld held actuations of %ld steps (%ld of them in steps this thread began more than "
+                   "half a period late), worst wake-up %.3f ms late\n",
+                   total_held, static_cast<long>(n) * cfg.trials, held_after_late_start, worst_wake_late_s * 1e3);
     }
     const auto l = loop.run();
     char line[200];
