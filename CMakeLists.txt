@@ -21,6 +21,20 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Debian ships no CMake
 
 set(ITERUM_WARNINGS -Wall -Wextra -Wpedantic)
 
+# Sanitizer build (scripts/sanitize, README "Tests"): every target of this project,
+# fastddsgen's generated code included, with AddressSanitizer (LeakSanitizer comes with
+# it) and UndefinedBehaviorSanitizer; undefined behaviour aborts, so a test fails on it.
+# Assertions stay on (-UNDEBUG): Eigen's index and size checks catch what lies inside an
+# allocation, where ASan cannot. Third-party libraries stay uninstrumented and link as
+# they are: ASan replaces malloc for the whole process. Off in the normal build.
+option(ITERUM_SANITIZE "build with -fsanitize=address,undefined (scripts/sanitize)" OFF)
+if(ITERUM_SANITIZE)
+  # GCC's manual: sanitizers raise false -Wmaybe-uninitialized warnings (std::regex here).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -UNDEBUG -Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # --- pure libraries: no DDS, no YAML, no I/O ---------------------------------------
 add_library(iterum_plant plant/pmlm_plant.cpp plant/lti_plant.cpp plant/lpm_plant.cpp)
 target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})

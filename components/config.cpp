@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -65,6 +67,10 @@ class Section {
 
   long integer(const std::string& key) { return integer_impl(key, nullptr); }
   long integer(const std::string& key, long fallback) { return integer_impl(key, &fallback); }
+  // A whole number for an int setting: one beyond int's range saturates, so the caller's
+  // range check rejects it rather than seeing it wrapped (trials: 4294967298 is not 2).
+  int whole(const std::string& key) { return saturated(integer(key)); }
+  int whole(const std::string& key, int fallback) { return saturated(integer(key, fallback)); }
 
   bool boolean(const std::string& key, bool fallback) {
     used_.insert(key);
@@ -179,6 +185,10 @@ class Section {
     }
     if (!std::isfinite(v)) fail(key, "must be finite, got '" + shown(n.Scalar()) + "'");
     return v;
+  }
+
+  static int saturated(long v) {
+    return static_cast<int>(std::clamp<long>(v, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
   }
 
   long integer_impl(const std::string& key, const long* fallback) {
@@ -391,7 +401,7 @@ void parse_thesis(Section& top, const std::string& path, ThesisConfig& out) {
     return;
   }
   Section s = top.child("thesis");
-  out.chapter = static_cast<int>(s.integer("chapter"));
+  out.chapter = s.whole("chapter");
   if (out.chapter < 2 || out.chapter > 6) s.fail("chapter", "must be between 2 and 6");
   out.section = s.text("section", "");
   const YAML::Node list = s.node_of("figures");
@@ -477,7 +487,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     const std::string dflt_task = "track";
     const std::string task = s.choice("task", {"track", "identify_ripple", "tune_pid"}, &dflt_task);
     c.task = task == "track" ? Task::kTrack : task == "identify_ripple" ? Task::kIdentifyRipple : Task::kTunePid;
-    c.trials = static_cast<int>(s.integer("trials"));
+    c.trials = s.whole("trials");
     if (c.trials < 1 || c.trials > 100000) s.fail("trials", "must be between 1 and 100000");
     c.timing = s.choice("timing", {"lockstep", "realtime"}, nullptr) == "lockstep" ? TimingMode::kLockstep
                                                                                      : TimingMode::kRealtime;
@@ -534,7 +544,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       read_lti(s, c.plant.lti, c.sample_time_s);
       c.plant.travel_m = s.number("travel_m", 1e300);  // an abstract output has no travel unless given
     }
-    c.plant.substeps = static_cast<int>(s.integer("substeps", 1));
+    c.plant.substeps = s.whole("substeps", 1);
     if (c.plant.substeps < 1 || c.plant.substeps > 1000) s.fail("substeps", "must be between 1 and 1000");
     if (s.has_child("limits")) {
       Section l = s.child("limits");
@@ -685,7 +695,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
         if (a.initial_estimate(1) < a.min_gain_estimate_m_per_V_s2) {
           f.fail("initial_estimate", "b-hat(0) is below min_gain_estimate");
         }
-        ctl.publish_estimates_every = static_cast<int>(f.integer("publish_every", ctl.publish_estimates_every));
+        ctl.publish_estimates_every = f.whole("publish_every", ctl.publish_estimates_every);
         if (ctl.publish_estimates_every < 1) f.fail("publish_every", "must be >= 1");
       }
       f.done();
@@ -756,8 +766,8 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   if (top.has_child("tuning") || c.task == Task::kTunePid) {
     Section s = top.child("tuning");
     auto& t = c.tuning;
-    t.ilc_trials = static_cast<int>(s.integer("ilc_trials"));
-    if (t.ilc_trials < 1 || t.ilc_trials + TuningConfig::kValidationTrials != c.trials) {
+    t.ilc_trials = s.whole("ilc_trials");
+    if (t.ilc_trials < 1 || t.ilc_trials != c.trials - TuningConfig::kValidationTrials) {  // no overflow
       s.fail("ilc_trials", "experiment.trials must be ilc_trials + 3 (the tuned PID alone, then PID1 and the tuned "
                            "PID on the step sequence)");
     }
@@ -783,9 +793,9 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     if (!(id.spacing_m > 0)) s.fail("spacing_m", "must be positive");
     id.settle_s = s.non_negative("settle_s", id.settle_s);
     if (id.settle_s >= c.period_s()) s.fail("settle_s", "leaves nothing of the trial to analyse");
-    id.peaks = static_cast<int>(s.integer("peaks", id.peaks));
+    id.peaks = s.whole("peaks", id.peaks);
     if (id.peaks < 1 || id.peaks > 20) s.fail("peaks", "must be between 1 and 20");
-    id.zero_pad_factor = static_cast<int>(s.integer("zero_pad_factor", id.zero_pad_factor));
+    id.zero_pad_factor = s.whole("zero_pad_factor", id.zero_pad_factor);
     if (id.zero_pad_factor < 1 || id.zero_pad_factor > 64) s.fail("zero_pad_factor", "must be between 1 and 64");
     if (c.task == Task::kIdentifyRipple && c.trajectory.type != TrajectoryType::kConstantVelocity) {
       s.fail_missing("spacing_m", "identify_ripple needs a constant_velocity trajectory (section 2.3)");
@@ -813,7 +823,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
                                           : LearningLaw::kPredictiveIlc;
     if (l.has_ilc()) {
       l.gain = s.number("gain");
-      l.shift_steps = static_cast<int>(s.integer("shift_steps", 1));
+      l.shift_steps = s.whole("shift_steps", 1);
       if (l.shift_steps < 0) s.fail("shift_steps", "must be >= 0");
       const std::string dflt_target = "reference";
       l.target = s.choice("target", {"reference", "feedforward"}, &dflt_target) == "reference"
@@ -828,7 +838,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       if (c.plant.type != PlantType::kLti) s.fail("law", "predictive ILC needs an LTI plant (plant.type: lti)");
       Section r = s.child("predictive");
       auto& pr = l.predictive;
-      pr.horizon = static_cast<int>(r.integer("horizon"));
+      pr.horizon = r.whole("horizon");
       if (pr.horizon < 1) r.fail("horizon", "must be >= 1");
       pr.gamma = r.positive("gamma");
       const std::string dflt_solver = "dense";
@@ -863,7 +873,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     }
     if (l.has_rbf()) {
       Section r = s.child("rbf");
-      l.rbf.centres = static_cast<int>(r.integer("centres"));
+      l.rbf.centres = r.whole("centres");
       if (l.rbf.centres < 2 || l.rbf.centres > 100000) r.fail("centres", "must be between 2 and 100000");
       l.rbf.spread_s = r.positive("spread_s");
       l.rbf.gain = r.number("gain");
@@ -879,7 +889,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   if (top.has_child("dds")) {
     Section s = top.child("dds");
-    c.dds.domain_id = static_cast<int>(s.integer("domain_id", 0));
+    c.dds.domain_id = s.whole("domain_id", 0);
     if (c.dds.domain_id < 0 || c.dds.domain_id > 232) s.fail("domain_id", "must be between 0 and 232");
     const std::string dflt_transport = "shm_udp";
     c.dds.transport = s.choice("transport", {"shm_udp", "udp"}, &dflt_transport) == "udp"
@@ -891,7 +901,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     if (!(c.dds.trial_timeout_s > 0)) s.fail("trial_timeout_s", "must be positive");
     c.dds.controller_resume_s = s.non_negative("controller_resume_s", 0.0);
     c.dds.profiles_file = s.text("profiles_file", "");
-    c.dds.participant_id = static_cast<int>(s.integer("participant_id", -1));
+    c.dds.participant_id = s.whole("participant_id", -1);
     if (c.dds.participant_id < -1 || c.dds.participant_id > 119) s.fail("participant_id", "must be -1 (automatic) or 0-119");
     if (s.has("interfaces")) {
       c.dds.interfaces = s.text_list("interfaces");
@@ -916,9 +926,9 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
       Section d = s.child("server");
       c.dds.server_address = d.text("address");
       if (!is_ipv4(c.dds.server_address)) d.fail("address", "'" + c.dds.server_address + "' is not an IPv4 address");
-      c.dds.server_port = static_cast<int>(d.integer("port", 11811));
+      c.dds.server_port = d.whole("port", 11811);
       if (c.dds.server_port < 1 || c.dds.server_port > 65535) d.fail("port", "must be between 1 and 65535");
-      c.dds.server_id = static_cast<int>(d.integer("id", 0));
+      c.dds.server_id = d.whole("id", 0);
       if (c.dds.server_id < 0 || c.dds.server_id > 255) d.fail("id", "must be between 0 and 255");
       d.done();
     } else {
@@ -945,7 +955,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
   if (top.has_child("realtime")) {
     Section s = top.child("realtime");
-    c.realtime.fifo_priority = static_cast<int>(s.integer("fifo_priority", c.realtime.fifo_priority));
+    c.realtime.fifo_priority = s.whole("fifo_priority", c.realtime.fifo_priority);
     if (c.realtime.fifo_priority < 1 || c.realtime.fifo_priority > 98) s.fail("fifo_priority", "must be between 1 and 98");
     c.realtime.keep_cpus_awake = s.boolean("keep_cpus_awake", c.realtime.keep_cpus_awake);
     s.done();

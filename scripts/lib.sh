@@ -1,9 +1,11 @@
-# Shared set-up for scripts/run and scripts/test: install missing Debian packages,
-# configure and build (Release, into build/). Sourced, not executed.
+# Shared set-up for scripts/run, scripts/test and scripts/sanitize: install missing
+# Debian packages, configure and build (Release, into build/; the sanitizer build into
+# build-asan/). Sourced, not executed.
 set -euo pipefail
 
 ITERUM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${ITERUM_BUILD_DIR:-$ITERUM_ROOT/build}"
+ASAN_BUILD_DIR="${ITERUM_ASAN_BUILD_DIR:-$ITERUM_ROOT/build-asan}"
 
 # One line per package, with why it is needed.
 ITERUM_PACKAGES=(
@@ -60,11 +62,21 @@ ITERUM_BENCH_PACKAGES=(
 
 iterum_install_bench_deps() { iterum_install_packages " for benchmarks" "${ITERUM_BENCH_PACKAGES[@]}"; }
 
+# Parallel jobs of builds and tests: every core, or ITERUM_JOBS (e.g. 1 on a shared machine).
+iterum_jobs() { echo "${ITERUM_JOBS:-$(nproc 2>/dev/null || echo 2)}"; }
+
 iterum_build() {
-  local jobs
-  jobs="$(nproc 2>/dev/null || echo 2)"
   if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
     cmake -S "$ITERUM_ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
   fi
-  cmake --build "$BUILD_DIR" -j "$jobs"
+  cmake --build "$BUILD_DIR" -j "$(iterum_jobs)"
+}
+
+# AddressSanitizer (with LeakSanitizer) and UBSan (CMake option ITERUM_SANITIZE), with
+# debug info for the reports; only the executables scripts/sanitize runs.
+iterum_build_sanitized() {
+  if ! grep -qs '^ITERUM_SANITIZE:BOOL=ON$' "$ASAN_BUILD_DIR/CMakeCache.txt"; then
+    cmake -S "$ITERUM_ROOT" -B "$ASAN_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DITERUM_SANITIZE=ON
+  fi
+  cmake --build "$ASAN_BUILD_DIR" -j "$(iterum_jobs)" --target unit_tests fuzz_tests
 }

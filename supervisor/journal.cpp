@@ -42,16 +42,17 @@ class Reader {
     if (n < 0 || n > (1LL << 32)) throw JournalError("trial record: bad length");
     need(static_cast<std::size_t>(n) * sizeof(double));
     Eigen::VectorXd v(n);
-    std::memcpy(v.data(), b_.data() + pos_, static_cast<std::size_t>(n) * sizeof(double));
+    // An empty vector's data() is null, and memcpy's pointers must not be, even for 0 bytes.
+    if (n > 0) std::memcpy(v.data(), b_.data() + pos_, static_cast<std::size_t>(n) * sizeof(double));
     pos_ += static_cast<std::size_t>(n) * sizeof(double);
     return v;
   }
   bool at_end() const { return pos_ == b_.size(); }
-
- private:
   void need(std::size_t k) const {
     if (pos_ + k > b_.size()) throw JournalError("trial record: truncated");
   }
+
+ private:
   const std::string& b_;
   std::size_t pos_ = 0;
 };
@@ -100,7 +101,8 @@ roles::TrialData deserialize(const std::string& bytes) {
   }
   const auto rows = r.get<std::int64_t>();
   const auto cols = r.get<std::int64_t>();
-  if (rows < 0 || cols < 0 || cols > 64) throw JournalError("trial record: bad estimates shape");
+  if (rows < 0 || cols < 0 || cols > 64 || rows > (1LL << 32)) throw JournalError("trial record: bad estimates shape");
+  r.need(static_cast<std::size_t>(rows * cols) * sizeof(double));  // before allocating what a bad length asks
   d.estimates.resize(rows, cols);
   for (Eigen::Index j = 0; j < d.estimates.size(); ++j) d.estimates.data()[j] = r.get<double>();
   if (!r.at_end()) throw JournalError("trial record: trailing bytes");

@@ -36,7 +36,7 @@ add_executable(unit_tests
   journal_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 
 # Integration tests start real processes (build/bin/iterum) with a per-test DDS
 # domain id, so ctest -j never mixes two tests' traffic.
@@ -78,7 +78,21 @@ set_tests_properties(multihost_link_cut multihost_realtime_lossy_learner PROPERT
 # Fuzzing (rapidcheck): the config loader and the sample checks, a bounded number of
 # cases here; RC_PARAMS="max_success=100000" build/bin/fuzz_tests for a long campaign.
 find_package(rapidcheck REQUIRED)
-add_executable(fuzz_tests fuzz_test.cpp)
-target_link_libraries(fuzz_tests PRIVATE iterum_components rapidcheck rapidcheck_gtest GTest::gtest_main)
-target_compile_definitions(fuzz_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(fuzz_tests DISCOVERY_TIMEOUT 30 PROPERTIES ENVIRONMENT "RC_PARAMS=max_success=300")
+add_library(fuzz_properties OBJECT fuzz_test.cpp)
+target_link_libraries(fuzz_properties PUBLIC iterum_components rapidcheck rapidcheck_gtest GTest::gtest_main)
+target_compile_definitions(fuzz_properties PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(fuzz_tests)
+target_link_libraries(fuzz_tests PRIVATE fuzz_properties)
+gtest_discover_tests(fuzz_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS fuzz ENVIRONMENT "RC_PARAMS=max_success=300")
+# No leak in the fuzzed code (issue 6): the same objects linked with LeakSanitizer's
+# runtime, which replaces malloc without instrumenting anything (one more link, no
+# compile), all properties in one process, 300 cases each; a leak fails the test
+# (LSan's exit code 23). The sanitizer build (ITERUM_SANITIZE) checks leaks in every test.
+if(NOT ITERUM_SANITIZE)
+  add_executable(fuzz_tests_lsan)
+  target_link_libraries(fuzz_tests_lsan PRIVATE fuzz_properties)
+  target_link_options(fuzz_tests_lsan PRIVATE -fsanitize=leak)
+  add_test(NAME fuzz_no_leaks COMMAND fuzz_tests_lsan)
+  set_tests_properties(fuzz_no_leaks PROPERTIES LABELS fuzz
+    ENVIRONMENT "RC_PARAMS=max_success=300;LSAN_OPTIONS=exitcode=23")
+endif()

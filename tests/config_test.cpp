@@ -69,6 +69,28 @@ TEST(Config, ImpossibleValues) {
             std::string::npos);
 }
 
+TEST(Config, WholeNumbersBeyondIntAreRejectedNotWrapped) {
+  // 4294967298 = 2^32 + 2 once wrapped to an int as 2 trials.
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "experiment.trials: must be between 1 and 100000",
+                      error_of("trials: 20", "trials: 4294967298"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "experiment.trials: must be between 1 and 100000",
+                      error_of("trials: 20", "trials: -4294967295"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "dds.domain_id: must be between 0 and 232",
+                      error_of("domain_id: 0", "domain_id: 4294967296"));
+  // ilc_trials + 3 == trials overflowed an int at int's maximum: undefined behaviour, which
+  // only the sanitizer build (scripts/sanitize) sees.
+  std::filesystem::create_directories(scratch_dir("cfg"));
+  std::string text = read_text(source_dir() + "/configs/ch4_pid_tune_lpm.yaml");
+  text = std::regex_replace(text, std::regex("ilc_trials: 20"), "ilc_trials: 2147483647");
+  const std::string path = write_text(scratch_dir("cfg") + "/ilc.yaml", text);
+  try {
+    load_config(path);
+    ADD_FAILURE() << "ilc_trials: 2147483647 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_PRED_FORMAT2(testing::IsSubstring, "tuning.ilc_trials: experiment.trials must be ilc_trials + 3", e.what());
+  }
+}
+
 TEST(Config, YamlSyntaxErrorNamesTheLine) {
   const std::string msg = error_of("learning:", "learning: [");
   EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;

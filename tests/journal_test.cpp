@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -38,6 +39,13 @@ TEST(Journal, RecordsRoundTripBitForBit) {
   std::string bytes = supervisor::serialize(d);
   EXPECT_THROW(supervisor::deserialize(bytes.substr(0, bytes.size() - 1)), supervisor::JournalError);
   EXPECT_THROW(supervisor::deserialize("garbage"), supervisor::JournalError);
+  // A corrupt estimates shape is a bad record, not an attempt to allocate terabytes.
+  const std::size_t rows_at = bytes.size() - static_cast<std::size_t>(d.estimates.size()) * sizeof(double) - 16;
+  for (const std::int64_t rows : {std::int64_t{1} << 31, std::int64_t{1} << 40, std::int64_t{102}}) {
+    std::string bad = bytes;
+    std::memcpy(bad.data() + rows_at, &rows, sizeof rows);
+    EXPECT_THROW(supervisor::deserialize(bad), supervisor::JournalError) << rows;
+  }
 }
 
 TEST(Journal, ResumesTheEventsOfTheSameExperimentOnly) {
