@@ -177,7 +177,7 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
 // (and not done) is presumed dead.
 class PeerWatch {
  public:
-  // A controller may be replaced within controller_resume_s: silent that much longer.
+  // A controller may be replaced within controller_resume_s: servo peers may be silent that much longer.
   PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s, double controller_resume_s)
       : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)),
         run_(run),
@@ -203,7 +203,10 @@ class PeerWatch {
     double longest = 0.0;
     for (const auto& [role, p] : peers_) {
       const double quiet = seconds_since(p.seen);
-      const double allowed = silence_s_ + (role == "controller" ? controller_resume_s_ : 0.0);
+      // During a takeover the plant's status can be late too: its writes to the dead
+      // controller's shared-memory ports stall until that lease runs out (seen: > 2 s). A
+      // dead plant is still named at once: the controller's NODE_FAILED says so.
+      const double allowed = silence_s_ + controller_resume_s_;
       if (p.state != msg::NODE_DONE && quiet > allowed && quiet > longest) {
         longest = quiet;
         worst = &role;
