@@ -651,11 +651,14 @@ int run_controller_node(const NodeOptions& opt) {
     wait_for(sup_r, sup, [&](const msg::NodeStatus& s) { return is_running(s, "supervisor", run); },
              cfg.dds.trial_timeout_s, stop, "the supervisor's status", other_status);
     int last_recorded = static_cast<int>(sup.trial());
-    do {  // the newest: the durable history holds a few, arriving one after the other
+    // The newest: the durable history holds a few, arriving one after the other. Bounded:
+    // the reader also hears every other node's status, so it may never fall quiet.
+    const auto settled = Clock::now() + std::chrono::milliseconds(200);
+    do {
       while (sup_r.take(sup)) {
         if (is_running(sup, "supervisor", run)) last_recorded = std::max(last_recorded, static_cast<int>(sup.trial()));
       }
-    } while (sup_r.wait(0.1));
+    } while (Clock::now() < settled && sup_r.wait(0.05));
     const int first_trial = last_recorded + 1;
     std::optional<supervisor::ControllerJournal> journal;
     if (!opt.out_dir.empty()) journal.emplace(opt.out_dir + "/state/controller", run);
