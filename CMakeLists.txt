@@ -62,16 +62,18 @@ add_library(iterum_idl ${IDL_OUT}/iterum.cxx ${IDL_OUT}/iterumPubSubTypes.cxx)
 target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
-# --- configuration and roles (no DDS) -------------------------------------------------
+# --- configuration, roles and real-time setup (no DDS) -------------------------------------------------
 add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp supervisor/progress.cpp supervisor/journal.cpp
                         supervisor/report.cpp
-                        supervisor/inprocess.cpp)
-target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
+                        supervisor/inprocess.cpp
+                        components/realtime.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
 add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
-                              components/realtime.cpp components/security.cpp components/monitor.cpp
+                              components/security.cpp components/monitor.cpp
                               components/sample_checks.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})

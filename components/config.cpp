@@ -1,5 +1,6 @@
 #include "components/config.hpp"
 
+#include <sched.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -958,6 +959,10 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     c.realtime.fifo_priority = s.whole("fifo_priority", c.realtime.fifo_priority);
     if (c.realtime.fifo_priority < 1 || c.realtime.fifo_priority > 98) s.fail("fifo_priority", "must be between 1 and 98");
     c.realtime.keep_cpus_awake = s.boolean("keep_cpus_awake", c.realtime.keep_cpus_awake);
+    c.realtime.servo_cpu = s.whole("servo_cpu", c.realtime.servo_cpu);
+    if (c.realtime.servo_cpu < -1 || c.realtime.servo_cpu >= CPU_SETSIZE) {
+      s.fail("servo_cpu", "must be -1 (any CPU) or a CPU number, 0 to " + std::to_string(CPU_SETSIZE - 1));
+    }
     s.done();
   }
   parse_thesis(top, path, c.thesis);

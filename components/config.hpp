@@ -203,6 +203,9 @@ struct RealtimeConfig {
   // SCHED_IDLE poller per CPU): a halted CPU, above all a virtual one, can wake a
   // millisecond late (BENCHMARKS.md section 7).
   bool keep_cpus_awake = true;
+  // The one CPU the servo path (the plant's clock thread, both nodes' DDS threads) runs on;
+  // -1: any. One CPU means no wake-up has to cross to another (BENCHMARKS.md section 7).
+  int servo_cpu = -1;
 };
 
 struct DdsConfig {

@@ -1,10 +1,13 @@
 // Latency statistics of a servo loop without allocating in it: a fixed 1 µs histogram
-// for the whole run and a bounded sample buffer for the current report period.
+// for the whole run and a bounded sample buffer for the current report period. record()
+// (the servo thread) and take_period() (one reporting thread) may run on different threads:
+// they share a lock held for O(1), a buffer swap.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 namespace iterum::components {
@@ -29,27 +32,33 @@ class LoopStats {
     ++hist_[bin];
     ++count_;
     max_ = std::max(max_, us);
+    std::lock_guard<std::mutex> lock(period_m_);
     period_max_ = std::max(period_max_, us);
     if (period_.size() < period_.capacity()) period_.push_back(us);  // never reallocates
   }
 
-  // Percentiles of the samples since the last call; starts a new period.
+  // Percentiles of the samples since the last call; starts a new period. The sorting is
+  // done outside the lock, on the swapped-out buffer.
   LatencySummary take_period() {
     LatencySummary s;
-    s.count = period_.size();
-    s.max_us = period_max_;
-    if (!period_.empty()) {
-      scratch_.assign(period_.begin(), period_.end());
+    {
+      std::lock_guard<std::mutex> lock(period_m_);
+      scratch_.clear();
+      std::swap(period_, scratch_);  // both keep their capacity
+      s.max_us = period_max_;
+      period_max_ = 0.0;
+    }
+    s.count = scratch_.size();
+    if (!scratch_.empty()) {
       s.p50_us = nth(0.5);
       s.p99_us = nth(0.99);
       s.p999_us = nth(0.999);
     }
-    period_.clear();
-    period_max_ = 0.0;
     return s;
   }
 
-  // Percentiles of the whole run (1 µs resolution: the upper edge of the bin).
+  // Percentiles of the whole run (1 µs resolution: the upper edge of the bin); call when
+  // record() no longer runs.
   LatencySummary run() const {
     LatencySummary s;
     s.count = count_;
@@ -78,6 +87,7 @@ class LoopStats {
   }
 
   std::vector<std::uint64_t> hist_;
+  std::mutex period_m_;  // guards period_ and period_max_
   std::vector<double> period_, scratch_;
   std::uint64_t count_ = 0;
   double max_ = 0.0, period_max_ = 0.0;

@@ -13,6 +13,7 @@
 #include <functional>
 #include <condition_variable>
 #include <deque>
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -73,8 +74,18 @@ class StatusPublisher {
     s_.e_max(std::nan(""));
     s_.e_rms(std::nan(""));
   }
-  msg::NodeStatus& status() { return s_; }
+  // Sets fields of the next status (e.g. [](msg::NodeStatus& s) { s.dropped(n); }).
+  template <class F>
+  void update(F&& f) {
+    std::lock_guard<std::mutex> lock(m_);
+    f(s_);
+  }
+  int trial() {
+    std::lock_guard<std::mutex> lock(m_);
+    return static_cast<int>(s_.trial());
+  }
   void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text) {
+    std::lock_guard<std::mutex> lock(m_);
     s_.run_id(run);
     s_.state(state);
     s_.trial(static_cast<uint32_t>(trial));
@@ -83,6 +94,7 @@ class StatusPublisher {
   }
   void tick(int trial, int step, std::uint64_t dropped) {
     const auto now = Clock::now();
+    std::lock_guard<std::mutex> lock(m_);
     if (now < next_) return;
     s_.trial(static_cast<uint32_t>(trial));
     s_.step(static_cast<uint32_t>(step));
@@ -103,6 +115,7 @@ class StatusPublisher {
     w_.write(s_);
     next_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod));
   }
+  std::mutex m_;  // a real-time plant beats from a thread of its own (run_plant_node)
   dds::Writer<msg::NodeStatus> w_;
   msg::NodeStatus s_;
   components::LoopStats* loop_ = nullptr;
@@ -117,7 +130,7 @@ class FailureStatus {
   ~FailureStatus() {
     if (std::uncaught_exceptions() <= exceptions_ || last_failure().empty()) return;
     try {
-      s_.publish(run_, msg::NODE_FAILED, static_cast<int>(s_.status().trial()), last_failure());
+      s_.publish(run_, msg::NODE_FAILED, s_.trial(), last_failure());
       s_.flush();
     } catch (...) {
     }
@@ -127,6 +140,37 @@ class FailureStatus {
   StatusPublisher& s_;
   const std::uint64_t& run_;
   int exceptions_;
+};
+
+// Calls f every period_s on a thread of its own, until destroyed (which waits for a call
+// in progress).
+class Every {
+ public:
+  Every(double period_s, std::function<void()> f) : thread_([this, period_s, f = std::move(f)] {
+      std::unique_lock<std::mutex> lock(m_);
+      const auto period = std::chrono::duration<double>(period_s);
+      while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
+        lock.unlock();
+        f();
+        lock.lock();
+      }
+    }) {}
+  ~Every() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_one();
+    thread_.join();
+  }
+  Every(const Every&) = delete;
+  Every& operator=(const Every&) = delete;
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts once the members above exist
 };
 
 // What a node makes of a sample: use it, skip it (expected, e.g. durable history it has
@@ -351,7 +395,7 @@ int run_plant_node(const NodeOptions& opt) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
-      std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority).c_str());
+      std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
     }
     dds::Participant part(cfg.dds, "plant");
     StatusPublisher status(part, "plant", cfg);
@@ -390,8 +434,7 @@ int run_plant_node(const NodeOptions& opt) {
     msg::Measurement m;
     msg::Actuation a;
     m.run_id(run);
-    timespec tick{};
-    clock_gettime(CLOCK_MONOTONIC, &tick);
+    timespec tick{};  // real time: the clock starts once everything is set up, below
     double u = 0.0;
     long total_held = 0, consecutive_late = 0;
     // Misses after the plant's own thread started the step more than half a period late:
@@ -408,6 +451,25 @@ int run_plant_node(const NodeOptions& opt) {
       status.tick(trial_now, step_now, dropped);
       return std::string();
     };
+    // Real time: the heartbeat goes out from a thread of its own, below the servo path (a
+    // status write from the servo thread made one step in 1250 late: BENCHMARKS.md section
+    // 7); the servo thread only stores where it stands.
+    struct Standing {
+      std::atomic<int> trial{0}, step{0};
+      std::atomic<std::uint64_t> dropped{0};
+      std::atomic<long> held{0};
+    } standing;
+    std::optional<Every> heartbeat;
+    if (realtime) {
+      heartbeat.emplace(StatusPublisher::kStatusPeriod / 5, [&, first = true]() mutable {
+        if (first) realtime::leave_servo_path(cfg.realtime.fifo_priority);
+        first = false;
+        const long held = standing.held.load(std::memory_order_relaxed);
+        status.update([&](msg::NodeStatus& st) { st.held_actuations(static_cast<unsigned long long>(held)); });
+        status.tick(standing.trial.load(std::memory_order_relaxed), standing.step.load(std::memory_order_relaxed),
+                    standing.dropped.load(std::memory_order_relaxed));
+      });
+    }
 
     // Real time: the actuation is latched on arrival, in the reader's callback on Fast DDS'
     // receive thread, as a drive latches its DAC; the loop thread only wakes on its clock
@@ -453,6 +515,7 @@ int run_plant_node(const NodeOptions& opt) {
     // The plant as it was before each of the last two trials began: a controller that
     // resumes redoes a trial from there (the supervisor may not have its last record yet).
     std::deque<std::pair<int, roles::PlantRole>> before_trial;
+    clock_gettime(CLOCK_MONOTONIC, &tick);
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       while (!before_trial.empty() && before_trial.back().first >= trial) before_trial.pop_back();
       before_trial.emplace_back(trial, plant);
@@ -468,8 +531,10 @@ int run_plant_node(const NodeOptions& opt) {
         m.held_actuations(static_cast<uint32_t>(held));
         m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
         m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
-        status.tick(trial, k, dropped);
         if (realtime) {
+          standing.trial.store(trial, std::memory_order_relaxed);
+          standing.step.store(k, std::memory_order_relaxed);
+          standing.dropped.store(dropped, std::memory_order_relaxed);
           add_ns(tick, period_ns);  // deadline of this step = next tick
           // The deadline on the system clock too: DDS stamps receptions with it, so an
           // actuation that arrived in time counts as in time even when its callback or this
@@ -496,6 +561,7 @@ int run_plant_node(const NodeOptions& opt) {
                  std::isfinite(s.control_V());
         };
         if (!realtime) {
+          status.tick(trial, k, dropped);
           try {
             step_now = k;
             wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
@@ -532,7 +598,7 @@ int run_plant_node(const NodeOptions& opt) {
             ++held;  // hold the last input, as a drive's DAC would
             ++total_held;
             if (step_budget_s < 0.5 * cfg.sample_time_s) ++held_after_late_start;
-            status.status().held_actuations(static_cast<unsigned long long>(total_held));
+            standing.held.store(total_held, std::memory_order_relaxed);
             if (++consecutive_late > max_consecutive_late) {
               throw ControllerLost{"no actuation for " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
             }
@@ -596,7 +662,11 @@ int run_plant_node(const NodeOptions& opt) {
     std::snprintf(line, sizeof line, "loop (measurement -> actuation): p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f ms over %llu steps",
                   l.p50_us, l.p99_us, l.p999_us, l.max_us / 1e3, static_cast<unsigned long long>(l.count));
     std::fprintf(stderr, "iterum plant: %s\n", line);
-    status.status().dropped(dropped);
+    heartbeat.reset();
+    status.update([&](msg::NodeStatus& st) {
+      st.dropped(dropped);
+      st.held_actuations(static_cast<unsigned long long>(total_held));
+    });
     status.publish(run, msg::NODE_DONE, cfg.trials, line);
     meas_w.wait_acked(2.0);
     status.flush();
@@ -611,7 +681,7 @@ int run_controller_node(const NodeOptions& opt) {
     const auto& cfg = *opt.config;
     const auto& stop = *opt.stop;
     if (cfg.timing == config::TimingMode::kRealtime) {
-      std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority).c_str());
+      std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
     }
     dds::Participant part(cfg.dds, "controller");
     StatusPublisher status(part, "controller", cfg);
@@ -782,19 +852,36 @@ int run_controller_node(const NodeOptions& opt) {
     // The status' trial tells the plant where to start.
     status.publish(run, msg::NODE_RUNNING, first_trial, first_trial > 1 ? "resumed" : "");
 
-    for (int trial = first_trial; trial <= cfg.trials; ++trial) {
+    // Arms the servo for a trial: what arrived before it was armed is answered first.
+    Clock::time_point t0{};
+    auto arm = [&](int trial) {
       ctl.begin_trial(trial, update);
       trial_now = trial;
-      const auto t0 = Clock::now();
+      t0 = Clock::now();
+      std::lock_guard<std::mutex> lock(servo.m);
+      servo.trial = trial;
+      servo.next_step = 0;
+      servo.done = false;
+      for (const auto& e : servo.early) {
+        if (servo.trial != 0) answer(e);
+      }
+      servo.early.clear();
+    };
+    // Real time: the next trial is armed as soon as one ends, and this thread journals and
+    // publishes the finished one (`finished`, a copy) while the callback answers the next,
+    // below the callback's priority: the boundary costs the servo no step.
+    roles::TrialData finished = ctl.record();  // sized once, here
+    roles::LearningUpdate applied;             // the update the finished trial ran with, once replaced
+    if (realtime) {
+      std::fprintf(stderr, "iterum controller: records and journal off the servo path: %s\n",
+                   realtime::leave_servo_path(cfg.realtime.fifo_priority).c_str());
+    }
+    bool armed = false;
+    for (int trial = first_trial; trial <= cfg.trials; ++trial) {
+      if (!armed) arm(trial);
+      armed = false;
       {
         std::unique_lock<std::mutex> lock(servo.m);
-        servo.trial = trial;
-        servo.next_step = 0;
-        servo.done = false;
-        for (const auto& e : servo.early) {  // what arrived before the trial was armed
-          if (servo.trial != 0) answer(e);
-        }
-        servo.early.clear();
         // Wait for the trial's last step; a plant that sends nothing for stall_timeout_s is
         // presumed dead. The status goes out meanwhile (outside the lock).
         int last_step = -1;
@@ -830,39 +917,48 @@ int run_controller_node(const NodeOptions& opt) {
       }
       const uint32_t held = servo.held;
       const roles::LimitCounts limits = servo.limits;
-      // Journaled before the record goes out: whatever the supervisor holds, a restarted
-      // controller can replay.
-      if (journal) {
-        try {
-          journal->completed(trial, update, ctl.record().position_m);
-        } catch (const std::exception& e) {
-          throw NodeFailure(std::string("cannot journal trial ") + std::to_string(trial) + ": " + e.what());
-        }
-      }
-      auto& d = ctl.record();
-      d.wall_time_s = seconds_since(t0);
-      d.held_actuations = static_cast<int>(held);
-      d.limits = limits;
-      to_message(d, run, rec);
-      if (!rec_w.write_within(rec, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the trial record");
-      if (trial == cfg.trials) break;
+      const double wall_time_s = seconds_since(t0);
       const auto next = static_cast<uint32_t>(trial + 1);
-      if (!realtime) {
-        // Lockstep barrier: trial i+1 starts with the update learned from trial i.
-        wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
-                 cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(next), dropped, alive);
-        update = to_update(um);
-      } else {
-        // Real time: never wait; the newest update that has arrived wins.
+      const bool ahead = realtime && trial < cfg.trials;
+      bool newer = false;  // real time: an update newer than the finished trial's arrived
+      if (ahead) {
+        ctl.take_record(finished);
+        // Never wait; the newest update that has arrived wins. Newest by the trial it is
+        // for: the guard's fallback (an older update re-issued for a later trial) replaces
+        // the update it condemned.
         while (upd_r.take(um)) {
-          // Newest by the trial it is for: the guard's fallback (an older update re-issued
-          // for a later trial) replaces the update it condemned.
           if (update_ok(um, 1) && static_cast<int>(um.apply_to_trial()) > update.apply_to_trial) {
+            if (!newer) std::swap(applied, update);  // `applied`: the finished trial's
+            newer = true;
             update = to_update(um);
           } else if (!update_ok(um, 1)) {
             ++dropped;
           }
         }
+        arm(trial + 1);
+        armed = true;
+      }
+      auto& d = ahead ? finished : ctl.record();
+      // Journaled before the record goes out: whatever the supervisor holds, a restarted
+      // controller can replay.
+      if (journal) {
+        try {
+          journal->completed(trial, newer ? applied : update, d.position_m);
+        } catch (const std::exception& e) {
+          throw NodeFailure(std::string("cannot journal trial ") + std::to_string(trial) + ": " + e.what());
+        }
+      }
+      d.wall_time_s = wall_time_s;
+      d.held_actuations = static_cast<int>(held);
+      d.limits = limits;
+      to_message(d, run, rec);
+      if (!rec_w.write_within(rec, cfg.dds.trial_timeout_s)) throw NodeFailure("cannot publish the trial record");
+      if (trial == cfg.trials) break;
+      if (!realtime) {
+        // Lockstep barrier: trial i+1 starts with the update learned from trial i.
+        wait_for(upd_r, um, [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
+                 cfg.dds.trial_timeout_s, stop, "learning update for trial " + std::to_string(next), dropped, alive);
+        update = to_update(um);
       }
     }
     rec_w.wait_acked(cfg.dds.trial_timeout_s);
@@ -871,7 +967,7 @@ int run_controller_node(const NodeOptions& opt) {
       std::lock_guard<std::mutex> lock(servo.m);
       dropped += servo.dropped;
     }
-    status.status().dropped(dropped);
+    status.update([&](msg::NodeStatus& st) { st.dropped(dropped); });
     status.publish(run, msg::NODE_DONE, cfg.trials, "");
     status.flush();
   });
@@ -1008,9 +1104,11 @@ int run_supervisor_node(const NodeOptions& opt) {
         last_recorded = d.trial;
         newest = d;
         have_newest = true;
-        status.status().e_max(fig.metrics.e_max);
-        status.status().e_rms(fig.metrics.e_rms);
-        status.status().dropped(dropped);
+        status.update([&](msg::NodeStatus& st) {
+          st.e_max(fig.metrics.e_max);
+          st.e_rms(fig.metrics.e_rms);
+          st.dropped(dropped);
+        });
         status.publish(run, msg::NODE_RUNNING, last_recorded, "");
       } while (realtime && rec_r.take(rec));
       if (have_newest && last_recorded < cfg.trials) learn_and_publish(newest);

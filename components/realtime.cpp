@@ -9,10 +9,32 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <mutex>
 
 namespace iterum::realtime {
 
-std::string prepare_process(int fifo_priority) {
+namespace {
+std::once_flag cpus_saved;
+cpu_set_t cpus_at_start;
+void save_process_cpus() {
+  std::call_once(cpus_saved, [] {
+    CPU_ZERO(&cpus_at_start);
+    if (::sched_getaffinity(0, sizeof cpus_at_start, &cpus_at_start) != 0) {
+      for (int cpu = 0, n = static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)); cpu < n && cpu < CPU_SETSIZE; ++cpu) {
+        CPU_SET(cpu, &cpus_at_start);
+      }
+    }
+  });
+}
+}  // namespace
+
+cpu_set_t process_cpus() {
+  save_process_cpus();
+  return cpus_at_start;
+}
+
+std::string prepare_process(int fifo_priority, int servo_cpu) {
+  save_process_cpus();
   std::string out;
   if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     out = "memory locked";
@@ -25,6 +47,35 @@ std::string prepare_process(int fifo_priority) {
     out += ", SCHED_FIFO priority " + std::to_string(fifo_priority);
   } else {
     out += std::string(", warning: SCHED_FIFO not permitted (") + std::strerror(errno) + "), running SCHED_OTHER";
+  }
+  if (servo_cpu >= 0) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    if (servo_cpu < CPU_SETSIZE) CPU_SET(servo_cpu, &one);
+    if (servo_cpu < CPU_SETSIZE && CPU_ISSET(servo_cpu, &cpus_at_start) && ::sched_setaffinity(0, sizeof one, &one) == 0) {
+      out += ", servo path on CPU " + std::to_string(servo_cpu);
+    } else {
+      out += ", warning: cannot run on CPU " + std::to_string(servo_cpu) + " (not one of this process'), not pinned";
+    }
+  }
+  return out;
+}
+
+std::string leave_servo_path(int fifo_priority) {
+  save_process_cpus();
+  std::string out;
+  sched_param sp{};
+  sp.sched_priority = fifo_priority - 1;
+  const int policy = sp.sched_priority >= 1 ? SCHED_FIFO : SCHED_OTHER;
+  if (policy == SCHED_OTHER) sp.sched_priority = 0;
+  const int err = ::pthread_setschedparam(::pthread_self(), policy, &sp);
+  if (err == 0) {
+    out = policy == SCHED_FIFO ? "SCHED_FIFO priority " + std::to_string(sp.sched_priority) : std::string("SCHED_OTHER");
+  } else {
+    out = std::string("warning: priority unchanged (") + std::strerror(err) + ")";
+  }
+  if (::pthread_setaffinity_np(::pthread_self(), sizeof cpus_at_start, &cpus_at_start) == 0) {
+    out += ", on CPUs " + std::to_string(CPU_COUNT(&cpus_at_start)) + " of the process";
   }
   return out;
 }
@@ -50,9 +101,7 @@ CpuWakeGuard::CpuWakeGuard() {
   }
   what_ = latency_fd_ >= 0 ? "cpu_dma_latency 0" : std::string("cpu_dma_latency not set (") + std::strerror(errno) + ")";
 
-  cpu_set_t allowed;
-  CPU_ZERO(&allowed);
-  if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  const cpu_set_t allowed = process_cpus();
   int started = 0;
   std::string failed;
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {

@@ -3,6 +3,8 @@
 // the CPUs from idling while the loop runs, so a wake-up is not delayed by the CPU's own.
 #pragma once
 
+#include <sched.h>
+
 #include <atomic>
 #include <string>
 #include <thread>
@@ -10,13 +12,23 @@
 
 namespace iterum::realtime {
 
-// Call before creating the DDS participant: its threads inherit the policy. Returns a
-// one-line description of what was (or could not be) done, for the node's log.
-std::string prepare_process(int fifo_priority);
+// Call before creating the DDS participant: its threads inherit the policy and, with
+// servo_cpu >= 0, the CPU (the servo path then stays on one CPU: no cross-CPU wake-ups).
+// Returns a one-line description of what was (or could not be) done, for the node's log.
+std::string prepare_process(int fifo_priority, int servo_cpu = -1);
+
+// For a thread of a servo node that is not on the servo path (the controller's own, which
+// journals and publishes a trial's record while the next trial runs): one priority below
+// the servo threads (SCHED_OTHER below priority 1), on every CPU the process started with,
+// so its work never holds up a step. Returns a description, for the node's log.
+std::string leave_servo_path(int fifo_priority);
+
+// The CPUs the process could use before prepare_process pinned it (its own, if never).
+cpu_set_t process_cpus();
 
 // While it lives, no CPU enters an idle state: it asks the kernel for zero wake-up latency
 // (/dev/cpu_dma_latency, as cyclictest does; honoured where a cpuidle driver is loaded) and
-// runs one SCHED_IDLE thread per CPU that only spins. SCHED_IDLE yields to every other
+// runs one SCHED_IDLE thread per CPU of process_cpus() that only spins. SCHED_IDLE yields to every other
 // thread at once, so it takes no time from any of them; what it buys is that the CPU is
 // running when the servo thread's timer or a sample's interrupt arrives, instead of halted
 // (a halted virtual CPU waited for its host to schedule it: up to milliseconds here).

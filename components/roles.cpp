@@ -206,6 +206,17 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   previous_control_V_ = 0.0;  // the plant starts the trial at rest
 }
 
+void ControllerRole::take_record(TrialData& spare) {
+  const auto same = [](const auto& a, const auto& b) { return a.rows() == b.rows() && a.cols() == b.cols(); };
+  if (!same(spare.reference_m, record_.reference_m) || !same(spare.reference_offset_m, record_.reference_offset_m) ||
+      !same(spare.rbf_offset_m, record_.rbf_offset_m) || !same(spare.position_m, record_.position_m) ||
+      !same(spare.feedback_V, record_.feedback_V) || !same(spare.feedforward_V, record_.feedforward_V) ||
+      !same(spare.control_V, record_.control_V) || !same(spare.estimates, record_.estimates)) {
+    throw std::invalid_argument("ControllerRole::take_record: the spare record has other sizes");
+  }
+  std::swap(spare, record_);  // Eigen moves its buffers: pointers change hands
+}
+
 Eigen::VectorXd ControllerRole::current_estimates() const {
   if (!adaptive_) return {};
   return adaptive_->applied_estimate();

@@ -104,6 +104,10 @@ class ControllerRole {
   double step(int k, double position_m);  // u_k from y_k; records the sample
   TrialData& record() { return record_; }
   const TrialData& record() const { return record_; }
+  // Hands the finished trial's record out in exchange for `spare` (a record of this
+  // controller's sizes, e.g. an earlier one), whose buffers the next trial fills: O(1),
+  // no copy, so the next trial can start at once. Throws std::invalid_argument on other sizes.
+  void take_record(TrialData& spare);
 
   // Online estimates (chapter 2's θ̂ = [a b A1 A2]); empty names when there are none.
   bool has_estimates() const { return adaptive_.has_value(); }

@@ -58,6 +58,7 @@ iterum_install_deps() { iterum_install_packages "" "${ITERUM_PACKAGES[@]}"; }
 # Benchmarks only (scripts/bench), not needed to build, test or run.
 ITERUM_BENCH_PACKAGES=(
   cyclonedds-tools     # ddsperf: the Cyclone DDS ping-pong anchor of BENCHMARKS.md
+  rt-tests             # cyclictest: the timer wake-up anchor of the real-time figures
 )
 
 iterum_install_bench_deps() { iterum_install_packages " for benchmarks" "${ITERUM_BENCH_PACKAGES[@]}"; }

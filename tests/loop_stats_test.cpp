@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 using iterum::components::LoopStats;
 
 TEST(LoopStats, PeriodPercentilesAreExactAndReset) {
@@ -26,4 +28,17 @@ TEST(LoopStats, RunHistogramToOneMicrosecondAndOverflow) {
   EXPECT_DOUBLE_EQ(r.p99_us, 51.0);
   EXPECT_DOUBLE_EQ(r.max_us, 5000.0);
   EXPECT_EQ(s.take_period().count, 4u);  // the period buffer is bounded, never grows
+}
+
+TEST(LoopStats, ARecordingAndAReportingThreadLoseNoSample) {
+  LoopStats s(100, 100000);
+  std::uint64_t reported = 0;
+  std::thread servo([&] {
+    for (int i = 0; i < 50000; ++i) s.record(i % 100);
+  });
+  for (int i = 0; i < 200; ++i) reported += s.take_period().count;
+  servo.join();
+  reported += s.take_period().count;
+  EXPECT_EQ(reported, 50000u);  // every sample in exactly one period
+  EXPECT_EQ(s.run().count, 50000u);
 }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "components/config.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"
@@ -137,4 +139,35 @@ TEST(Roles, LearningGuardStopsADivergingLawAndKeepsTheLastGoodUpdate) {
   EXPECT_EQ(a.trials()[48].metrics.e_rms, a.trials()[49].metrics.e_rms);  // the same input every period since
   EXPECT_GT(b.trials().back().metrics.e_rms, 2.5 * first);  // unguarded: still growing
   EXPECT_TRUE(b.guard_events().empty());
+}
+
+TEST(Roles, TakeRecordHandsTheTrialOutWithoutCopyingAndTheNextTrialIsUnchanged) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch3_rbf_ilc_pmlm.yaml",
+                                 config::parse_overrides({"experiment.sample_time_s=0.002"}));
+  roles::ControllerRole a(cfg), b(cfg);
+  const int n = a.samples_per_trial();
+  roles::LearningUpdate none;
+  auto run_trial = [&](roles::ControllerRole& c, int trial) {
+    c.begin_trial(trial, none);
+    for (int k = 0; k < n; ++k) c.step(k, 1e-6 * std::sin(0.01 * k + trial));
+  };
+  roles::TrialData spare = a.record();
+  run_trial(a, 1);
+  run_trial(b, 1);
+  const double* buffer = a.record().position_m.data();
+  a.take_record(spare);
+  EXPECT_EQ(spare.position_m.data(), buffer);  // the buffers changed hands, nothing was copied
+  EXPECT_EQ(spare.trial, 1);
+  EXPECT_EQ(spare.position_m, b.record().position_m);
+  EXPECT_EQ(spare.control_V, b.record().control_V);
+  // Trial 2 fills the exchanged buffers exactly as a controller that kept its own.
+  run_trial(a, 2);
+  run_trial(b, 2);
+  EXPECT_EQ(a.record().control_V, b.record().control_V);
+  EXPECT_EQ(a.record().rbf_offset_m, b.record().rbf_offset_m);
+  EXPECT_EQ(spare.trial, 1);  // the handed-out record is untouched by trial 2
+
+  roles::TrialData wrong = spare;
+  wrong.feedback_V.resize(3);
+  EXPECT_THROW(a.take_record(wrong), std::invalid_argument);
 }

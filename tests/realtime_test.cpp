@@ -1,0 +1,98 @@
+// Real-time setup of the servo nodes. Each case runs in a child process: the scheduling
+// policy, CPU affinity and memory locking it sets must not leak into the test runner.
+#include "components/realtime.hpp"
+
+#include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <functional>
+#include <string>
+#include <thread>
+
+namespace rt = iterum::realtime;
+
+namespace {
+constexpr int kNotPermitted = 77;
+
+int in_child(const std::function<int()>& body) {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(body());
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 100 + WTERMSIG(status);
+}
+
+struct ThreadSched {
+  int policy = -1, priority = -1;
+  cpu_set_t cpus;
+};
+ThreadSched this_thread_sched() {
+  ThreadSched t;
+  sched_param sp{};
+  ::pthread_getschedparam(::pthread_self(), &t.policy, &sp);
+  t.priority = sp.sched_priority;
+  CPU_ZERO(&t.cpus);
+  ::pthread_getaffinity_np(::pthread_self(), sizeof t.cpus, &t.cpus);
+  return t;
+}
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+}  // namespace
+
+TEST(Realtime, DdsThreadsInheritFifoAndTheServoCpuAndTheRecordThreadLeavesBoth) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ASSERT_EQ(::sched_getaffinity(0, sizeof all, &all), 0);
+  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "needs two CPUs";
+  int servo_cpu = 0;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &all)) servo_cpu = c;  // the last one, as a deployment would pick
+  }
+  const int rc = in_child([&] {
+    const std::string d = rt::prepare_process(40, servo_cpu);
+    if (!has(d, "SCHED_FIFO priority 40")) return kNotPermitted;
+    if (!has(d, "servo path on CPU " + std::to_string(servo_cpu))) return 1;
+    ThreadSched created;  // a thread created now, as the DDS participant's are
+    std::thread([&] { created = this_thread_sched(); }).join();
+    if (created.policy != SCHED_FIFO || created.priority != 40) return 2;
+    if (CPU_COUNT(&created.cpus) != 1 || !CPU_ISSET(servo_cpu, &created.cpus)) return 3;
+    const cpu_set_t process = rt::process_cpus();  // as it was before the pin
+    if (!CPU_EQUAL(&all, &process)) return 4;
+
+    if (!has(rt::leave_servo_path(40), "SCHED_FIFO priority 39")) return 5;
+    const ThreadSched left = this_thread_sched();
+    if (left.policy != SCHED_FIFO || left.priority != 39) return 6;
+    if (!CPU_EQUAL(&left.cpus, &all)) return 7;  // back on every CPU of the process
+
+    rt::CpuWakeGuard awake;  // a poller on every CPU of the process, pinned or not
+    if (!has(awake.description(), std::to_string(CPU_COUNT(&all)) + " idle poller")) return 8;
+    return 0;
+  });
+  if (rc == kNotPermitted) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(Realtime, ACpuTheProcessMayNotUseIsAWarningAndNoPin) {
+  const int rc = in_child([] {
+    cpu_set_t before;
+    CPU_ZERO(&before);
+    ::sched_getaffinity(0, sizeof before, &before);
+    const std::string d = rt::prepare_process(40, CPU_SETSIZE - 1);
+    if (!has(d, "warning: cannot run on CPU " + std::to_string(CPU_SETSIZE - 1))) return 1;
+    const ThreadSched now = this_thread_sched();
+    return CPU_EQUAL(&now.cpus, &before) ? 0 : 2;
+  });
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(Realtime, BelowPriorityOneTheRecordThreadFallsBackToSchedOther) {
+  const int rc = in_child([] {
+    if (!has(rt::prepare_process(1), "SCHED_FIFO priority 1")) return kNotPermitted;
+    if (!has(rt::leave_servo_path(1), "SCHED_OTHER")) return 1;
+    return this_thread_sched().policy == SCHED_OTHER ? 0 : 2;
+  });
+  if (rc == kNotPermitted) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  EXPECT_EQ(rc, 0);
+}
