@@ -1,6 +1,9 @@
 #include "components/dds.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
+
+#include <algorithm>
 
 namespace iterum::dds {
 using namespace eprosima::fastdds::dds;
@@ -36,8 +39,22 @@ Topic* Participant::topic(const char* name, TopicDataType* type) {
   return t;
 }
 
-DataWriter* Participant::create_writer(const char* name, TopicDataType* type, TopicKind kind) {
-  DataWriter* w = publisher_->create_datawriter(topic(name, type), writer_qos(kind));
+void WriterMatches::on_publication_matched(DataWriter*, const PublicationMatchedStatus& s) {
+  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(s.last_subscription_handle);
+  Reader r{};
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), r.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), r.begin() + 12);
+  std::lock_guard<std::mutex> lock(m_);
+  // By the absolute count, not current_count_change: reading the status (matched()) resets that.
+  if (s.current_count > static_cast<int>(readers_.size())) {
+    readers_.insert(r);
+  } else if (s.current_count < static_cast<int>(readers_.size())) {
+    readers_.erase(r);
+  }
+}
+
+DataWriter* Participant::create_writer(const char* name, TopicDataType* type, TopicKind kind, WriterMatches* matches) {
+  DataWriter* w = publisher_->create_datawriter(topic(name, type), writer_qos(kind), matches, StatusMask::publication_matched());
   if (!w) throw DdsError(std::string("cannot create a writer for ") + name);
   return w;
 }

@@ -4,6 +4,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -12,10 +13,13 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -48,11 +52,34 @@ inline eprosima::fastrtps::Duration_t duration(double s) {
   return {sec, static_cast<uint32_t>((s - sec) * 1e9)};
 }
 
+// A DDS participant, by its GUID prefix: which node a sample came from, or an endpoint
+// belongs to.
+using PeerId = std::array<std::uint8_t, 12>;
+
+// The participants a writer's matched readers belong to, from Fast DDS' match callbacks
+// (2.9 cannot list them: get_matched_subscriptions is unsupported). Owned by the
+// Participant, which outlives its writers.
+class WriterMatches : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override;
+  bool with(const PeerId& p) const {
+    std::lock_guard<std::mutex> lock(m_);
+    return std::any_of(readers_.begin(), readers_.end(),
+                       [&](const Reader& r) { return std::equal(p.begin(), p.end(), r.begin()); });
+  }
+
+ private:
+  using Reader = std::array<std::uint8_t, 16>;  // a reader's GUID: its participant's prefix, then its entity id
+  mutable std::mutex m_;
+  std::set<Reader> readers_;
+};
+
 template <class Msg>
 class Writer {
  public:
   Writer() = default;
-  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w, const WriterMatches* matches = nullptr) : w_(w), matches_(matches) {}
   bool write(Msg& m) { return w_->write(&m); }
   // write(), retried while a full history (waiting for acknowledgements) blocks it, for at
   // most timeout_s: a slow reader delays the loop instead of failing it.
@@ -68,6 +95,9 @@ class Writer {
     w_->get_publication_matched_status(s);
     return s.current_count;
   }
+  // Whether a reader of participant p is matched, i.e. what this writes now reaches p.
+  // matched() alone cannot say: another participant's reader (a monitor, a probe) counts too.
+  bool matched_with(const PeerId& p) const { return matches_ && matches_->with(p); }
   // Waits until every written sample is acknowledged by all matched readers.
   bool wait_acked(double timeout_s) {
     return w_->wait_for_acknowledgments(duration(timeout_s)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
@@ -75,6 +105,7 @@ class Writer {
 
  private:
   eprosima::fastdds::dds::DataWriter* w_ = nullptr;
+  const WriterMatches* matches_ = nullptr;
 };
 
 template <class Msg>
@@ -89,6 +120,8 @@ class Reader {
     while (r_->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) {
         if (received_ns) *received_ns = info.reception_timestamp.to_ns();
+        const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
+        std::copy(std::begin(prefix), std::end(prefix), last_sender_.begin());
         return true;
       }
     }
@@ -101,9 +134,12 @@ class Reader {
     return s.current_count;
   }
   eprosima::fastdds::dds::DataReader* native() const { return r_; }
+  // The participant whose writer sent the sample take() returned last.
+  const PeerId& last_sender() const { return last_sender_; }
 
  private:
   eprosima::fastdds::dds::DataReader* r_ = nullptr;
+  PeerId last_sender_{};
 };
 
 // A reader's data-available callback, owned by the Participant (Fast DDS may still hold
@@ -158,7 +194,9 @@ class Participant {
 
   template <class PubSubType>
   Writer<typename PubSubType::type> writer(const char* topic, TopicKind kind) {
-    return Writer<typename PubSubType::type>(create_writer(topic, new PubSubType(), kind));
+    writer_matches_.push_back(std::make_unique<WriterMatches>());
+    return Writer<typename PubSubType::type>(create_writer(topic, new PubSubType(), kind, writer_matches_.back().get()),
+                                             writer_matches_.back().get());
   }
   template <class PubSubType>
   Reader<typename PubSubType::type> reader(const char* topic, TopicKind kind) {
@@ -175,13 +213,14 @@ class Participant {
  private:
   eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TopicDataType* type);
   eprosima::fastdds::dds::DataWriter* create_writer(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
-                                                    TopicKind kind);
+                                                    TopicKind kind, WriterMatches* matches);
   eprosima::fastdds::dds::DataReader* create_reader(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
                                                     TopicKind kind);
 
   DataCallback* attach(eprosima::fastdds::dds::DataReader* r, std::function<void()> on_data);
 
   std::vector<std::unique_ptr<DataCallback>> callbacks_;  // outlive the readers (see ~Participant)
+  std::vector<std::unique_ptr<WriterMatches>> writer_matches_;  // outlive the writers
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

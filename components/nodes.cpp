@@ -420,6 +420,13 @@ int run_plant_node(const NodeOptions& opt) {
       throw NodeFailure("the controller resumes the run at trial " + std::to_string(peer.trial()) +
                         ": a new plant cannot join a run in progress (its state is lost)");
     }
+    // The first measurement goes out once it reaches that controller: meas_w.matched() may
+    // count another participant's reader (a monitor, a probe), and a sample written before
+    // the controller's reader matched would never reach it (the servo topics are volatile).
+    const auto reaches = [&](const dds::PeerId& node, const char* who) {
+      require_matched(dds::wait_until([&] { return meas_w.matched_with(node); }, cfg.dds.trial_timeout_s, stop), who);
+    };
+    reaches(status_r.last_sender(), "the controller's measurement reader");
     auto identity = [](const msg::NodeStatus& s) { return s.host() + ":" + std::to_string(s.pid()); };
     std::string controller_id = identity(peer);
     status.publish(run, msg::NODE_RUNNING, 0, "");
@@ -640,6 +647,7 @@ int run_plant_node(const NodeOptions& opt) {
           alive();
           std::this_thread::sleep_for(std::chrono::milliseconds(20));
         }
+        reaches(status_r.last_sender(), "the new controller's measurement reader");
         controller_id = identity(peer);
         plant = from->second;
         msg::Actuation stale;
@@ -848,6 +856,21 @@ int run_controller_node(const NodeOptions& opt) {
       awake.emplace();
       std::fprintf(stderr, "iterum controller: %s\n", awake->description().c_str());
     }
+    // Actuations must reach the plant before it is told to start: act_w.matched() may count
+    // another participant's reader (a monitor, a probe), so wait for the plant's own, named
+    // by the participant its status comes from.
+    // A reader of its own: the status topic's durable history gives it the plant's latest.
+    auto plant_r = part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
+    msg::NodeStatus plant_status;
+    wait_for(plant_r, plant_status,
+             [&](const msg::NodeStatus& s) { return s.role() == "plant" && (s.run_id() == run || s.run_id() == opt.run_id); },
+             cfg.dds.trial_timeout_s, stop, "the plant's status", other_status, [&] {
+               status.tick(0, 0, dropped);
+               return std::string();
+             });
+    const dds::PeerId plant_node = plant_r.last_sender();
+    require_matched(dds::wait_until([&] { return act_w.matched_with(plant_node); }, cfg.dds.trial_timeout_s, stop),
+                    "the plant's actuation reader");
     // Running (the plant's first measurement waits for this): the callback is attached.
     // The status' trial tells the plant where to start.
     status.publish(run, msg::NODE_RUNNING, first_trial, first_trial > 1 ? "resumed" : "");
