@@ -216,6 +216,37 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
   }
 }
 
+// The thread that armed a trial its reader's callback runs (both servo nodes): waits, with
+// `lock` held on entry and exit, until `done`. Every 0.1 s it beats (`beat(step)`, the lock
+// released). When the step count has not moved for allowed_s(step) it calls disarm() and
+// stalled(step), which throws; on stop, disarm() and Interrupted.
+template <class Step, class Beat, class Allowed, class Disarm, class Stalled>
+void watch_trial(std::unique_lock<std::mutex>& lock, std::condition_variable& cv, const bool& done, Step step,
+                 Beat beat, Allowed allowed_s, Disarm disarm, Stalled stalled, const std::atomic<bool>& stop) {
+  int last_step = -1;
+  auto last_progress = Clock::now();
+  while (!done) {
+    cv.wait_for(lock, std::chrono::milliseconds(100));
+    if (done) break;
+    const int k = step();
+    if (k != last_step) {
+      last_step = k;
+      last_progress = Clock::now();
+    }
+    lock.unlock();
+    beat(k);
+    lock.lock();
+    if (stop.load()) {
+      disarm();
+      throw Interrupted{};
+    }
+    if (!done && seconds_since(last_progress) > allowed_s(step())) {
+      disarm();
+      stalled(step());
+    }
+  }
+}
+
 // The supervisor's view of the servo nodes: each publishes its status every
 // StatusPublisher::kStatusPeriod while it runs; one silent for longer than silence_s
 // (and not done) is presumed dead.
@@ -506,6 +537,40 @@ int run_plant_node(const NodeOptions& opt) {
       }
     };
     msg::Actuation latched_a;  // the callback's sample (the loop thread takes into `a`)
+
+    // Lockstep: the plant steps in its actuation reader's callback, on Fast DDS' receive
+    // thread: step k's actuation is applied and step k+1's measurement written there, so no
+    // sample waits for another thread on either side (BENCHMARKS.md section 6,
+    // listener_both). This thread starts each trial and watches it. Everything in `stepper`,
+    // and the plant while a trial runs, is guarded by stepper.m; only the callback takes
+    // from the reader while a trial runs.
+    struct Stepper {
+      std::mutex m;
+      std::condition_variable done_cv;
+      bool active = false, done = false;
+      int trial = 0, k = 0;
+      std::string failure;
+      std::atomic<std::uint64_t> dropped{0};  // also read by the beat, outside the lock
+      Clock::time_point sent{};
+      msg::Actuation a;
+    } stepper;
+    auto send_step = [&](int k) {  // with stepper.m held
+      m.trial(static_cast<uint32_t>(stepper.trial));
+      m.step(static_cast<uint32_t>(k));
+      m.position_m(plant.measure_m());
+      m.held_actuations(0);
+      m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
+      m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
+      stepper.k = k;
+      stepper.sent = Clock::now();
+      if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
+        stepper.failure = "cannot publish a measurement: the controller acknowledged nothing for " +
+                          std::to_string(cfg.dds.stall_timeout_s) + " s";
+        stepper.active = false;
+        stepper.done = true;
+        stepper.done_cv.notify_one();
+      }
+    };
     dds::Listening listening;
     std::optional<realtime::CpuWakeGuard> awake;
     if (realtime && cfg.realtime.keep_cpus_awake) {
@@ -516,6 +581,27 @@ int run_plant_node(const NodeOptions& opt) {
       listening = part.listen(act_r, [&] {
         std::int64_t received_ns = 0;
         while (act_r.take(latched_a, &received_ns)) consider(latched_a, received_ns);
+      });
+    } else {
+      listening = part.listen(act_r, [&] {
+        std::lock_guard<std::mutex> lock(stepper.m);
+        while (act_r.take(stepper.a)) {
+          const auto& s = stepper.a;
+          if (!stepper.active || s.run_id() != run || s.trial() != static_cast<uint32_t>(stepper.trial) ||
+              s.step() != static_cast<uint32_t>(stepper.k) || !std::isfinite(s.control_V())) {
+            ++stepper.dropped;
+            continue;
+          }
+          loop.record(1e6 * seconds_since(stepper.sent));
+          if (stepper.k + 1 < n) {
+            plant.apply(s.control_V());
+            send_step(stepper.k + 1);
+          } else {
+            stepper.active = false;
+            stepper.done = true;
+            stepper.done_cv.notify_one();
+          }
+        }
       });
     }
 
@@ -531,55 +617,61 @@ int run_plant_node(const NodeOptions& opt) {
       trial_now = trial;
       int held = 0;
       try {
-      for (int k = 0; k < n; ++k) {
-        m.trial(static_cast<uint32_t>(trial));
-        m.step(static_cast<uint32_t>(k));
-        m.position_m(plant.measure_m());
-        m.held_actuations(static_cast<uint32_t>(held));
-        m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
-        m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
-        if (realtime) {
+      if (!realtime) {
+        std::unique_lock<std::mutex> lock(stepper.m);
+        stepper.trial = trial;
+        stepper.done = false;
+        stepper.active = true;
+        send_step(0);
+        // A controller that answers nothing for stall_timeout_s is presumed dead: the axis
+        // does not move on without it.
+        watch_trial(
+            lock, stepper.done_cv, stepper.done, [&] { return stepper.k; },
+            [&](int k) {
+              step_now = k;
+              status.tick(trial, k, dropped + stepper.dropped);
+            },
+            [&](int) { return cfg.dds.stall_timeout_s; }, [&] { stepper.active = false; },
+            [&](int k) {
+              throw ControllerLost{"no actuation from the controller (trial " + std::to_string(trial) + ", step " +
+                                   std::to_string(k) + ") within " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
+            },
+            stop);
+        if (!stepper.failure.empty()) throw NodeFailure(stepper.failure);
+      } else {
+        // Real time: this thread steps on its clock; the callback latches the actuation.
+        for (int k = 0; k < n; ++k) {
+          m.trial(static_cast<uint32_t>(trial));
+          m.step(static_cast<uint32_t>(k));
+          m.position_m(plant.measure_m());
+          m.held_actuations(static_cast<uint32_t>(held));
+          m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
+          m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
           standing.trial.store(trial, std::memory_order_relaxed);
           standing.step.store(k, std::memory_order_relaxed);
           standing.dropped.store(dropped, std::memory_order_relaxed);
           add_ns(tick, period_ns);  // deadline of this step = next tick
-          // The deadline on the system clock too: DDS stamps receptions with it, so an
-          // actuation that arrived in time counts as in time even when its callback or this
-          // thread ran late.
-          timespec mono{}, real{};
-          clock_gettime(CLOCK_MONOTONIC, &mono);
-          clock_gettime(CLOCK_REALTIME, &real);
-          step_budget_s = ts_seconds(tick) - ts_seconds(mono);
-          std::lock_guard<std::mutex> lock(latch.m);
-          latch.deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
-                                   static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
-          latch.trial = static_cast<uint32_t>(trial);
-          latch.step = static_cast<uint32_t>(k);
-          latch.got = false;
-          latch.open = true;
-        }
-        const auto t_sent = Clock::now();
-        if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
-          throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
-                            std::to_string(cfg.dds.stall_timeout_s) + " s");
-        }
-        auto accept = [&](const msg::Actuation& s) {
-          return s.run_id() == run && s.trial() == static_cast<uint32_t>(trial) && s.step() == static_cast<uint32_t>(k) &&
-                 std::isfinite(s.control_V());
-        };
-        if (!realtime) {
-          status.tick(trial, k, dropped);
-          try {
-            step_now = k;
-            wait_for(act_r, a, accept, cfg.dds.stall_timeout_s, stop,
-                     [&] { return "actuation from the controller (trial " + std::to_string(trial) + ", step " + std::to_string(k) + ")"; },
-                     dropped, alive);
-          } catch (const NodeFailure& e) {
-            throw ControllerLost{e.what()};  // the axis does not move on without its controller
+          {
+            // The deadline on the system clock too: DDS stamps receptions with it, so an
+            // actuation that arrived in time counts as in time even when its callback or
+            // this thread ran late.
+            timespec mono{}, real{};
+            clock_gettime(CLOCK_MONOTONIC, &mono);
+            clock_gettime(CLOCK_REALTIME, &real);
+            step_budget_s = ts_seconds(tick) - ts_seconds(mono);
+            std::lock_guard<std::mutex> lock(latch.m);
+            latch.deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
+                                     static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
+            latch.trial = static_cast<uint32_t>(trial);
+            latch.step = static_cast<uint32_t>(k);
+            latch.got = false;
+            latch.open = true;
           }
-          u = a.control_V();
-          loop.record(1e6 * seconds_since(t_sent));
-        } else {
+          const auto t_sent = Clock::now();
+          if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
+            throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
+                              std::to_string(cfg.dds.stall_timeout_s) + " s");
+          }
           sleep_until(tick);
           timespec now{};
           clock_gettime(CLOCK_MONOTONIC, &now);
@@ -610,8 +702,8 @@ int run_plant_node(const NodeOptions& opt) {
               throw ControllerLost{"no actuation for " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
             }
           }
+          if (k + 1 < n) plant.apply(u);
         }
-        if (k + 1 < n) plant.apply(u);
       }
       } catch (const ControllerLost& lost) {
         u = 0.0;  // the safe state: zero input
@@ -671,6 +763,11 @@ int run_plant_node(const NodeOptions& opt) {
                   l.p50_us, l.p99_us, l.p999_us, l.max_us / 1e3, static_cast<unsigned long long>(l.count));
     std::fprintf(stderr, "iterum plant: %s\n", line);
     heartbeat.reset();
+    {
+      std::lock_guard<std::mutex> lock(stepper.m);
+      dropped += stepper.dropped;  // lockstep: what the callback dropped
+      stepper.dropped = 0;
+    }
     status.update([&](msg::NodeStatus& st) {
       st.dropped(dropped);
       st.held_actuations(static_cast<unsigned long long>(total_held));
@@ -800,7 +897,7 @@ int run_controller_node(const NodeOptions& opt) {
       std::string failure;
       uint32_t held = 0;
       roles::LimitCounts limits;
-      std::uint64_t dropped = 0;
+      std::atomic<std::uint64_t> dropped{0};  // also read by the beat, outside the lock
       std::vector<msg::Measurement> early;  // the next trial's first steps, before it is armed
       msg::Measurement sample;
       msg::Actuation a;
@@ -904,38 +1001,22 @@ int run_controller_node(const NodeOptions& opt) {
       if (!armed) arm(trial);
       armed = false;
       {
+        const auto allowed_s = [&](int k) {
+          return cfg.dds.stall_timeout_s + (trial == first_trial && k == 0 ? cfg.dds.controller_resume_s : 0.0);
+        };
         std::unique_lock<std::mutex> lock(servo.m);
-        // Wait for the trial's last step; a plant that sends nothing for stall_timeout_s is
-        // presumed dead. The status goes out meanwhile (outside the lock).
-        int last_step = -1;
-        auto last_progress = Clock::now();
-        while (!servo.done) {
-          servo.done_cv.wait_for(lock, std::chrono::milliseconds(100));
-          if (servo.done) break;
-          if (servo.next_step != last_step) {
-            last_step = servo.next_step;
-            last_progress = Clock::now();
-          }
-          const int step = servo.next_step;
-          const std::uint64_t servo_dropped = servo.dropped;
-          lock.unlock();
-          status.tick(trial, step, dropped + servo_dropped);
-          if (stop.load()) {
-            lock.lock();
-            servo.trial = 0;
-            throw Interrupted{};
-          }
-          lock.lock();
-          // A controller replacing a dead one (any may be, with controller_resume_s) gets
-          // its first measurement once the plant has seen the dead one's reader go.
-          const double allowed = cfg.dds.stall_timeout_s +
-                                 (trial == first_trial && servo.next_step == 0 ? cfg.dds.controller_resume_s : 0.0);
-          if (!servo.done && seconds_since(last_progress) > allowed) {
-            servo.trial = 0;
-            throw NodeFailure("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
-                              std::to_string(servo.next_step) + ") within " + std::to_string(allowed) + " s");
-          }
-        }
+        // A plant that sends nothing for stall_timeout_s is presumed dead. A controller
+        // replacing a dead one (any may be, with controller_resume_s) gets its first
+        // measurement once the plant has seen the dead one's reader go.
+        watch_trial(
+            lock, servo.done_cv, servo.done, [&] { return servo.next_step; },
+            [&](int k) { status.tick(trial, k, dropped + servo.dropped); },
+            allowed_s, [&] { servo.trial = 0; },
+            [&](int k) {
+              throw NodeFailure("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
+                                std::to_string(k) + ") within " + std::to_string(allowed_s(k)) + " s");
+            },
+            stop);
         if (!servo.failure.empty()) throw NodeFailure(servo.failure);
       }
       const uint32_t held = servo.held;
