@@ -963,6 +963,14 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     if (c.realtime.servo_cpu < -1 || c.realtime.servo_cpu >= CPU_SETSIZE) {
       s.fail("servo_cpu", "must be -1 (any CPU) or a CPU number, 0 to " + std::to_string(CPU_SETSIZE - 1));
     }
+    c.realtime.servo_receive_port = s.whole("servo_receive_port", c.realtime.servo_receive_port);
+    if (c.realtime.servo_receive_port != -1 &&
+        (c.realtime.servo_receive_port < 1024 || c.realtime.servo_receive_port > 65534)) {
+      s.fail("servo_receive_port", "must be -1 (off) or a UDP port from 1024 to 65534 (the controller takes the next)");
+    }
+    if (c.realtime.servo_receive_port != -1 && c.dds.interfaces.empty()) {
+      s.fail("servo_receive_port", "needs dds.interfaces: the servo readers listen on its first address");
+    }
     s.done();
   }
   parse_thesis(top, path, c.thesis);

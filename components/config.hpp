@@ -206,6 +206,11 @@ struct RealtimeConfig {
   // The one CPU the servo path (the plant's clock thread, both nodes' DDS threads) runs on;
   // -1: any. One CPU means no wake-up has to cross to another (BENCHMARKS.md section 7).
   int servo_cpu = -1;
+  // With a port P (1024-65534): the servo readers get a receive thread of their own, one
+  // priority above the nodes' other DDS threads, on UDP port P (plant) and P+1 (controller)
+  // of the first dds.interfaces address, and the plant's clock thread that priority too, so
+  // no other topic's sample is processed ahead of a servo sample. -1: off.
+  int servo_receive_port = -1;
 };
 
 struct DdsConfig {

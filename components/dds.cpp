@@ -59,8 +59,8 @@ DataWriter* Participant::create_writer(const char* name, TopicDataType* type, To
   return w;
 }
 
-DataReader* Participant::create_reader(const char* name, TopicDataType* type, TopicKind kind) {
-  DataReader* r = subscriber_->create_datareader(topic(name, type), reader_qos(kind));
+DataReader* Participant::create_reader(const char* name, TopicDataType* type, const DataReaderQos& qos) {
+  DataReader* r = subscriber_->create_datareader(topic(name, type), qos);
   if (!r) throw DdsError(std::string("cannot create a reader for ") + name);
   return r;
 }

@@ -200,7 +200,13 @@ class Participant {
   }
   template <class PubSubType>
   Reader<typename PubSubType::type> reader(const char* topic, TopicKind kind) {
-    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), kind));
+    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), reader_qos(kind)));
+  }
+  // A servo reader with a receive port, hence a receive thread, of its own (servo_reader_qos);
+  // the thread is created now and inherits the calling thread's scheduling.
+  template <class PubSubType>
+  Reader<typename PubSubType::type> servo_reader(const char* topic, const std::string& address, int port) {
+    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), servo_reader_qos(address, port)));
   }
   // Calls on_data on Fast DDS' receive thread whenever samples arrive at `r` (samples that
   // arrived before are left for on_data's owner to take). The servo nodes answer there: a
@@ -215,7 +221,7 @@ class Participant {
   eprosima::fastdds::dds::DataWriter* create_writer(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
                                                     TopicKind kind, WriterMatches* matches);
   eprosima::fastdds::dds::DataReader* create_reader(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
-                                                    TopicKind kind);
+                                                    const eprosima::fastdds::dds::DataReaderQos& qos);
 
   DataCallback* attach(eprosima::fastdds::dds::DataReader* r, std::function<void()> on_data);
 

@@ -419,6 +419,27 @@ double ts_seconds(const timespec& t) { return static_cast<double>(t.tv_sec) + 1e
 
 }  // namespace
 
+// A node's servo reader. With realtime.servo_receive_port (real time only) it has a receive
+// port, hence a receive thread, of its own, one priority above the node's other DDS threads:
+// no status sample or learning update is processed ahead of a servo sample (BENCHMARKS.md
+// section 7).
+template <class PubSub>
+dds::Reader<typename PubSub::type> servo_reader(dds::Participant& part, const config::ExperimentConfig& cfg,
+                                                const char* role, const char* topic, int port_offset) {
+  if (cfg.timing != config::TimingMode::kRealtime || cfg.realtime.servo_receive_port < 0) {
+    return part.reader<PubSub>(topic, TopicKind::kServo);
+  }
+  const realtime::ScopedFifoPriority above(cfg.realtime.fifo_priority + 1);  // the new thread inherits it
+  const std::string& address = cfg.dds.interfaces.front();
+  const int port = cfg.realtime.servo_receive_port + port_offset;
+  auto r = part.servo_reader<PubSub>(topic, address, port);
+  std::fprintf(stderr, "iterum %s: servo samples on a receive thread of their own (UDP %s:%d, %s)\n", role,
+               address.c_str(), port,
+               above.raised() ? ("SCHED_FIFO " + std::to_string(cfg.realtime.fifo_priority + 1)).c_str()
+                              : "priority unchanged: not permitted");
+  return r;
+}
+
 // Plant: in lockstep, steps when the actuation of the previous step arrives; in real
 // time, steps on the wall clock and holds the last input when an actuation is late.
 int run_plant_node(const NodeOptions& opt) {
@@ -431,7 +452,7 @@ int run_plant_node(const NodeOptions& opt) {
     dds::Participant part(cfg.dds, "plant");
     StatusPublisher status(part, "plant", cfg);
     auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
-    auto act_r = part.reader<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
+    auto act_r = servo_reader<msg::ActuationPubSubType>(part, cfg, "plant", dds::kActuationTopic, 0);
     auto rc_r = part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     status.publish(opt.run_id, msg::NODE_STARTING, 0, "");
 
@@ -608,6 +629,9 @@ int run_plant_node(const NodeOptions& opt) {
     // The plant as it was before each of the last two trials began: a controller that
     // resumes redoes a trial from there (the supervisor may not have its last record yet).
     std::deque<std::pair<int, roles::PlantRole>> before_trial;
+    // With its own servo receive thread, the clock thread runs at that thread's priority too.
+    std::optional<realtime::ScopedFifoPriority> clock_priority;
+    if (realtime && cfg.realtime.servo_receive_port >= 0) clock_priority.emplace(cfg.realtime.fifo_priority + 1);
     clock_gettime(CLOCK_MONOTONIC, &tick);
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       while (!before_trial.empty() && before_trial.back().first >= trial) before_trial.pop_back();
@@ -790,7 +814,7 @@ int run_controller_node(const NodeOptions& opt) {
     }
     dds::Participant part(cfg.dds, "controller");
     StatusPublisher status(part, "controller", cfg);
-    auto meas_r = part.reader<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
+    auto meas_r = servo_reader<msg::MeasurementPubSubType>(part, cfg, "controller", dds::kMeasurementTopic, 1);
     auto act_w = part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
     auto rec_w = part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData);
     auto upd_r = part.reader<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);

@@ -91,6 +91,16 @@ DataReaderQos reader_qos(TopicKind kind) {
   return q;
 }
 
+DataReaderQos servo_reader_qos(const std::string& address, int port) {
+  DataReaderQos q = reader_qos(TopicKind::kServo);
+  eprosima::fastrtps::rtps::Locator_t at;
+  at.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(at, address);
+  at.port = static_cast<uint32_t>(port);
+  q.endpoint().unicast_locator_list.push_back(at);
+  return q;
+}
+
 DomainParticipantQos participant_qos(const config::DdsConfig& cfg, const std::string& name, const std::string& role) {
   const bool use_xml_default = !cfg.profiles_file.empty();
   DomainParticipantQos q = use_xml_default ? DomainParticipantFactory::get_instance()->get_default_participant_qos()

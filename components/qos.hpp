@@ -19,6 +19,9 @@ enum class TopicKind {
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind);
 eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind);
+// A servo reader with a receive port (and so a receive thread) of its own: UDPv4 on
+// address:port (realtime.servo_receive_port).
+eprosima::fastdds::dds::DataReaderQos servo_reader_qos(const std::string& address, int port);
 
 // A participant as the dds: section says: shared memory plus UDPv4 restricted to the
 // configured interfaces (by default 127.0.0.1, so nothing leaves the machine: Fast DDS'

@@ -61,6 +61,17 @@ std::string prepare_process(int fifo_priority, int servo_cpu) {
   return out;
 }
 
+ScopedFifoPriority::ScopedFifoPriority(int priority) {
+  if (::pthread_getschedparam(::pthread_self(), &policy_, &param_) != 0) return;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  raised_ = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0;
+}
+
+ScopedFifoPriority::~ScopedFifoPriority() {
+  if (raised_) ::pthread_setschedparam(::pthread_self(), policy_, &param_);
+}
+
 std::string leave_servo_path(int fifo_priority) {
   save_process_cpus();
   std::string out;

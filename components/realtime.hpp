@@ -23,6 +23,22 @@ std::string prepare_process(int fifo_priority, int servo_cpu = -1);
 // so its work never holds up a step. Returns a description, for the node's log.
 std::string leave_servo_path(int fifo_priority);
 
+// While it lives, the calling thread runs at SCHED_FIFO `priority` (threads it creates then
+// inherit that); then its policy is restored. Without permission it changes nothing.
+class ScopedFifoPriority {
+ public:
+  explicit ScopedFifoPriority(int priority);
+  ~ScopedFifoPriority();
+  ScopedFifoPriority(const ScopedFifoPriority&) = delete;
+  ScopedFifoPriority& operator=(const ScopedFifoPriority&) = delete;
+  bool raised() const { return raised_; }
+
+ private:
+  int policy_ = SCHED_OTHER;
+  sched_param param_{};
+  bool raised_ = false;
+};
+
 // The CPUs the process could use before prepare_process pinned it (its own, if never).
 cpu_set_t process_cpus();
 

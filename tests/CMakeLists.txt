@@ -65,11 +65,12 @@ iterum_process_test(rogue_samples 113)
 iterum_process_test(monitor_shows_nodes 114)
 iterum_process_test(realtime_supervisor_death 115)
 iterum_process_test(controller_resume 116)
+iterum_process_test(realtime_own_receive_thread 117)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
-set_tests_properties(realtime_slow_learner realtime_supervisor_death PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
 # Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.
 iterum_process_test(multihost_discovery 130)
 iterum_process_test(multihost_lossy 131)

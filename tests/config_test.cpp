@@ -155,11 +155,13 @@ TEST(Config, RealtimeSectionIsDeploymentAndLeftOutOfTheDigest) {
   EXPECT_EQ(a.realtime.fifo_priority, 40);
   EXPECT_TRUE(a.realtime.keep_cpus_awake);
   EXPECT_EQ(a.realtime.servo_cpu, -1);  // any CPU
+  EXPECT_EQ(a.realtime.servo_receive_port, -1);  // off
   const auto b = load_config(f, parse_overrides({"realtime.fifo_priority=60", "realtime.keep_cpus_awake=false",
-                                                 "realtime.servo_cpu=1"}));
+                                                 "realtime.servo_cpu=1", "realtime.servo_receive_port=39000"}));
   EXPECT_EQ(b.realtime.fifo_priority, 60);
   EXPECT_FALSE(b.realtime.keep_cpus_awake);
   EXPECT_EQ(b.realtime.servo_cpu, 1);
+  EXPECT_EQ(b.realtime.servo_receive_port, 39000);
   EXPECT_EQ(a.digest, b.digest);  // hosts may schedule differently
   EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.fifo_priority: must be between 1 and 98",
                       error_of("dds:\n", "realtime:\n  fifo_priority: 99\ndds:\n"));
@@ -167,6 +169,10 @@ TEST(Config, RealtimeSectionIsDeploymentAndLeftOutOfTheDigest) {
                       error_of("dds:\n", "realtime:\n  servo_cpu: -2\ndds:\n"));
   EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_cpu: must be -1",
                       error_of("dds:\n", "realtime:\n  servo_cpu: 1024\ndds:\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_receive_port: must be -1 (off) or a UDP port from 1024 to 65534",
+                      error_of("dds:\n", "realtime:\n  servo_receive_port: 65535\ndds:\n"));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_receive_port: must be -1",
+                      error_of("dds:\n", "realtime:\n  servo_receive_port: 80\ndds:\n"));
   EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.spin",
                       error_of("dds:\n", "realtime:\n  spin: true\ndds:\n"));
 }

@@ -96,3 +96,20 @@ TEST(Realtime, BelowPriorityOneTheRecordThreadFallsBackToSchedOther) {
   if (rc == kNotPermitted) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
   EXPECT_EQ(rc, 0);
 }
+
+TEST(Realtime, AScopedPriorityIsInheritedByThreadsMadeMeanwhileAndThenRestored) {
+  const int rc = in_child([] {
+    if (!has(rt::prepare_process(40), "SCHED_FIFO priority 40")) return kNotPermitted;
+    ThreadSched made;  // as a servo reader's receive thread, made while the priority is raised
+    {
+      const rt::ScopedFifoPriority above(41);
+      if (!above.raised()) return 1;
+      std::thread([&] { made = this_thread_sched(); }).join();
+    }
+    if (made.policy != SCHED_FIFO || made.priority != 41) return 2;
+    const ThreadSched after = this_thread_sched();
+    return after.policy == SCHED_FIFO && after.priority == 40 ? 0 : 3;
+  });
+  if (rc == kNotPermitted) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  EXPECT_EQ(rc, 0);
+}

@@ -10,17 +10,12 @@ args=(--domain "$ITERUM_DOMAIN"
       --set supervisor.artificial_delay_s=0.7)
 iterum run "$CONFIG" --out "$WORK/rt" "${args[@]}" | tee "$WORK/rt.log"
 t="$WORK/rt/trials.csv"
-[ "$(tail -n +2 "$t" | wc -l)" -eq 16 ] || fail "expected 16 trials"
+# The servo loop kept its rate (each trial of 501 samples about 0.501 s), late actuations
+# (held by the plant) stayed rare: typically 0.2-2 % of samples on this 2-core virtual machine.
+held="$(realtime_rate_kept "$WORK/rt" 16)"
 # The learner lagged: from trial 3 on, the applied update is at least one trial old.
 max_lag="$(column "$t" 4 | sort -n | tail -1)"
 [ "$max_lag" -ge 1 ] || fail "the learner never lagged (max lag $max_lag): the delay was not injected"
-# The servo loop kept its rate: each trial of 501 samples took about 0.501 s.
-awk -F, 'NR > 1 && ($2 < 0.45 || $2 > 0.60) { print "trial " $1 " took " $2 " s, expected ~0.501"; bad = 1 }
-         END { exit bad }' "$WORK/rt/timing.csv" || fail "loop rate"
-# Late actuations (held by the plant) stay rare: typically 0.2-2 % of samples on this 2-core
-# virtual machine; the bound is 5 %, so a scheduling hiccup of the VM does not fail the test.
-held="$(column "$t" 5 | awk "{ s += \$1 } END { print s + 0 }")"
-[ "$held" -lt $((16 * 501 / 20)) ] || fail "$held held actuations"
 # Learning converged anyway: the last trials are far better than the first. The median of
 # the last four, so that one trial hit by a burst of late actuations (a hiccup of the
 # virtual machine, held as hardware would) does not hide the trend.
