@@ -216,33 +216,55 @@ void wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s,
   }
 }
 
-// The thread that armed a trial its reader's callback runs (both servo nodes): waits, with
-// `lock` held on entry and exit, until `done`. Every 0.1 s it beats (`beat(step)`, the lock
-// released). When the step count has not moved for allowed_s(step) it calls disarm() and
-// stalled(step), which throws; on stop, disarm() and Interrupted.
-template <class Step, class Beat, class Allowed, class Disarm, class Stalled>
-void watch_trial(std::unique_lock<std::mutex>& lock, std::condition_variable& cv, const bool& done, Step step,
-                 Beat beat, Allowed allowed_s, Disarm disarm, Stalled stalled, const std::atomic<bool>& stop) {
+// How a servo node's reader callback tells the thread that armed a trial how far it has got.
+// The callback only stores the step (an atomic) and, once, at the trial's end takes the
+// watch's own lock to say so: the watching thread never needs the lock the callback holds
+// at every sample (a std::mutex taken at thousands of samples per second can starve a
+// thread that waits for it for seconds, and with it the node's status).
+struct TrialWatch {
+  std::mutex m;
+  std::condition_variable cv;
+  std::atomic<int> step{0};
+  std::atomic<bool> done{false};
+  void arm() {
+    step.store(0);
+    done.store(false);
+  }
+  void finish() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      done.store(true);
+    }
+    cv.notify_one();
+  }
+};
+
+// The thread that armed a trial (both servo nodes): waits until the watch is done. Every
+// 0.1 s it beats (`beat(step)`). When the step has not moved for allowed_s(step) it calls
+// disarm() and stalled(step), which throws; on stop, disarm() and Interrupted.
+template <class Beat, class Allowed, class Disarm, class Stalled>
+void watch_trial(TrialWatch& w, Beat beat, Allowed allowed_s, Disarm disarm, Stalled stalled,
+                 const std::atomic<bool>& stop) {
   int last_step = -1;
   auto last_progress = Clock::now();
-  while (!done) {
-    cv.wait_for(lock, std::chrono::milliseconds(100));
-    if (done) break;
-    const int k = step();
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(w.m);
+      if (w.cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return w.done.load(); })) return;
+    }
+    const int k = w.step.load();
     if (k != last_step) {
       last_step = k;
       last_progress = Clock::now();
     }
-    lock.unlock();
     beat(k);
-    lock.lock();
     if (stop.load()) {
       disarm();
       throw Interrupted{};
     }
-    if (!done && seconds_since(last_progress) > allowed_s(step())) {
+    if (seconds_since(last_progress) > allowed_s(k) && !w.done.load()) {
       disarm();
-      stalled(step());
+      stalled(k);
     }
   }
 }
@@ -567,8 +589,8 @@ int run_plant_node(const NodeOptions& opt) {
     // from the reader while a trial runs.
     struct Stepper {
       std::mutex m;
-      std::condition_variable done_cv;
-      bool active = false, done = false;
+      TrialWatch watch;
+      bool active = false;
       int trial = 0, k = 0;
       std::string failure;
       std::atomic<std::uint64_t> dropped{0};  // also read by the beat, outside the lock
@@ -583,13 +605,13 @@ int run_plant_node(const NodeOptions& opt) {
       m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
       m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
       stepper.k = k;
+      stepper.watch.step.store(k, std::memory_order_relaxed);
       stepper.sent = Clock::now();
       if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
         stepper.failure = "cannot publish a measurement: the controller acknowledged nothing for " +
                           std::to_string(cfg.dds.stall_timeout_s) + " s";
         stepper.active = false;
-        stepper.done = true;
-        stepper.done_cv.notify_one();
+        stepper.watch.finish();
       }
     };
     dds::Listening listening;
@@ -619,8 +641,7 @@ int run_plant_node(const NodeOptions& opt) {
             send_step(stepper.k + 1);
           } else {
             stepper.active = false;
-            stepper.done = true;
-            stepper.done_cv.notify_one();
+            stepper.watch.finish();
           }
         }
       });
@@ -642,25 +663,32 @@ int run_plant_node(const NodeOptions& opt) {
       int held = 0;
       try {
       if (!realtime) {
-        std::unique_lock<std::mutex> lock(stepper.m);
-        stepper.trial = trial;
-        stepper.done = false;
-        stepper.active = true;
-        send_step(0);
+        {
+          std::lock_guard<std::mutex> lock(stepper.m);
+          stepper.trial = trial;
+          stepper.active = true;
+          stepper.watch.arm();
+          send_step(0);
+        }
         // A controller that answers nothing for stall_timeout_s is presumed dead: the axis
         // does not move on without it.
         watch_trial(
-            lock, stepper.done_cv, stepper.done, [&] { return stepper.k; },
+            stepper.watch,
             [&](int k) {
               step_now = k;
               status.tick(trial, k, dropped + stepper.dropped);
             },
-            [&](int) { return cfg.dds.stall_timeout_s; }, [&] { stepper.active = false; },
+            [&](int) { return cfg.dds.stall_timeout_s; },
+            [&] {
+              std::lock_guard<std::mutex> lock(stepper.m);
+              stepper.active = false;
+            },
             [&](int k) {
               throw ControllerLost{"no actuation from the controller (trial " + std::to_string(trial) + ", step " +
                                    std::to_string(k) + ") within " + std::to_string(cfg.dds.stall_timeout_s) + " s"};
             },
             stop);
+        std::lock_guard<std::mutex> lock(stepper.m);
         if (!stepper.failure.empty()) throw NodeFailure(stepper.failure);
       } else {
         // Real time: this thread steps on its clock; the callback latches the actuation.
@@ -913,11 +941,10 @@ int run_controller_node(const NodeOptions& opt) {
     // reader lock while holding servo.m, which the callback may be waiting for).
     struct Servo {
       std::mutex m;
-      std::condition_variable done_cv;
+      TrialWatch watch;
       int trial = 0;       // trial being answered; 0 between trials
       int answered = 0;    // the last trial whose every step was answered
       int next_step = 0;
-      bool done = false;
       std::string failure;
       uint32_t held = 0;
       roles::LimitCounts limits;
@@ -947,11 +974,11 @@ int run_controller_node(const NodeOptions& opt) {
         est_w.write(est);
       }
       servo.next_step = k + 1;
+      servo.watch.step.store(servo.next_step, std::memory_order_relaxed);
       if (servo.next_step == n || !servo.failure.empty()) {
-        servo.done = true;
         servo.answered = servo.trial;
         servo.trial = 0;
-        servo.done_cv.notify_one();
+        servo.watch.finish();
       }
     };
     auto in_order = [&](const msg::Measurement& s, int trial, std::size_t step) {
@@ -1005,7 +1032,7 @@ int run_controller_node(const NodeOptions& opt) {
       std::lock_guard<std::mutex> lock(servo.m);
       servo.trial = trial;
       servo.next_step = 0;
-      servo.done = false;
+      servo.watch.arm();
       for (const auto& e : servo.early) {
         if (servo.trial != 0) answer(e);
       }
@@ -1028,19 +1055,21 @@ int run_controller_node(const NodeOptions& opt) {
         const auto allowed_s = [&](int k) {
           return cfg.dds.stall_timeout_s + (trial == first_trial && k == 0 ? cfg.dds.controller_resume_s : 0.0);
         };
-        std::unique_lock<std::mutex> lock(servo.m);
         // A plant that sends nothing for stall_timeout_s is presumed dead. A controller
         // replacing a dead one (any may be, with controller_resume_s) gets its first
         // measurement once the plant has seen the dead one's reader go.
         watch_trial(
-            lock, servo.done_cv, servo.done, [&] { return servo.next_step; },
-            [&](int k) { status.tick(trial, k, dropped + servo.dropped); },
-            allowed_s, [&] { servo.trial = 0; },
+            servo.watch, [&](int k) { status.tick(trial, k, dropped + servo.dropped); }, allowed_s,
+            [&] {
+              std::lock_guard<std::mutex> lock(servo.m);
+              servo.trial = 0;
+            },
             [&](int k) {
               throw NodeFailure("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
                                 std::to_string(k) + ") within " + std::to_string(allowed_s(k)) + " s");
             },
             stop);
+        std::lock_guard<std::mutex> lock(servo.m);
         if (!servo.failure.empty()) throw NodeFailure(servo.failure);
       }
       const uint32_t held = servo.held;
