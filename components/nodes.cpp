@@ -580,6 +580,15 @@ int run_plant_node(const NodeOptions& opt) {
       }
     };
     msg::Actuation latched_a;  // the callback's sample (the loop thread takes into `a`)
+    // Step k's measurement into m (the sensor's reading: one noise draw), in both timings.
+    auto measure = [&](int trial, int k, int held) {
+      m.trial(static_cast<uint32_t>(trial));
+      m.step(static_cast<uint32_t>(k));
+      m.position_m(plant.measure_m());
+      m.held_actuations(static_cast<uint32_t>(held));
+      m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
+      m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
+    };
 
     // Lockstep: the plant steps in its actuation reader's callback, on Fast DDS' receive
     // thread: step k's actuation is applied and step k+1's measurement written there, so no
@@ -598,12 +607,7 @@ int run_plant_node(const NodeOptions& opt) {
       msg::Actuation a;
     } stepper;
     auto send_step = [&](int k) {  // with stepper.m held
-      m.trial(static_cast<uint32_t>(stepper.trial));
-      m.step(static_cast<uint32_t>(k));
-      m.position_m(plant.measure_m());
-      m.held_actuations(0);
-      m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
-      m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
+      measure(stepper.trial, k, 0);
       stepper.k = k;
       stepper.watch.step.store(k, std::memory_order_relaxed);
       stepper.sent = Clock::now();
@@ -693,12 +697,7 @@ int run_plant_node(const NodeOptions& opt) {
       } else {
         // Real time: this thread steps on its clock; the callback latches the actuation.
         for (int k = 0; k < n; ++k) {
-          m.trial(static_cast<uint32_t>(trial));
-          m.step(static_cast<uint32_t>(k));
-          m.position_m(plant.measure_m());
-          m.held_actuations(static_cast<uint32_t>(held));
-          m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
-          m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
+          measure(trial, k, held);
           standing.trial.store(trial, std::memory_order_relaxed);
           standing.step.store(k, std::memory_order_relaxed);
           standing.dropped.store(dropped, std::memory_order_relaxed);
@@ -1039,8 +1038,9 @@ int run_controller_node(const NodeOptions& opt) {
       servo.early.clear();
     };
     // Real time: the next trial is armed as soon as one ends, and this thread journals and
-    // publishes the finished one (`finished`, a copy) while the callback answers the next,
-    // below the callback's priority: the boundary costs the servo no step.
+    // publishes the finished one (`finished`, handed out by take_record: no copy) while the
+    // callback answers the next, below the callback's priority: the boundary costs the servo
+    // no step.
     roles::TrialData finished = ctl.record();  // sized once, here
     roles::LearningUpdate applied;             // the update the finished trial ran with, once replaced
     if (realtime) {

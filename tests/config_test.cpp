@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <regex>
+#include <utility>
 
 #include "test_util.hpp"
 
@@ -163,18 +164,17 @@ TEST(Config, RealtimeSectionIsDeploymentAndLeftOutOfTheDigest) {
   EXPECT_EQ(b.realtime.servo_cpu, 1);
   EXPECT_EQ(b.realtime.servo_receive_port, 39000);
   EXPECT_EQ(a.digest, b.digest);  // hosts may schedule differently
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.fifo_priority: must be between 1 and 98",
-                      error_of("dds:\n", "realtime:\n  fifo_priority: 99\ndds:\n"));
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_cpu: must be -1 (any CPU) or a CPU number, 0 to 1023",
-                      error_of("dds:\n", "realtime:\n  servo_cpu: -2\ndds:\n"));
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_cpu: must be -1",
-                      error_of("dds:\n", "realtime:\n  servo_cpu: 1024\ndds:\n"));
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_receive_port: must be -1 (off) or a UDP port from 1024 to 65534",
-                      error_of("dds:\n", "realtime:\n  servo_receive_port: 65535\ndds:\n"));
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.servo_receive_port: must be -1",
-                      error_of("dds:\n", "realtime:\n  servo_receive_port: 80\ndds:\n"));
-  EXPECT_PRED_FORMAT2(testing::IsSubstring, "realtime.spin",
-                      error_of("dds:\n", "realtime:\n  spin: true\ndds:\n"));
+  const std::pair<const char*, const char*> rejected[] = {
+      {"  fifo_priority: 99", "realtime.fifo_priority: must be between 1 and 98"},
+      {"  servo_cpu: -2", "realtime.servo_cpu: must be -1 (any CPU) or a CPU number, 0 to 1023"},
+      {"  servo_cpu: 1024", "realtime.servo_cpu: must be -1"},
+      {"  servo_receive_port: 65535", "realtime.servo_receive_port: must be -1 (off) or a UDP port from 1024 to 65534"},
+      {"  servo_receive_port: 80", "realtime.servo_receive_port: must be -1"},
+      {"  spin: true", "realtime.spin"},
+  };
+  for (const auto& [line, message] : rejected) {
+    EXPECT_PRED_FORMAT2(testing::IsSubstring, message, error_of("dds:\n", std::string("realtime:\n") + line + "\ndds:\n"));
+  }
 }
 
 TEST(Config, BadDdsAndThesisSectionsNameTheKey) {
