@@ -37,6 +37,18 @@
 // each side looks for a mapped segment of a participant other than its own in
 // /proc/self/maps after the run ("ds" columns: ping's reader / pong's reader).
 //
+// Paced (--paced HZ, issue "Performance", part 3): the plant's real-time loop with nothing of
+// the plant in it. The ping side's thread wakes on absolute clock_nanosleep deadlines 1/HZ
+// apart (realtime::PeriodicClock, the plant's) and writes step k's Measurement; the pong
+// answers inside its callback (the listener variant: the controller's way); the ping's
+// actuation reader latches the answer in its callback, as the plant's does, and a last look
+// at the deadline takes what arrived. An answer not received (DDS' reception timestamp) by
+// the next tick is a miss. Both processes run as the servo nodes do in real time:
+// realtime::prepare_process(--fifo, default 40) before the participant is made, and
+// CpuWakeGuard. --seconds (default 30) of paced steps after --warmup paced steps that are
+// not counted. So the misses of this and of `iterum run` at the same rate, in one run, tell
+// how many of the loop's misses are the transport's and the machine's, and how many ours.
+//
 // Round-trip time: steady_clock from just before the ping's write() to the return of the
 // take() that yields the matching reply (same step). A warm-up (default 1000 round trips,
 // re-sending after 0.2 s of silence, since the first pings may go out before the peer's
@@ -63,7 +75,9 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -71,7 +85,9 @@
 
 #include "components/config.hpp"
 #include "components/dds.hpp"
+#include "components/loop_stats.hpp"
 #include "components/qos.hpp"
+#include "components/realtime.hpp"
 #include "iterumPubSubTypes.h"
 
 namespace {
@@ -282,7 +298,13 @@ bool pong_waitset(iterum::dds::Reader<msg::Measurement>& r, iterum::dds::Writer<
 }
 
 int run_pong(const Variant& v, const std::string& transport, int domain, std::uint64_t run, const std::string& report,
-             double idle_timeout_s) {
+             double idle_timeout_s, int fifo) {
+  // Paced: as the controller runs in real time (memory locked, SCHED_FIFO, CPUs awake).
+  std::optional<iterum::realtime::CpuWakeGuard> awake;
+  if (fifo > 0) {
+    std::fprintf(stderr, "pong: %s\n", iterum::realtime::prepare_process(fifo).c_str());
+    awake.emplace();
+  }
   const auto cfg = dds_config(domain, transport);
   PongState s;
   s.run = run;
@@ -558,6 +580,133 @@ Outcome run_ping(const Variant& v, const std::string& transport, int domain, std
   return out;
 }
 
+// ---- paced: the plant's real-time loop, without the plant ---------------------------------
+
+struct PacedOutcome {
+  bool ok = false;
+  std::string error;
+  long steps = 0, missed = 0, woke_late_200us = 0;
+  long missed_after_late_wake = 0;  // misses in steps whose thread woke more than half a period late
+  double worst_wake_ms = 0.0;
+  iterum::components::LatencySummary latency;  // measurement written -> answer latched, answers in time
+};
+
+// The plant's latch (components/nodes.cpp, run_plant_node): the awaited answer, if received
+// by the deadline. Never held while taking from the reader.
+class PacedLatch : public fdds::DataReaderListener {
+ public:
+  explicit PacedLatch(std::uint64_t run) : run_(run) {}
+  void open(std::uint32_t step, std::int64_t deadline_real_ns) {
+    std::lock_guard<std::mutex> lock(m_);
+    step_ = step;
+    deadline_ns_ = deadline_real_ns;
+    got_ = false;
+    open_ = true;
+  }
+  // Closes the step: whether its answer came in time, and when it was latched.
+  bool close(Clock::time_point& at) {
+    std::lock_guard<std::mutex> lock(m_);
+    open_ = false;
+    at = at_;
+    return got_;
+  }
+  void consider(const msg::Actuation& a, std::int64_t received_ns) {
+    std::lock_guard<std::mutex> lock(m_);
+    if (open_ && a.run_id() == run_ && a.step() == step_ && received_ns <= deadline_ns_) {
+      got_ = true;
+      open_ = false;
+      at_ = Clock::now();
+    }
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) consider(sample_, info.reception_timestamp.to_ns());
+    }
+  }
+
+ private:
+  std::uint64_t run_;
+  std::mutex m_;
+  bool open_ = false, got_ = false;
+  std::uint32_t step_ = 0;
+  std::int64_t deadline_ns_ = 0;
+  Clock::time_point at_{};
+  msg::Actuation sample_;  // the callback's
+};
+
+PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint64_t run, double hz, double seconds,
+                            int warmup, int fifo, int clock_fifo, const std::function<void(PacedOutcome&)>& after_stop) {
+  PacedOutcome out;
+  std::printf("paced ping: %s\n", iterum::realtime::prepare_process(fifo).c_str());
+  const iterum::realtime::CpuWakeGuard awake;
+  const auto cfg = dds_config(domain, transport);
+  PacedLatch latch(run);
+  RawEndpoints ep(cfg, "plant", true, DataSharing::kProject, &latch);
+  iterum::dds::Writer<msg::Measurement> w(ep.writer());
+  iterum::dds::Reader<msg::Actuation> r(ep.reader());
+  if (!wait_matched(w, r)) {
+    out.error = "no match within 20 s";
+    return out;
+  }
+  // The pong's reader may match after ours: unpaced pings until one is answered.
+  msg::Measurement m;
+  m.run_id(run);
+  m.trial(1);
+  std::uint32_t seq = 0;
+  for (int tries = 0;; ++tries) {
+    m.step(++seq);
+    latch.open(seq, std::numeric_limits<std::int64_t>::max());
+    w.write_within(m, kWriteTimeoutS);
+    std::this_thread::sleep_for(std::chrono::duration<double>(kWarmupResendS));
+    Clock::time_point at;
+    if (latch.close(at)) break;
+    if (tries > 100) {
+      out.error = "no answer in 20 s of warm-up";
+      return out;
+    }
+  }
+  const long measured = std::lround(seconds * hz);
+  // The clock thread alone may run above the DDS threads (made at `fifo` above).
+  std::optional<iterum::realtime::ScopedFifoPriority> clock_priority;
+  if (clock_fifo != fifo) clock_priority.emplace(clock_fifo);
+  iterum::components::LoopStats latency;
+  iterum::realtime::PeriodicClock tick(1.0 / hz);
+  msg::Actuation a;
+  for (long k = 0; k < warmup + measured; ++k) {
+    m.step(++seq);
+    m.position_m(1e-6 * static_cast<double>(k));
+    tick.advance();
+    latch.open(seq, tick.deadline_realtime_ns());
+    const auto t_sent = Clock::now();
+    if (!w.write_within(m, kWriteTimeoutS)) {
+      out.error = "write blocked for 10 s";
+      return out;
+    }
+    const double late_s = tick.sleep_until_deadline();
+    std::int64_t received_ns = 0;
+    while (r.take(a, &received_ns)) latch.consider(a, received_ns);  // the plant's last look
+    Clock::time_point at;
+    const bool got = latch.close(at);
+    if (k < warmup) continue;
+    ++out.steps;
+    if (late_s > 200e-6) ++out.woke_late_200us;
+    out.worst_wake_ms = std::max(out.worst_wake_ms, 1e3 * late_s);
+    if (got) {
+      latency.record(std::chrono::duration<double, std::micro>(at - t_sent).count());
+    } else {
+      ++out.missed;
+      if (late_s > 0.5 / hz) ++out.missed_after_late_wake;
+    }
+  }
+  ep.reader()->set_listener(nullptr);
+  out.latency = latency.run();
+  out.ok = true;
+  send_stop(w, run);
+  after_stop(out);
+  return out;
+}
+
 // ---- driver ----------------------------------------------------------------------------------
 
 std::vector<std::string> split(const std::string& s) {
@@ -626,13 +775,122 @@ void write_out(const std::string& path, const std::vector<Row>& rows, int domain
   }
 }
 
+// The pong side: this program again (--pong), in a process of its own.
+class Pong {
+ public:
+  Pong(const Variant& v, const std::string& transport, int domain, std::uint64_t run, int fifo) {
+    const int fd = mkstemp(report_path_);
+    if (fd >= 0) close(fd);
+    std::vector<std::string> args = {"transport_pingpong", "--pong",  "--variant", v.name, "--transport",
+                                     transport,            "--domain", std::to_string(domain), "--run-id",
+                                     std::to_string(run),  "--report", report_path_};
+    if (fifo > 0) {
+      args.push_back("--fifo");
+      args.push_back(std::to_string(fifo));
+    }
+    std::fflush(stdout);
+    child_ = fork();
+    if (child_ == 0) {
+      std::vector<char*> cargs;
+      for (auto& a : args) cargs.push_back(&a[0]);
+      cargs.push_back(nullptr);
+      execv("/proc/self/exe", cargs.data());
+      std::perror("execv");
+      _exit(127);
+    }
+  }
+  ~Pong() {
+    bool ok = true;
+    std::string error;
+    reap(ok, error);
+    std::remove(report_path_);
+  }
+  Pong(const Pong&) = delete;
+  Pong& operator=(const Pong&) = delete;
+  // The pong stops on our stop ping; if it does not within 30 s, it is killed.
+  void reap(bool& ok, std::string& error) {
+    if (reaped_ || child_ <= 0) return;
+    reaped_ = true;
+    int status = 0;
+    bool exited = false;
+    for (int i = 0; i < 300 && !exited; ++i) {
+      if (waitpid(child_, &status, WNOHANG) == child_) exited = true;
+      else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (!exited) {
+      kill(child_, SIGKILL);
+      waitpid(child_, &status, 0);
+      if (error.empty()) error = "pong did not stop";
+      ok = false;
+    } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      if (error.empty()) error = "pong failed (status " + std::to_string(status) + ")";
+      ok = false;
+    }
+  }
+  // Whether the pong's reader mapped our data-sharing segment ("?" before it reported).
+  std::string datasharing() const {
+    std::ifstream rf(report_path_);
+    std::string ds;
+    return rf >> ds ? ds : "?";
+  }
+
+ private:
+  char report_path_[32] = "/tmp/pingpong-report-XXXXXX";
+  pid_t child_ = -1;
+  bool reaped_ = false;
+};
+
+int run_paced(const std::string& transport, int domain, double hz, double seconds, int warmup, int fifo,
+              int clock_fifo, const std::string& out_path) {
+  const std::uint64_t run = (static_cast<std::uint64_t>(getpid()) << 20) ^
+                            static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
+  std::printf("transport_pingpong --paced: domain %d, %s, %.0f Hz for %.0f s after %d warm-up steps, pong answering "
+              "in its callback; both sides SCHED_FIFO %d (the ping's clock thread %d), memory locked, CPUs kept awake\n",
+              domain, transport.c_str(), hz, seconds, warmup, fifo, clock_fifo);
+  const Variant* v = find_variant("listener");
+  PacedOutcome o;
+  {
+    Pong pong(*v, transport, domain, run, fifo);
+    try {
+      o = run_paced_ping(transport, domain, run, hz, seconds, warmup, fifo, clock_fifo, [&](PacedOutcome& x) { pong.reap(x.ok, x.error); });
+    } catch (const std::exception& e) {
+      o.ok = false;
+      o.error = e.what();
+    }
+    pong.reap(o.ok, o.error);
+  }
+  const auto& l = o.latency;
+  const double pct = o.steps ? 100.0 * static_cast<double>(o.missed) / static_cast<double>(o.steps) : NAN;
+  std::printf("RESULT paced transport=%s hz=%.0f ok=%d steps=%ld missed=%ld missed_pct=%.3f p50_us=%.0f p99_us=%.0f "
+              "p999_us=%.0f max_us=%.0f woke_late_200us=%ld missed_after_late_wake=%ld worst_wake_ms=%.2f%s%s\n",
+              transport.c_str(), hz, o.ok ? 1 : 0, o.steps, o.missed, pct, l.p50_us, l.p99_us, l.p999_us, l.max_us,
+              o.woke_late_200us, o.missed_after_late_wake, o.worst_wake_ms, o.error.empty() ? "" : " error=", o.error.c_str());
+  std::printf("\n| paced ping-pong | steps | missed deadlines | latency p50 | p99 | p99.9 | max | wake-ups > 200 µs late |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s, %.0f Hz | %ld | %ld (%.3f %%) | %.0f µs | %.0f µs | %.0f µs | %.1f ms | %ld |%s\n", transport.c_str(), hz,
+              o.steps, o.missed, pct, l.p50_us, l.p99_us, l.p999_us, l.max_us / 1e3, o.woke_late_200us,
+              o.ok ? "" : (" FAILED: " + o.error).c_str());
+  if (!out_path.empty()) {
+    std::ofstream f(out_path);
+    f << "transport,hz,ok,steps,missed,missed_pct,p50_us,p99_us,p999_us,max_us,woke_late_200us,missed_after_late_wake,"
+         "worst_wake_ms,error\n"
+      << transport << "," << hz << "," << (o.ok ? 1 : 0) << "," << o.steps << "," << o.missed << "," << pct << ","
+      << l.p50_us << "," << l.p99_us << "," << l.p999_us << "," << l.max_us << "," << o.woke_late_200us << ","
+      << o.missed_after_late_wake << "," << o.worst_wake_ms << "," << o.error << "\n";
+  }
+  return o.ok ? 0 : 1;
+}
+
 int usage() {
   std::fprintf(stderr,
                "usage: transport_pingpong --domain D (200-209) [--round-trips N] [--rounds R] [--warmup N]\n"
                "                          [--out FILE.csv|.json]\n"
                "                          [--transports shm_udp,udp] [--variants waitset,waitset_raw,listener,"
                "listener_both,waitset_ds_auto,listener_ds_auto,waitset_ds_off,listener_ds_off]\n"
-               "(default: all but the _ds_off ones)\n");
+               "(default: all but the _ds_off ones)\n"
+               "       transport_pingpong --domain D --paced HZ [--seconds S (30)] [--warmup N] [--fifo P (40)]\n"
+               "                          [--clock-fifo P (as --fifo): the ping's clock thread]\n"
+               "                          [--transports shm_udp|udp] [--out FILE.csv]\n");
   return 2;
 }
 
@@ -647,6 +905,8 @@ int main(int argc, char** argv) {
     if (v.by_default) variant_list += std::string(variant_list.empty() ? "" : ",") + v.name;
   }
   std::string pong_variant, pong_transport;
+  double paced_hz = 0.0, paced_seconds = 30.0;
+  int fifo = 0, clock_fifo = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -666,6 +926,10 @@ int main(int argc, char** argv) {
       else if (a == "--transport") pong_transport = next();
       else if (a == "--run-id") run = std::stoull(next());
       else if (a == "--report") report = next();
+      else if (a == "--paced") paced_hz = std::stod(next());
+      else if (a == "--seconds") paced_seconds = std::stod(next());
+      else if (a == "--fifo") fifo = std::stoi(next());
+      else if (a == "--clock-fifo") clock_fifo = std::stoi(next());
       else if (a == "--help" || a == "-h") return usage();
       else {
         std::fprintf(stderr, "transport_pingpong: unknown argument %s\n", a.c_str());
@@ -686,9 +950,22 @@ int main(int argc, char** argv) {
     const Variant* v = find_variant(pong_variant);
     if (!v) return usage();
     try {
-      return run_pong(*v, pong_transport, domain, run, report, 120.0);
+      return run_pong(*v, pong_transport, domain, run, report, 120.0, fifo);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "transport_pingpong --pong: %s\n", e.what());
+      return 4;
+    }
+  }
+
+  if (paced_hz > 0) {
+    if (transport_list == "shm_udp,udp") transport_list = "shm_udp";  // the default: the nodes' transport
+    if (!(paced_seconds > 0) || paced_hz > 100000 || (transport_list != "shm_udp" && transport_list != "udp")) return usage();
+    if (fifo <= 0) fifo = 40;  // the servo nodes' default (realtime.fifo_priority)
+    if (clock_fifo <= 0) clock_fifo = fifo;
+    try {
+      return run_paced(transport_list, domain, paced_hz, paced_seconds, warmup, fifo, clock_fifo, out_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "transport_pingpong --paced: %s\n", e.what());
       return 4;
     }
   }
@@ -728,44 +1005,8 @@ int main(int argc, char** argv) {
       const std::string& transport = row.transport;
       run = (static_cast<std::uint64_t>(getpid()) << 20) ^ (++chunk) ^
             static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
-      char report_path[] = "/tmp/pingpong-report-XXXXXX";
-      const int fd = mkstemp(report_path);
-      if (fd >= 0) close(fd);
-      const std::string run_s = std::to_string(run), domain_s = std::to_string(domain);
-      std::fflush(stdout);
-      const pid_t child = fork();
-      if (child == 0) {
-        std::vector<std::string> args = {"transport_pingpong", "--pong",      "--variant", v->name,
-                                         "--transport",        transport,     "--domain",  domain_s,
-                                         "--run-id",           run_s,         "--report",  report_path};
-        std::vector<char*> cargs;
-        for (auto& a : args) cargs.push_back(&a[0]);
-        cargs.push_back(nullptr);
-        execv("/proc/self/exe", cargs.data());
-        std::perror("execv");
-        _exit(127);
-      }
-      // The pong stops on our stop ping; if it does not within 30 s, it is killed.
-      bool reaped = false;
-      auto reap = [&](Outcome& o) {
-        if (reaped) return;
-        reaped = true;
-        int status = 0;
-        bool exited = false;
-        for (int i = 0; i < 300 && !exited; ++i) {
-          if (waitpid(child, &status, WNOHANG) == child) exited = true;
-          else std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        }
-        if (!exited) {
-          kill(child, SIGKILL);
-          waitpid(child, &status, 0);
-          if (o.error.empty()) o.error = "pong did not stop";
-          o.ok = false;
-        } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-          if (o.error.empty()) o.error = "pong failed (status " + std::to_string(status) + ")";
-          o.ok = false;
-        }
-      };
+      Pong pong(*v, transport, domain, run, 0);
+      auto reap = [&](Outcome& o) { pong.reap(o.ok, o.error); };
       Outcome o;
       try {
         o = run_ping(*v, transport, domain, run, warmup, n, reap);
@@ -774,10 +1015,7 @@ int main(int argc, char** argv) {
         o.error = e.what();
       }
       reap(o);  // if run_ping failed before the stop
-      std::ifstream rf(report_path);
-      std::string ds;
-      if (rf >> ds) o.ds_pong = ds;
-      std::remove(report_path);
+      o.ds_pong = pong.datasharing();
       std::printf("round %d/%d %s %s: %zu round trips, median %s us, max %s us%s%s\n", round + 1, rounds,
                   transport.c_str(), v->name, o.stats.n, fmt(o.stats.median_us).c_str(), fmt(o.stats.max_us).c_str(),
                   o.error.empty() ? "" : ", error: ", o.error.c_str());

@@ -298,18 +298,27 @@ class PeerWatch {
     // The one silent the longest is the one to blame (the other may have given up on it).
     const std::string* worst = nullptr;
     double longest = 0.0;
+    // During a takeover the plant's status can be late too: its writes to the dead
+    // controller's shared-memory ports stall until that lease runs out (seen: > 2 s). A
+    // dead plant is still named at once: the controller's NODE_FAILED says so.
+    const double allowed = silence_s_ + controller_resume_s_;
     for (const auto& [role, p] : peers_) {
       const double quiet = seconds_since(p.seen);
-      // During a takeover the plant's status can be late too: its writes to the dead
-      // controller's shared-memory ports stall until that lease runs out (seen: > 2 s). A
-      // dead plant is still named at once: the controller's NODE_FAILED says so.
-      const double allowed = silence_s_ + controller_resume_s_;
       if (p.state != msg::NODE_DONE && quiet > allowed && quiet > longest) {
         longest = quiet;
         worst = &role;
       }
     }
     if (!worst) return "";
+    // A peer's death can hold up the survivor's status as well: Fast DDS' shared-memory
+    // transport checks a dead reader's ports when it sends to them, and a surviving
+    // controller's status write was seen blocked for 3.8 s. So when the other servo peer
+    // fell quiet within kSameTimeS of this one, silence does not say which of them died:
+    // wait up to kTieBreakS longer for the survivor's next status or its NODE_FAILED.
+    for (const auto& [role, other] : peers_) {
+      if (role == *worst || other.state == msg::NODE_DONE) continue;
+      if (seconds_since(other.seen) > longest - kSameTimeS && longest <= allowed + kTieBreakS) return "";
+    }
     const Peer& p = peers_.at(*worst);
     char b[200];
     std::snprintf(b, sizeof b, "the %s has sent no status for %.1f s (last seen in trial %u, step %u): presumed dead",
@@ -318,6 +327,11 @@ class PeerWatch {
   }
 
  private:
+  // Two peers quiet since within this of each other fell quiet "at the same time": two
+  // status periods (each beats every kStatusPeriod while it runs).
+  static constexpr double kSameTimeS = 2 * StatusPublisher::kStatusPeriod;
+  // How much longer the supervisor then waits to learn which one is alive.
+  static constexpr double kTieBreakS = 6.0;
   struct Peer {
     Clock::time_point seen;
     msg::NodeState state = msg::NODE_STARTING;
@@ -426,19 +440,6 @@ int run_node(const char* role, Body body) {
   }
 }
 
-void sleep_until(const timespec& t) {
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
-  }
-}
-void add_ns(timespec& t, long ns) {
-  t.tv_nsec += ns;
-  while (t.tv_nsec >= 1'000'000'000L) {
-    t.tv_nsec -= 1'000'000'000L;
-    ++t.tv_sec;
-  }
-}
-double ts_seconds(const timespec& t) { return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec); }
-
 }  // namespace
 
 // A node's servo reader. With realtime.servo_receive_port (real time only) it has a receive
@@ -508,14 +509,13 @@ int run_plant_node(const NodeOptions& opt) {
     roles::PlantRole plant(cfg);
     const int n = cfg.samples_per_trial();
     const bool realtime = cfg.timing == config::TimingMode::kRealtime;
-    const long period_ns = std::lround(cfg.sample_time_s * 1e9);
     // Real time: after this many consecutive late actuations the controller is presumed
     // dead; the plant goes to its safe state (zero input) and the run fails.
     const long max_consecutive_late = std::max(1L, std::lround(cfg.dds.stall_timeout_s / cfg.sample_time_s));
     msg::Measurement m;
     msg::Actuation a;
     m.run_id(run);
-    timespec tick{};  // real time: the clock starts once everything is set up, below
+    realtime::PeriodicClock tick(cfg.sample_time_s);  // real time: started once everything is set up, below
     double u = 0.0;
     long total_held = 0, consecutive_late = 0;
     // Misses after the plant's own thread started the step more than half a period late:
@@ -657,7 +657,7 @@ int run_plant_node(const NodeOptions& opt) {
     // With its own servo receive thread, the clock thread runs at that thread's priority too.
     std::optional<realtime::ScopedFifoPriority> clock_priority;
     if (realtime && cfg.realtime.servo_receive_port >= 0) clock_priority.emplace(cfg.realtime.fifo_priority + 1);
-    clock_gettime(CLOCK_MONOTONIC, &tick);
+    tick.start();
     for (int trial = 1; trial <= cfg.trials; ++trial) {
       while (!before_trial.empty() && before_trial.back().first >= trial) before_trial.pop_back();
       before_trial.emplace_back(trial, plant);
@@ -701,18 +701,15 @@ int run_plant_node(const NodeOptions& opt) {
           standing.trial.store(trial, std::memory_order_relaxed);
           standing.step.store(k, std::memory_order_relaxed);
           standing.dropped.store(dropped, std::memory_order_relaxed);
-          add_ns(tick, period_ns);  // deadline of this step = next tick
+          tick.advance();  // deadline of this step = next tick
           {
             // The deadline on the system clock too: DDS stamps receptions with it, so an
             // actuation that arrived in time counts as in time even when its callback or
             // this thread ran late.
-            timespec mono{}, real{};
-            clock_gettime(CLOCK_MONOTONIC, &mono);
-            clock_gettime(CLOCK_REALTIME, &real);
-            step_budget_s = ts_seconds(tick) - ts_seconds(mono);
+            step_budget_s = tick.seconds_to_deadline();
+            const std::int64_t deadline_real_ns = tick.deadline_realtime_ns();
             std::lock_guard<std::mutex> lock(latch.m);
-            latch.deadline_real_ns = static_cast<std::int64_t>((ts_seconds(tick) - ts_seconds(mono)) * 1e9) +
-                                     static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec;
+            latch.deadline_real_ns = deadline_real_ns;
             latch.trial = static_cast<uint32_t>(trial);
             latch.step = static_cast<uint32_t>(k);
             latch.got = false;
@@ -723,10 +720,7 @@ int run_plant_node(const NodeOptions& opt) {
             throw NodeFailure("cannot publish a measurement: the controller acknowledged nothing for " +
                               std::to_string(cfg.dds.stall_timeout_s) + " s");
           }
-          sleep_until(tick);
-          timespec now{};
-          clock_gettime(CLOCK_MONOTONIC, &now);
-          worst_wake_late_s = std::max(worst_wake_late_s, ts_seconds(now) - ts_seconds(tick));
+          worst_wake_late_s = std::max(worst_wake_late_s, tick.sleep_until_deadline());
           // A last look: what was received by the deadline counts even if its callback has
           // not run yet.
           std::int64_t received_ns = 0;
@@ -797,7 +791,7 @@ int run_plant_node(const NodeOptions& opt) {
         while (act_r.take(stale)) ++dropped;  // the dead controller's, still queued
         std::fprintf(stderr, "iterum plant: a controller resumed the run at trial %d\n", resume);
         status.publish(run, msg::NODE_RUNNING, resume, "controller resumed at trial " + std::to_string(resume));
-        clock_gettime(CLOCK_MONOTONIC, &tick);  // real time: a new start
+        tick.start();  // real time: a new start
         consecutive_late = 0;
         trial = resume - 1;
       }

@@ -6,10 +6,13 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <stdexcept>
 
 namespace iterum::realtime {
 
@@ -137,6 +140,45 @@ CpuWakeGuard::~CpuWakeGuard() {
   stop_.store(true);
   for (auto& t : pollers_) t.join();
   if (latency_fd_ >= 0) ::close(latency_fd_);
+}
+
+namespace {
+double seconds_of(const timespec& t) { return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec); }
+timespec now_on(clockid_t c) {
+  timespec t{};
+  ::clock_gettime(c, &t);
+  return t;
+}
+}  // namespace
+
+PeriodicClock::PeriodicClock(double period_s) : period_ns_(std::lround(period_s * 1e9)) {
+  if (period_ns_ <= 0) throw std::invalid_argument("PeriodicClock: the period must be positive");
+  start();
+}
+
+void PeriodicClock::start() { deadline_ = now_on(CLOCK_MONOTONIC); }
+
+void PeriodicClock::advance() {
+  deadline_.tv_nsec += period_ns_;
+  while (deadline_.tv_nsec >= 1'000'000'000L) {
+    deadline_.tv_nsec -= 1'000'000'000L;
+    ++deadline_.tv_sec;
+  }
+}
+
+double PeriodicClock::sleep_until_deadline() const {
+  while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline_, nullptr) == EINTR) {
+  }
+  return std::max(0.0, -seconds_to_deadline());
+}
+
+double PeriodicClock::seconds_to_deadline() const { return seconds_of(deadline_) - seconds_of(now_on(CLOCK_MONOTONIC)); }
+
+std::int64_t PeriodicClock::deadline_realtime_ns() const {
+  const timespec mono = now_on(CLOCK_MONOTONIC), real = now_on(CLOCK_REALTIME);
+  const std::int64_t left_ns = (static_cast<std::int64_t>(deadline_.tv_sec) - mono.tv_sec) * 1'000'000'000LL +
+                               (deadline_.tv_nsec - mono.tv_nsec);
+  return static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec + left_ns;
 }
 
 }  // namespace iterum::realtime

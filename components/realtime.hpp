@@ -4,8 +4,10 @@
 #pragma once
 
 #include <sched.h>
+#include <time.h>
 
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <thread>
 #include <vector>
@@ -62,6 +64,24 @@ class CpuWakeGuard {
   std::atomic<bool> stop_{false};
   std::vector<std::thread> pollers_;
   std::string what_;
+};
+
+// The deadlines of a periodic loop: absolute CLOCK_MONOTONIC ticks (clock_nanosleep with
+// TIMER_ABSTIME), so a late wake-up never shifts the ones after it.
+class PeriodicClock {
+ public:
+  explicit PeriodicClock(double period_s);
+  void start();    // the current tick is now
+  void advance();  // the deadline moves on one period
+  // Until the deadline; returns how late the thread woke (s, >= 0).
+  double sleep_until_deadline() const;
+  double seconds_to_deadline() const;
+  // The deadline on CLOCK_REALTIME, in ns: DDS stamps a sample's reception with that clock.
+  std::int64_t deadline_realtime_ns() const;
+
+ private:
+  long period_ns_;
+  timespec deadline_{};
 };
 
 }  // namespace iterum::realtime

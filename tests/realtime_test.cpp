@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -112,4 +114,31 @@ TEST(Realtime, AScopedPriorityIsInheritedByThreadsMadeMeanwhileAndThenRestored) 
   });
   if (rc == kNotPermitted) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
   EXPECT_EQ(rc, 0);
+}
+
+// PeriodicClock: absolute deadlines, one period apart however late the thread wakes.
+TEST(PeriodicClock, DeadlinesAreAbsoluteAndOnePeriodApart) {
+  EXPECT_THROW(rt::PeriodicClock(0.0), std::invalid_argument);
+  EXPECT_THROW(rt::PeriodicClock(-1e-3), std::invalid_argument);
+  rt::PeriodicClock clock(2e-3);
+  clock.start();
+  EXPECT_LE(clock.seconds_to_deadline(), 0.0);  // the current tick: due already
+  clock.advance();
+  const double left = clock.seconds_to_deadline();
+  EXPECT_GT(left, 0.0);
+  EXPECT_LE(left, 2e-3);
+  // The same instant on the system clock: now + what is left (to the clock reads' spread).
+  timespec real{};
+  ::clock_gettime(CLOCK_REALTIME, &real);
+  const double real_now_ns = static_cast<double>(real.tv_sec) * 1e9 + static_cast<double>(real.tv_nsec);
+  EXPECT_NEAR(static_cast<double>(clock.deadline_realtime_ns()) - real_now_ns, clock.seconds_to_deadline() * 1e9, 2e5);
+  const double late = clock.sleep_until_deadline();
+  EXPECT_GE(late, 0.0);
+  EXPECT_LE(clock.seconds_to_deadline(), 0.0);
+  // A thread that sleeps past several ticks finds the next deadline in the past, not
+  // shifted by its lateness: the loop catches up instead of drifting.
+  std::this_thread::sleep_for(std::chrono::milliseconds(7));
+  clock.advance();
+  EXPECT_LT(clock.seconds_to_deadline(), 0.0);
+  EXPECT_GT(clock.sleep_until_deadline(), 4e-3);  // returns at once, that late
 }
