@@ -26,6 +26,7 @@
 #include "components/realtime.hpp"
 #include "components/roles.hpp"
 #include "components/sample_checks.hpp"
+#include "components/teardown_watchdog.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/experiment.hpp"
 #include "supervisor/journal.hpp"
@@ -473,6 +474,7 @@ int run_plant_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum plant: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
     }
     dds::Participant part(cfg.dds, "plant");
+    const TeardownWatchdog teardown("plant", stop, [] { return last_failure(); });
     StatusPublisher status(part, "plant", cfg);
     auto meas_w = part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo);
     auto act_r = servo_reader<msg::ActuationPubSubType>(part, cfg, "plant", dds::kActuationTopic, 0);
@@ -834,6 +836,7 @@ int run_controller_node(const NodeOptions& opt) {
       std::fprintf(stderr, "iterum controller: %s\n", realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
     }
     dds::Participant part(cfg.dds, "controller");
+    const TeardownWatchdog teardown("controller", stop, [] { return last_failure(); });
     StatusPublisher status(part, "controller", cfg);
     auto meas_r = servo_reader<msg::MeasurementPubSubType>(part, cfg, "controller", dds::kMeasurementTopic, 1);
     auto act_w = part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo);
@@ -1164,6 +1167,7 @@ int run_supervisor_node(const NodeOptions& opt) {
     }
 
     dds::Participant part(cfg.dds, "supervisor");
+    const TeardownWatchdog teardown("supervisor", stop, [] { return last_failure(); });
     StatusPublisher status(part, "supervisor", cfg);
     auto rc_w = part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched);
     auto upd_w = part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched);

@@ -1,0 +1,65 @@
+// A node must exit even when its DDS teardown hangs. Fast DDS 2.9 was seen to: after a peer
+// died, a plant's DDS event thread spun for minutes at the servo priority in a writer's
+// periodic heartbeat (StatefulWriter::add_gaps_for_holes_in_history_) while the main thread
+// deleted that writer. Made right after a node's participant, so destroyed just before it:
+// from then on the teardown gets timeout_s, past which the process exits at once with the
+// outcome it had, its failure printed first. Only for a process whose last work is the
+// node (`iterum node` returns the node's code from main).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <functional>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "components/nodes.hpp"
+
+namespace iterum::nodes {
+
+class TeardownWatchdog {
+ public:
+  // failure(): the reason of the failure being thrown ("" if unknown), asked on unwinding.
+  TeardownWatchdog(std::string role, const std::atomic<bool>& stop, std::function<std::string()> failure,
+                   double timeout_s = 5.0)
+      : role_(std::move(role)),
+        stop_(stop),
+        failure_(std::move(failure)),
+        timeout_s_(timeout_s),
+        exceptions_(std::uncaught_exceptions()) {}
+  ~TeardownWatchdog() {
+    const bool failed = std::uncaught_exceptions() > exceptions_;
+    const int code = !failed ? kExitOk : stop_.load() ? kExitInterrupted : kExitFailure;
+    std::string why;
+    if (failed) {
+      why = failure_ ? failure_() : std::string();
+      if (why.empty()) why = "failed";
+    }
+    try {
+      // Detached: when the teardown finishes, the process ends as the node returns.
+      std::thread([role = role_, code, why = std::move(why), timeout_s = timeout_s_] {
+        std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
+        std::fprintf(stderr, "iterum %s: %s%sits DDS participant did not shut down within %.1f s; exiting\n",
+                     role.c_str(), why.c_str(), why.empty() ? "" : "; ", timeout_s);
+        std::fflush(stderr);
+        std::_Exit(code);
+      }).detach();
+    } catch (...) {
+    }
+  }
+  TeardownWatchdog(const TeardownWatchdog&) = delete;
+  TeardownWatchdog& operator=(const TeardownWatchdog&) = delete;
+
+ private:
+  std::string role_;
+  const std::atomic<bool>& stop_;
+  std::function<std::string()> failure_;
+  double timeout_s_;
+  int exceptions_;
+};
+
+}  // namespace iterum::nodes
