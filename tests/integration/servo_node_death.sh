@@ -70,3 +70,30 @@ for victim in controller plant; do
     pass "$name: others stopped in $took s, $n finished trials kept intact"
   done
 done
+
+# Real time: the controller killed mid-run. The plant holds its last input, goes to its safe
+# state after dds.stall_timeout_s of missed deadlines, and every node exits, its DDS teardown
+# included (a hung Fast DDS teardown is cut short by TeardownWatchdog), the controller named.
+rt_args=(--set experiment.trials=20 --set experiment.timing=realtime --set experiment.sample_time_s=0.001
+         --set trajectory.move_time_s=0.25 --set dds.stall_timeout_s=1 --domain "$ITERUM_DOMAIN")
+name=realtime-controller out="$WORK/$name" run_id=$((RANDOM * 7 + 13))
+rt_node() { iterum node "$1" --config "$CONFIG" --run-id "$run_id" "${rt_args[@]}" "${@:2}"; }
+rt_node supervisor --out "$out" > "$WORK/$name-supervisor.log" 2>&1 & sup=$!
+rt_node controller > "$WORK/$name-controller.log" 2>&1 & ctl=$!
+rt_node plant > "$WORK/$name-plant.log" 2>&1 & plant=$!
+wait_rows "$out" 2
+victim_pid="$(pid_of controller)"
+[ -n "$victim_pid" ] || fail "$name: the controller was gone before the kill"
+kill -KILL "$victim_pid"
+t0=$(date +%s.%N)
+for p in $sup $plant; do
+  if wait $p; then fail "$name: a surviving node exited 0 after the controller died"; fi
+done
+wait $ctl || true
+took=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+awk -v t="$took" 'BEGIN { exit !(t < 12) }' || fail "$name: the others took $took s to stop"
+grep -Eq "iterum plant: no actuation for 1(\.0*)? s: controller presumed dead, input set to zero \(safe state\)" \
+  "$WORK/$name-plant.log" || fail "$name: plant did not go to its safe state: $(tail -2 "$WORK/$name-plant.log")"
+grep -Eq "iterum supervisor: (the controller has sent no status for|the plant stopped: no actuation)" \
+  "$WORK/$name-supervisor.log" || fail "$name: supervisor did not name the controller: $(tail -2 "$WORK/$name-supervisor.log")"
+pass "$name: plant in its safe state, others stopped in $took s, $(rows "$out") trials kept"
