@@ -83,6 +83,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/child_process.hpp"
 #include "components/config.hpp"
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
@@ -788,16 +789,7 @@ class Pong {
       args.push_back("--fifo");
       args.push_back(std::to_string(fifo));
     }
-    std::fflush(stdout);
-    child_ = fork();
-    if (child_ == 0) {
-      std::vector<char*> cargs;
-      for (auto& a : args) cargs.push_back(&a[0]);
-      cargs.push_back(nullptr);
-      execv("/proc/self/exe", cargs.data());
-      std::perror("execv");
-      _exit(127);
-    }
+    child_ = iterum::bench::spawn_self(std::move(args));
   }
   ~Pong() {
     bool ok = true;
@@ -811,19 +803,12 @@ class Pong {
   void reap(bool& ok, std::string& error) {
     if (reaped_ || child_ <= 0) return;
     reaped_ = true;
-    int status = 0;
-    bool exited = false;
-    for (int i = 0; i < 300 && !exited; ++i) {
-      if (waitpid(child_, &status, WNOHANG) == child_) exited = true;
-      else std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (!exited) {
-      kill(child_, SIGKILL);
-      waitpid(child_, &status, 0);
+    const auto status = iterum::bench::reap_within(child_, 30.0);
+    if (!status) {
       if (error.empty()) error = "pong did not stop";
       ok = false;
-    } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      if (error.empty()) error = "pong failed (status " + std::to_string(status) + ")";
+    } else if (!WIFEXITED(*status) || WEXITSTATUS(*status) != 0) {
+      if (error.empty()) error = "pong failed (status " + std::to_string(*status) + ")";
       ok = false;
     }
   }

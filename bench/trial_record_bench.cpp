@@ -43,6 +43,7 @@
 
 #include <memory>
 
+#include "bench/child_process.hpp"
 #include "components/config.hpp"
 #include "components/dds.hpp"
 #include "components/qos.hpp"
@@ -363,20 +364,9 @@ int main(int argc, char** argv) {
     if (fd >= 0) close(fd);
     const std::string run_s = std::to_string(run), domain_s = std::to_string(domain), n_s = std::to_string(n),
                       rec_s = std::to_string(records);
-    std::fflush(stdout);
-    const pid_t child = fork();
-    if (child == 0) {
-      std::vector<std::string> args = {"trial_record_bench", "--reader", "--qos-one", q,         "--transport",
-                                       t,                    "--domain", domain_s,    "--n",     n_s,
-                                       "--records",          rec_s,      "--run-id",  run_s,     "--report",
-                                       report_path};
-      std::vector<char*> cargs;
-      for (auto& s : args) cargs.push_back(&s[0]);
-      cargs.push_back(nullptr);
-      execv("/proc/self/exe", cargs.data());
-      std::perror("execv");
-      _exit(127);
-    }
+    const pid_t child = iterum::bench::spawn_self({"trial_record_bench", "--reader", "--qos-one", q, "--transport", t,
+                                                    "--domain", domain_s, "--n", n_s, "--records", rec_s, "--run-id",
+                                                    run_s, "--report", report_path});
     Row row{q, t, n, {}};
     std::vector<double> write_ms, acked_ms;
     try {
@@ -384,15 +374,9 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       row.o.error = e.what();
     }
-    int status = 0;
-    bool exited = false;
-    for (int i = 0; i < 600 && !exited; ++i) {
-      if (waitpid(child, &status, WNOHANG) == child) exited = true;
-      else std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (!exited) {
-      kill(child, SIGKILL);
-      waitpid(child, &status, 0);
+    const auto reaped = iterum::bench::reap_within(child, 60.0);
+    const int status = reaped.value_or(0);
+    if (!reaped) {
       if (row.o.error.empty()) row.o.error = "reader did not finish";
       row.o.ok = false;
     } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
