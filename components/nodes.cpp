@@ -708,8 +708,7 @@ int run_plant_node(const NodeOptions& opt) {
             // The deadline on the system clock too: DDS stamps receptions with it, so an
             // actuation that arrived in time counts as in time even when its callback or
             // this thread ran late.
-            step_budget_s = tick.seconds_to_deadline();
-            const std::int64_t deadline_real_ns = tick.deadline_realtime_ns();
+            const std::int64_t deadline_real_ns = tick.deadline_realtime_ns(&step_budget_s);
             std::lock_guard<std::mutex> lock(latch.m);
             latch.deadline_real_ns = deadline_real_ns;
             latch.trial = static_cast<uint32_t>(trial);

@@ -174,10 +174,11 @@ double PeriodicClock::sleep_until_deadline() const {
 
 double PeriodicClock::seconds_to_deadline() const { return seconds_of(deadline_) - seconds_of(now_on(CLOCK_MONOTONIC)); }
 
-std::int64_t PeriodicClock::deadline_realtime_ns() const {
+std::int64_t PeriodicClock::deadline_realtime_ns(double* seconds_left) const {
   const timespec mono = now_on(CLOCK_MONOTONIC), real = now_on(CLOCK_REALTIME);
   const std::int64_t left_ns = (static_cast<std::int64_t>(deadline_.tv_sec) - mono.tv_sec) * 1'000'000'000LL +
                                (deadline_.tv_nsec - mono.tv_nsec);
+  if (seconds_left) *seconds_left = 1e-9 * static_cast<double>(left_ns);
   return static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec + left_ns;
 }
 

@@ -77,7 +77,8 @@ class PeriodicClock {
   double sleep_until_deadline() const;
   double seconds_to_deadline() const;
   // The deadline on CLOCK_REALTIME, in ns: DDS stamps a sample's reception with that clock.
-  std::int64_t deadline_realtime_ns() const;
+  // With seconds_left, also seconds_to_deadline(), from the same clock read.
+  std::int64_t deadline_realtime_ns(double* seconds_left = nullptr) const;
 
  private:
   long period_ns_;

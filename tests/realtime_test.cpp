@@ -132,6 +132,9 @@ TEST(PeriodicClock, DeadlinesAreAbsoluteAndOnePeriodApart) {
   ::clock_gettime(CLOCK_REALTIME, &real);
   const double real_now_ns = static_cast<double>(real.tv_sec) * 1e9 + static_cast<double>(real.tv_nsec);
   EXPECT_NEAR(static_cast<double>(clock.deadline_realtime_ns()) - real_now_ns, clock.seconds_to_deadline() * 1e9, 2e5);
+  double left_s = -1.0;
+  clock.deadline_realtime_ns(&left_s);  // what is left, from the same clock read
+  EXPECT_NEAR(left_s, clock.seconds_to_deadline(), 2e-4);
   const double late = clock.sleep_until_deadline();
   EXPECT_GE(late, 0.0);
   EXPECT_LE(clock.seconds_to_deadline(), 0.0);
