@@ -84,6 +84,7 @@
 #include <vector>
 
 #include "bench/child_process.hpp"
+#include "components/actuation_latch.hpp"
 #include "components/config.hpp"
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
@@ -592,47 +593,21 @@ struct PacedOutcome {
   iterum::components::LatencySummary latency;  // measurement written -> answer latched, answers in time
 };
 
-// The plant's latch (components/nodes.cpp, run_plant_node): the awaited answer, if received
-// by the deadline. Never held while taking from the reader.
+// The plant's latch (components/actuation_latch.hpp), fed by the actuation reader's callback.
 class PacedLatch : public fdds::DataReaderListener {
  public:
-  explicit PacedLatch(std::uint64_t run) : run_(run) {}
-  void open(std::uint32_t step, std::int64_t deadline_real_ns) {
-    std::lock_guard<std::mutex> lock(m_);
-    step_ = step;
-    deadline_ns_ = deadline_real_ns;
-    got_ = false;
-    open_ = true;
-  }
-  // Closes the step: whether its answer came in time, and when it was latched.
-  bool close(Clock::time_point& at) {
-    std::lock_guard<std::mutex> lock(m_);
-    open_ = false;
-    at = at_;
-    return got_;
-  }
-  void consider(const msg::Actuation& a, std::int64_t received_ns) {
-    std::lock_guard<std::mutex> lock(m_);
-    if (open_ && a.run_id() == run_ && a.step() == step_ && received_ns <= deadline_ns_) {
-      got_ = true;
-      open_ = false;
-      at_ = Clock::now();
-    }
-  }
+  iterum::components::ActuationLatch latch;
   void on_data_available(fdds::DataReader* r) override {
     fdds::SampleInfo info;
     while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) consider(sample_, info.reception_timestamp.to_ns());
+      if (info.valid_data) offer(sample_, info.reception_timestamp.to_ns());
     }
+  }
+  void offer(const msg::Actuation& a, std::int64_t received_ns) {
+    latch.consider(a.run_id(), a.trial(), a.step(), a.control_V(), received_ns);
   }
 
  private:
-  std::uint64_t run_;
-  std::mutex m_;
-  bool open_ = false, got_ = false;
-  std::uint32_t step_ = 0;
-  std::int64_t deadline_ns_ = 0;
-  Clock::time_point at_{};
   msg::Actuation sample_;  // the callback's
 };
 
@@ -642,8 +617,9 @@ PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint6
   std::printf("paced ping: %s\n", iterum::realtime::prepare_process(fifo).c_str());
   const iterum::realtime::CpuWakeGuard awake;
   const auto cfg = dds_config(domain, transport);
-  PacedLatch latch(run);
-  RawEndpoints ep(cfg, "plant", true, DataSharing::kProject, &latch);
+  PacedLatch paced;
+  auto& latch = paced.latch;
+  RawEndpoints ep(cfg, "plant", true, DataSharing::kProject, &paced);
   iterum::dds::Writer<msg::Measurement> w(ep.writer());
   iterum::dds::Reader<msg::Actuation> r(ep.reader());
   if (!wait_matched(w, r)) {
@@ -657,11 +633,10 @@ PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint6
   std::uint32_t seq = 0;
   for (int tries = 0;; ++tries) {
     m.step(++seq);
-    latch.open(seq, std::numeric_limits<std::int64_t>::max());
+    latch.open(run, 1, seq, std::numeric_limits<std::int64_t>::max());
     w.write_within(m, kWriteTimeoutS);
     std::this_thread::sleep_for(std::chrono::duration<double>(kWarmupResendS));
-    Clock::time_point at;
-    if (latch.close(at)) break;
+    if (latch.close().got) break;
     if (tries > 100) {
       out.error = "no answer in 20 s of warm-up";
       return out;
@@ -678,7 +653,7 @@ PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint6
     m.step(++seq);
     m.position_m(1e-6 * static_cast<double>(k));
     tick.advance();
-    latch.open(seq, tick.deadline_realtime_ns());
+    latch.open(run, 1, seq, tick.deadline_realtime_ns());
     const auto t_sent = Clock::now();
     if (!w.write_within(m, kWriteTimeoutS)) {
       out.error = "write blocked for 10 s";
@@ -686,15 +661,14 @@ PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint6
     }
     const double late_s = tick.sleep_until_deadline();
     std::int64_t received_ns = 0;
-    while (r.take(a, &received_ns)) latch.consider(a, received_ns);  // the plant's last look
-    Clock::time_point at;
-    const bool got = latch.close(at);
+    while (r.take(a, &received_ns)) paced.offer(a, received_ns);  // the plant's last look
+    const auto closed = latch.close();
     if (k < warmup) continue;
     ++out.steps;
     if (late_s > 200e-6) ++out.woke_late_200us;
     out.worst_wake_ms = std::max(out.worst_wake_ms, 1e3 * late_s);
-    if (got) {
-      latency.record(std::chrono::duration<double, std::micro>(at - t_sent).count());
+    if (closed.got) {
+      latency.record(std::chrono::duration<double, std::micro>(closed.at - t_sent).count());
     } else {
       ++out.missed;
       if (late_s > 0.5 / hz) ++out.missed_after_late_wake;

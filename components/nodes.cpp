@@ -21,6 +21,7 @@
 #include <thread>
 #include <type_traits>
 
+#include "components/actuation_latch.hpp"
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
 #include "components/realtime.hpp"
@@ -555,31 +556,11 @@ int run_plant_node(const NodeOptions& opt) {
     }
 
     // Real time: the actuation is latched on arrival, in the reader's callback on Fast DDS'
-    // receive thread, as a drive latches its DAC; the loop thread only wakes on its clock
-    // (BENCHMARKS.md section 7). One actuation per step counts: the awaited one, received by
-    // the deadline. Both threads may take from the reader; `latch.m` is never held while
-    // taking, so neither waits for Fast DDS' reader lock while holding it.
-    struct Latch {
-      std::mutex m;
-      bool open = false;
-      uint32_t trial = 0, step = 0;
-      std::int64_t deadline_real_ns = 0;
-      bool got = false;
-      double u = 0.0;
-      Clock::time_point at{};
-      std::uint64_t late = 0;  // actuations of earlier steps, or received after the deadline
-    } latch;
+    // receive thread; the loop thread only wakes on its clock (BENCHMARKS.md section 7).
+    // Both threads may take from the reader and offer what they took.
+    components::ActuationLatch latch;
     auto consider = [&](const msg::Actuation& s, std::int64_t received_ns) {
-      std::lock_guard<std::mutex> lock(latch.m);
-      if (latch.open && s.run_id() == run && s.trial() == latch.trial && s.step() == latch.step &&
-          std::isfinite(s.control_V()) && received_ns <= latch.deadline_real_ns) {
-        latch.got = true;
-        latch.open = false;
-        latch.u = s.control_V();
-        latch.at = Clock::now();
-      } else {
-        ++latch.late;
-      }
+      latch.consider(s.run_id(), s.trial(), s.step(), s.control_V(), received_ns);
     };
     msg::Actuation latched_a;  // the callback's sample (the loop thread takes into `a`)
     // Step k's measurement into m (the sensor's reading: one noise draw), in both timings.
@@ -709,12 +690,7 @@ int run_plant_node(const NodeOptions& opt) {
             // actuation that arrived in time counts as in time even when its callback or
             // this thread ran late.
             const std::int64_t deadline_real_ns = tick.deadline_realtime_ns(&step_budget_s);
-            std::lock_guard<std::mutex> lock(latch.m);
-            latch.deadline_real_ns = deadline_real_ns;
-            latch.trial = static_cast<uint32_t>(trial);
-            latch.step = static_cast<uint32_t>(k);
-            latch.got = false;
-            latch.open = true;
+            latch.open(run, static_cast<uint32_t>(trial), static_cast<uint32_t>(k), deadline_real_ns);
           }
           const auto t_sent = Clock::now();
           if (!meas_w.write_within(m, cfg.dds.stall_timeout_s)) {
@@ -726,16 +702,13 @@ int run_plant_node(const NodeOptions& opt) {
           // not run yet.
           std::int64_t received_ns = 0;
           while (act_r.take(a, &received_ns)) consider(a, received_ns);
-          bool got = false;
-          {
-            std::lock_guard<std::mutex> lock(latch.m);
-            latch.open = false;
-            got = latch.got;
-            u = got ? latch.u : u;
-            if (got) loop.record(1e6 * std::chrono::duration<double>(latch.at - t_sent).count());
-            dropped += latch.late;
-            latch.late = 0;
+          const auto closed = latch.close();
+          const bool got = closed.got;
+          if (got) {
+            u = closed.u;
+            loop.record(1e6 * std::chrono::duration<double>(closed.at - t_sent).count());
           }
+          dropped += closed.late;
           if (stop.load()) throw Interrupted{};
           if (got) {
             consecutive_late = 0;

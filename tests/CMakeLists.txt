@@ -35,6 +35,7 @@ add_executable(unit_tests
   loop_stats_test.cpp
   realtime_test.cpp
   teardown_watchdog_test.cpp
+  actuation_latch_test.cpp
   journal_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
