@@ -62,20 +62,25 @@ add_library(iterum_idl ${IDL_OUT}/iterum.cxx ${IDL_OUT}/iterumPubSubTypes.cxx)
 target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
-# --- configuration, roles and real-time setup (no DDS) -------------------------------------------------
-add_library(iterum_core components/config.cpp components/roles.cpp supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp supervisor/progress.cpp supervisor/journal.cpp
-                        supervisor/report.cpp
-                        supervisor/inprocess.cpp
-                        components/realtime.cpp)
-find_package(Threads REQUIRED)
-target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+# --- core: the config schema, the shared trial types and the node roles (no DDS) -------------
+add_library(iterum_core core/config.cpp core/roles.cpp)
+target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
+# --- the learning supervisor without DDS: trials, journal, convergence, results, reports ------
+add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
+                              supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
+                              supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
+                              supervisor/inprocess.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
+target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})
+
 # --- DDS nodes and launcher ---------------------------------------------------------------
-add_library(iterum_components components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
+add_library(iterum_components components/realtime.cpp components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
                               components/security.cpp components/monitor.cpp
                               components/sample_checks.cpp)
-target_link_libraries(iterum_components PUBLIC iterum_core iterum_idl)
+target_link_libraries(iterum_components PUBLIC iterum_supervisor iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 
 add_executable(iterum apps/iterum.cpp apps/reproduce.cpp)

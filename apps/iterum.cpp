@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/launcher.hpp"
 #include "components/monitor.hpp"
 #include "components/nodes.hpp"

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/launcher.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/reproduction.hpp"

@@ -85,7 +85,7 @@
 
 #include "bench/child_process.hpp"
 #include "components/actuation_latch.hpp"
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
 #include "components/qos.hpp"

@@ -44,7 +44,7 @@
 #include <memory>
 
 #include "bench/child_process.hpp"
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/dds.hpp"
 #include "components/qos.hpp"
 #include "iterumPubSubTypes.h"

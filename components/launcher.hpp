@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 namespace iterum::launcher {
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 namespace iterum::msg {
 class NodeStatus;

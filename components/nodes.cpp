@@ -25,7 +25,7 @@
 #include "components/dds.hpp"
 #include "components/loop_stats.hpp"
 #include "components/realtime.hpp"
-#include "components/roles.hpp"
+#include "core/roles.hpp"
 #include "components/sample_checks.hpp"
 #include "components/teardown_watchdog.hpp"
 #include "iterumPubSubTypes.h"

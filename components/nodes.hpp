@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 namespace iterum::nodes {
 

@@ -6,7 +6,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 
 namespace iterum::dds {

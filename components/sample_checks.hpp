@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "components/roles.hpp"
+#include "core/roles.hpp"
 #include "iterum.h"
 
 namespace iterum::checks {

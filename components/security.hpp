@@ -5,7 +5,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <string>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 namespace iterum::dds {
 

@@ -7,8 +7,8 @@
 #include <optional>
 #include <string>
 
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include <map>
 
 #include "learning/p_type_ilc.hpp"

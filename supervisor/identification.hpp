@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include "learning/ripple_spectrum.hpp"
 
 namespace iterum::supervisor {

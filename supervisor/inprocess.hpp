@@ -5,8 +5,8 @@
 #include <atomic>
 #include <string>
 
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include "supervisor/experiment.hpp"
 #include "supervisor/progress.hpp"
 

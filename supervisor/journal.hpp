@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "components/roles.hpp"
+#include "core/roles.hpp"
 
 namespace iterum::supervisor {
 

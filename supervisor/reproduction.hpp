@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/report.hpp"
 
 namespace iterum::supervisor {

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include "learning/metrics.hpp"
 
 namespace iterum::supervisor {

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include "learning/pid_autotuner.hpp"
 #include "learning/step_metrics.hpp"
 

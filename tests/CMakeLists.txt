@@ -37,9 +37,13 @@ add_executable(unit_tests
   teardown_watchdog_test.cpp
   actuation_latch_test.cpp
   journal_test.cpp)
-target_link_libraries(unit_tests PRIVATE iterum_core GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+
+# Layers point down only (DESIGN.md): fails on an include that points up.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS unit)
 
 # Integration tests start real processes (build/bin/iterum) with a per-test DDS
 # domain id, so ctest -j never mixes two tests' traffic.
@@ -68,6 +72,8 @@ iterum_process_test(monitor_shows_nodes 114)
 iterum_process_test(realtime_supervisor_death 115)
 iterum_process_test(controller_resume 116)
 iterum_process_test(realtime_own_receive_thread 117)
+# Byte-identical results of every shipped config (in process, no DDS; the domain is unused).
+iterum_process_test(outputs_unchanged 118)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 add_subdirectory(tools)

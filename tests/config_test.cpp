@@ -1,4 +1,4 @@
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 #include <gtest/gtest.h>
 

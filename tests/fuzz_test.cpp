@@ -12,7 +12,7 @@
 #include <regex>
 #include <sstream>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/sample_checks.hpp"
 #include "test_util.hpp"
 

@@ -42,8 +42,8 @@ TEST(RippleSpectrum, FindsTheThesisRippleAndItsHarmonic) {
 }
 
 // Section 2.3 end to end through the role objects: the 1 mm/s jog of the shipped config.
-#include "components/config.hpp"
-#include "components/roles.hpp"
+#include "core/config.hpp"
+#include "core/roles.hpp"
 #include "supervisor/identification.hpp"
 #include "test_util.hpp"
 

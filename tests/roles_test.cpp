@@ -1,11 +1,11 @@
 // The role objects as the nodes and the in-process runner wire them.
-#include "components/roles.hpp"
+#include "core/roles.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"
 

@@ -2,7 +2,7 @@
 // identification of section 2.3 and the adaptive feedforward of section 2.5.
 #include <gtest/gtest.h>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"
 

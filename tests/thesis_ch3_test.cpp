@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"

@@ -2,7 +2,7 @@
 // the role objects the nodes use.
 #include <gtest/gtest.h>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/inprocess.hpp"
 #include "supervisor/tuning.hpp"
 #include "test_util.hpp"

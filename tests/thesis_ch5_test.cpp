@@ -2,7 +2,7 @@
 // through the role objects the nodes use, and the convergence check run before a run.
 #include <gtest/gtest.h>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"

@@ -2,7 +2,7 @@
 // the injection-moulding ram (6.45), four scenarios, through the role objects the nodes use.
 #include <gtest/gtest.h>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
 #include "test_util.hpp"

@@ -27,7 +27,7 @@
 #include <thread>
 #include <vector>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include "components/dds.hpp"
 #include "iterumPubSubTypes.h"
 

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "components/config.hpp"
+#include "core/config.hpp"
 #include <optional>
 
 #include "learning/adaptive_ripple_feedforward.hpp"

@@ -1,4 +1,4 @@
-#include "components/config.hpp"
+#include "core/config.hpp"
 
 #include <sched.h>
 #include <yaml-cpp/yaml.h>

@@ -1,4 +1,4 @@
-#include "components/roles.hpp"
+#include "core/roles.hpp"
 
 #include <cmath>
 #include <stdexcept>
