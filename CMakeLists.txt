@@ -63,7 +63,7 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- core: the config schema, the shared trial types and the node roles (no DDS) -------------
-add_library(iterum_core core/config.cpp core/roles.cpp)
+add_library(iterum_core core/config.cpp core/roles.cpp core/plants.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
@@ -71,7 +71,9 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
                               supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
-                              supervisor/inprocess.cpp)
+                              supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
+                              supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
+                              supervisor/laws/pid_tuner_law.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})

@@ -1,44 +1,45 @@
 #include "core/roles.hpp"
 
+#include "core/plants.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace iterum::roles {
 
 PlantRole::PlantRole(const config::ExperimentConfig& cfg)
-    : noise_(cfg.plant.noise),
+    : limits_(cfg.plant.limits),
+      plant_(plants::make_plant(cfg)),
+      noise_(cfg.plant.noise),
       initial_error_(cfg.plant.initial_state_error),
-      initial_(cfg.plant.initial_state),
       output_disturbance_(cfg.plant.output_disturbance),
       input_disturbance_(cfg.plant.input_disturbance),
       sample_time_s_(cfg.sample_time_s),
       reset_(cfg.plant.reset_between_trials) {
-  limits_ = cfg.plant.limits;
-  if (cfg.plant.type == config::PlantType::kPmlm) {
-    pmlm_.emplace(cfg.plant.pmlm, cfg.sample_time_s, cfg.plant.substeps);
-  } else if (cfg.plant.type == config::PlantType::kLpm) {
-    lpm_.emplace(cfg.plant.lpm, cfg.sample_time_s, cfg.plant.substeps);
-  } else {
-    plant::LtiPlantOptions o;
-    o.input_delay_s = cfg.plant.lti.input_delay_s;
-    lti_.emplace(cfg.plant.lti.model, cfg.sample_time_s, o);
-    initial_lti_ = Eigen::VectorXd::Zero(cfg.plant.lti.model.A.rows());
-    for (std::size_t i = 0; i < cfg.plant.lti.initial_state.size(); ++i) {
-      initial_lti_[static_cast<Eigen::Index>(i)] = cfg.plant.lti.initial_state[i];
-    }
-  }
   reset_state();
+}
+
+PlantRole::PlantRole(const PlantRole& o)
+    : limits_(o.limits_),
+      counts_(o.counts_),
+      plant_(o.plant_->clone()),
+      noise_(o.noise_),
+      initial_error_(o.initial_error_),
+      output_disturbance_(o.output_disturbance_),
+      input_disturbance_(o.input_disturbance_),
+      sample_time_s_(o.sample_time_s_),
+      sample_(o.sample_),
+      reset_(o.reset_),
+      started_(o.started_) {}
+
+PlantRole& PlantRole::operator=(const PlantRole& o) {
+  if (this != &o) *this = PlantRole(o);
+  return *this;
 }
 
 void PlantRole::reset_state() {
   // initial_error_.measure(x) is x plus the configured spread (x itself when none).
-  if (pmlm_) pmlm_->reset({initial_error_.measure(initial_.position_m), initial_.velocity_m_s, 0.0});
-  if (lpm_) lpm_->reset({initial_error_.measure(initial_.position_m), initial_.velocity_m_s});
-  if (lti_) {
-    Eigen::VectorXd x0 = initial_lti_;
-    for (Eigen::Index i = 0; i < x0.size(); ++i) x0[i] = initial_error_.measure(x0[i]);
-    lti_->reset(x0);
-  }
+  plant_->reset(initial_error_);
   sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
 }
 
@@ -55,8 +56,7 @@ double sinusoid(const config::Disturbance& d, long sample, double h) {
 }  // namespace
 
 double PlantRole::measure_m() {
-  const double truth = pmlm_ ? pmlm_->position_m() : lpm_ ? lpm_->position_m() : lti_->output();
-  return noise_.measure(truth + sinusoid(output_disturbance_, sample_, sample_time_s_));
+  return noise_.measure(plant_->output() + sinusoid(output_disturbance_, sample_, sample_time_s_));
 }
 
 void PlantRole::apply(double control_V) {
@@ -66,39 +66,24 @@ void PlantRole::apply(double control_V) {
     u = std::copysign(limits_.input_max, u);
     saturated = true;
   }
-  if (pmlm_) {
-    pmlm_->step(u);
-    saturated = saturated || pmlm_->force_limited();
-  } else if (lpm_) {
-    saturated = saturated || std::abs(lpm_->drive_force_N(u)) >= limits_.force_N;  // clipped inside the plant
-    lpm_->step(u);
-  } else {
-    lti_->step(u);
-  }
-  if (saturated) ++counts_.saturated;
+  plant_->step(u);
+  if (saturated || plant_->drive_limited()) ++counts_.saturated;
   if (limits_.end_stops) enforce_end_stops();
   ++sample_;
 }
 
 // A hard stop: the axis halts where the stop is (no bounce), and pushing on stays there.
 void PlantRole::enforce_end_stops() {
-  auto stop = [&](double x, double v, auto&& set) {
-    if (x <= limits_.end_stop_low_m && v <= 0.0) {
-      set(limits_.end_stop_low_m);
-    } else if (x >= limits_.end_stop_high_m && v >= 0.0) {
-      set(limits_.end_stop_high_m);
-    } else {
-      return;
-    }
-    ++counts_.end_stop;
-  };
-  if (pmlm_) {
-    const auto st = pmlm_->state();
-    stop(st.position_m, st.velocity_m_s, [&](double at) { pmlm_->reset({at, 0.0, 0.0}); });
-  } else if (lpm_) {
-    const auto st = lpm_->state();
-    stop(st.position_m, st.velocity_m_s, [&](double at) { lpm_->reset({at, 0.0}); });
+  double x = 0.0, v = 0.0;
+  if (!plant_->motion(x, v)) return;
+  if (x <= limits_.end_stop_low_m && v <= 0.0) {
+    plant_->stop_at(limits_.end_stop_low_m);
+  } else if (x >= limits_.end_stop_high_m && v >= 0.0) {
+    plant_->stop_at(limits_.end_stop_high_m);
+  } else {
+    return;
   }
+  ++counts_.end_stop;
 }
 
 ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)

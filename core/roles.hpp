@@ -12,10 +12,10 @@
 #include "learning/pid_controller.hpp"
 #include "learning/rbf_network.hpp"
 #include "learning/trajectory.hpp"
-#include "plant/lpm_plant.hpp"
-#include "plant/lti_plant.hpp"
+#include <memory>
+
 #include "plant/measurement_noise.hpp"
-#include "plant/pmlm_plant.hpp"
+#include "plant/plant.hpp"
 
 namespace iterum::roles {
 
@@ -64,6 +64,12 @@ struct TrialData {
 class PlantRole {
  public:
   explicit PlantRole(const config::ExperimentConfig& cfg);
+  PlantRole(const PlantRole& other);  // a snapshot: the model's whole state is cloned
+  PlantRole& operator=(const PlantRole& other);
+  PlantRole(PlantRole&&) noexcept = default;
+  PlantRole& operator=(PlantRole&&) noexcept = default;
+  ~PlantRole() = default;
+
   void begin_trial(int trial);  // resets the state when the config asks for it
   // The sensor's reading of the output: call once per sample (noise draws advance).
   double measure_m();
@@ -73,17 +79,13 @@ class PlantRole {
 
  private:
   void enforce_end_stops();
+  void reset_state();
   config::PlantLimits limits_;
   LimitCounts counts_;
-  std::optional<plant::PmlmPlant> pmlm_;
-  std::optional<plant::LtiPlant> lti_;
-  std::optional<plant::LpmPlant> lpm_;
-  void reset_state();
+  std::unique_ptr<plant::Plant> plant_;  // the configured model (core/plants.hpp)
 
   plant::MeasurementNoise noise_;
   plant::MeasurementNoise initial_error_;  // initial-state error drawn at each reset
-  plant::PmlmState initial_;
-  Eigen::VectorXd initial_lti_;
   config::Disturbance output_disturbance_, input_disturbance_;
   double sample_time_s_ = 0.0;
   long sample_ = 0;  // samples since the plant was last reset, for the disturbances

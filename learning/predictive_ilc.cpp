@@ -220,6 +220,16 @@ UpdateStatus PredictiveIlcObserver::update(const Eigen::Ref<const Eigen::VectorX
   return UpdateStatus::kOk;
 }
 
+void PredictiveIlcObserver::restore(bool has_prior, const Eigen::VectorXd& error_estimate,
+                                    const Eigen::VectorXd& previous_input) {
+  if (has_prior && (error_estimate.size() != law_.error_size() || previous_input.size() != law_.input_size())) {
+    throw std::invalid_argument("PredictiveIlcObserver::restore: state of another size");
+  }
+  has_prior_ = has_prior;
+  estimate_ = has_prior ? error_estimate : Eigen::VectorXd();
+  previous_u_ = has_prior ? previous_input : Eigen::VectorXd();
+}
+
 // ---- Theorem 6.1 -----------------------------------------------------------------------
 
 Eigen::MatrixXd closed_loop_matrix(const Eigen::MatrixXd& G, int horizon, double gamma) {

@@ -93,6 +93,11 @@ class PredictiveIlcObserver {
                       Eigen::Ref<Eigen::VectorXd> next);
   void reset() { has_prior_ = false; }
   bool has_prior() const { return has_prior_; }
+  // What carries from one update to the next: e_{i/i} and u_i (meaningful with a prior).
+  const Eigen::VectorXd& previous_input() const { return previous_u_; }
+  // Puts the observer where another was after its last update (has_prior, e_{i/i}, u_i);
+  // throws std::invalid_argument on vectors of other sizes.
+  void restore(bool has_prior, const Eigen::VectorXd& error_estimate, const Eigen::VectorXd& previous_input);
   const Eigen::VectorXd& error_estimate() const { return estimate_; }  // e_{i/i} of the last update
   const PredictiveIlc& law() const { return law_; }
 

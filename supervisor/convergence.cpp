@@ -1,5 +1,7 @@
 #include "supervisor/convergence.hpp"
 
+#include "supervisor/learning_law.hpp"
+
 #include <cmath>
 #include <complex>
 
@@ -8,8 +10,7 @@
 
 #include "learning/lifted_model.hpp"
 #include "learning/pid_controller.hpp"
-#include "plant/lpm_plant.hpp"
-#include "plant/pmlm_plant.hpp"
+#include "core/plants.hpp"
 #include "learning/predictive_ilc.hpp"
 #include "learning/repetitive_control.hpp"
 #include "plant/lti_plant.hpp"
@@ -20,7 +21,7 @@ namespace {
 // Chapter 5: Theorem 5.1's lifted figure |1 - γ CG| (5.4) with the shift applied, and the
 // per-two-cycle factor of a harmonic ω of the reference, |1 - γ e^{jω(T-N̄+1)h} P(e^{jωh})|,
 // which decides whether that harmonic of the error shrinks ((5.13) in the frequency domain).
-ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg) {
+ConvergenceReport repetitive(const config::ExperimentConfig& cfg) {
   ConvergenceReport r;
   r.applies = true;
   if (cfg.plant.type != config::PlantType::kLti) {
@@ -90,7 +91,7 @@ learning::LiftedModel lifted_of(const config::LtiConfig& lti, const config::Expe
 
 // Chapter 6: Theorem 6.1's closed-loop matrix E (6.24) on the nominal model, E = I - G L
 // with the true plant, and Theorem 6.2's admissible model error phi.
-ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) {
+ConvergenceReport predictive(const config::ExperimentConfig& cfg) {
   ConvergenceReport r;
   r.applies = true;
   const auto& pr = cfg.learning.predictive;
@@ -158,26 +159,15 @@ ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
   // At sample 1, not 0: the PID's first sample has no derivative, so the map is Toeplitz
   // (shift-invariant) only from sample 1 on.
   const int at = 1;
-  if (cfg.plant.type == config::PlantType::kPmlm) {
-    plant::PmlmParameters lin = cfg.plant.pmlm;
-    lin.coulomb_friction_N = lin.viscous_friction_N_s_per_m = 0.0;
-    lin.ripple_harmonics = 0;
-    plant::PmlmPlant p(lin, h, cfg.plant.substeps);
-    for (int k = 0; k < n; ++k) {
-      y[k] = p.position_m();
-      p.step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
-    }
-  } else if (cfg.plant.type == config::PlantType::kLpm) {
-    plant::LpmParameters lin = cfg.plant.lpm;
-    lin.coulomb_friction_N = lin.viscous_friction_N_s_per_m = lin.ripple_amplitude_N = 0.0;
-    plant::LpmPlant p(lin, h, cfg.plant.substeps);
-    for (int k = 0; k < n; ++k) {
-      y[k] = p.position_m();
-      p.step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
-    }
-  } else {
+  // The loop's linear part (core/plants.hpp); none for an LTI plant (checked lifted).
+  const std::unique_ptr<plant::Plant> p = plants::make_plant(cfg)->linear_part();
+  if (!p) {
     r.applies = false;
     return r;
+  }
+  for (int k = 0; k < n; ++k) {
+    y[k] = p->output();
+    p->step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
   }
   const Eigen::VectorXd g = y.tail(n - at) / offset_m;
   const int shift = cfg.learning.shift_steps;
@@ -222,7 +212,7 @@ ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
 
 // P-type ILC on the input of an LTI plant: the lifted error map I - K G (shift aligned);
 // lower triangular, so its spectral radius is |1 - K g_r|; its 2-norm < 1 is monotonic.
-ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) {
+ConvergenceReport p_type(const config::ExperimentConfig& cfg) {
   ConvergenceReport r;
   r.applies = true;
   if (cfg.learning.target == config::LearningTarget::kReference && cfg.controller.feedback) {
@@ -254,14 +244,10 @@ ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) {
 
 }  // namespace
 
-ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) {
-  switch (cfg.learning.law) {
-    case config::LearningLaw::kRepetitiveControl: return check_repetitive(cfg);
-    case config::LearningLaw::kPredictiveIlc: return check_predictive(cfg);
-    case config::LearningLaw::kPTypeIlc:
-    case config::LearningLaw::kRbfIlc: return check_p_type(cfg);
-    default: return {};
-  }
-}
+ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg) { return repetitive(cfg); }
+ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) { return predictive(cfg); }
+ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) { return p_type(cfg); }
+
+ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) { return law_convergence(cfg); }
 
 }  // namespace iterum::supervisor

@@ -22,6 +22,13 @@ struct ConvergenceReport {
   std::vector<std::string> warnings;
 };
 
+// The configured law's condition (its registry entry, supervisor/learning_law.hpp).
 ConvergenceReport check_convergence(const config::ExperimentConfig& cfg);
+
+// The thesis' conditions, one per law family: (3.8)'s lifted and frequency figures on the
+// motor loop or an LTI plant, Theorem 5.1 for repetitive control, Theorems 6.1/6.2.
+ConvergenceReport check_p_type(const config::ExperimentConfig& cfg);
+ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg);
+ConvergenceReport check_predictive(const config::ExperimentConfig& cfg);
 
 }  // namespace iterum::supervisor

@@ -1,32 +1,59 @@
-// The supervisor's experiment logic: the learning law between trials, the per-trial
-// figures, and the results. Shared by the supervisor node and the in-process runner.
+// The supervisor's experiment logic: the learning law between trials (through the
+// LearningLaw registry), the learning guard, the per-trial figures, and the results.
+// Shared by the supervisor node and the in-process runner. What happens is reported to an
+// ExperimentObserver, never printed: the node turns it into samples, the in-process runner
+// into its log and progress line.
 #pragma once
 
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "core/config.hpp"
 #include "core/roles.hpp"
-#include <map>
-
-#include "learning/p_type_ilc.hpp"
-#include "learning/predictive_ilc.hpp"
-#include "learning/repetitive_control.hpp"
+#include "supervisor/learning_law.hpp"
 #include "supervisor/results.hpp"
-#include "supervisor/tuning.hpp"
 
 namespace iterum::supervisor {
 
+// What an Experiment reports as it goes.
+class ExperimentObserver {
+ public:
+  virtual ~ExperimentObserver() = default;
+  virtual void trial_recorded(const TrialSummary& /*s*/) {}
+  // The learning guard acted; `text` is the sentence for a person.
+  virtual void guard_event(const GuardEvent& /*e*/, const std::string& /*text*/) {}
+  // A result the run produced between trials (the PID tuner's fit, the identification).
+  virtual void result(const std::string& /*text*/) {}
+};
+
+// The log lines of a run, as the supervisor has always written them: one line per trial,
+// each guard event and each result line, to `out` (nullptr: nothing).
+class LogObserver : public ExperimentObserver {
+ public:
+  LogObserver(const config::ExperimentConfig& cfg, std::FILE* out) : cfg_(cfg), out_(out) {}
+  void trial_recorded(const TrialSummary& s) override;
+  void guard_event(const GuardEvent& e, const std::string& text) override;
+  void result(const std::string& text) override;
+
+ private:
+  const config::ExperimentConfig& cfg_;
+  std::FILE* out_;
+};
+
 class Experiment {
  public:
-  // out_dir empty: no files (used by tests that only need the figures).
-  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* progress);
+  // out_dir empty: no files (used by tests that only need the figures). observer may be
+  // nullptr; it must outlive the Experiment.
+  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, ExperimentObserver* observer);
+  // The same, reporting as LogObserver to `log` (nullptr: nowhere).
+  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* log);
 
   roles::LearningUpdate initial_update() const;
 
-  // Figures of a finished trial; writes its files and prints its line.
+  // Figures of a finished trial; writes its files and reports it.
   TrialSummary record(const roles::TrialData& data);
 
   // The update learned from `data` for trial `apply_to_trial`. Returns nullopt (and the
@@ -45,23 +72,14 @@ class Experiment {
  private:
   const config::ExperimentConfig& cfg_;
   std::unique_ptr<ResultsWriter> writer_;
-  std::FILE* progress_;
+  std::unique_ptr<LogObserver> own_observer_;
+  ExperimentObserver* observer_;
+  std::unique_ptr<LearningLaw> law_;  // nullptr: nothing learned between trials
   // The learned feedforward applied in a trial: what this supervisor sent for it.
   Eigen::VectorXd applied_feedforward(const roles::TrialData& d) const;
+  void guard_event(int trial, const std::string& reason, const std::string& text);
 
-  std::optional<learning::PTypeIlc> ilc_;
-  std::optional<learning::RepetitiveControl> rc_;
-  Eigen::VectorXd rc_input_two_back_, rc_error_two_back_;  // u_{i-1}, e_{i-1} of (5.3)
-  std::map<int, roles::LearningUpdate> issued_;            // by the trial they were learned from
-  // Chapter 6: (6.20) on the lifted nominal model, precomputed once; the lifted window
-  // maps u(0..N-1) to y(r..r+N-1), r the relative degree.
-  std::optional<learning::LiftedModel> lifted_;
-  std::optional<learning::PredictiveIlc> pilc_;
-  std::optional<learning::PredictiveIlcObserver> pilc_observer_;
-  int relative_degree_ = 1;
-  // Chapter 4: the fit after the ILC trials, and what phase 3 measured.
-  std::optional<PidTuning> tuning_;
-  Phase3 phase3_;
+  std::map<int, roles::LearningUpdate> issued_;  // by the trial they were learned from
   std::vector<TrialSummary> trials_;
   // The learning guard (config::LearningGuard): why `u` must not be applied ("" : it may).
   std::string guard(const roles::TrialData& d, const roles::LearningUpdate& u) const;

@@ -10,6 +10,26 @@ namespace iterum::supervisor {
 namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// In process, the experiment's reports go to its log and to the progress line: each
+// trial's figures, and each guard event as a line of its own on the terminal.
+class InprocessObserver final : public LogObserver {
+ public:
+  InprocessObserver(const config::ExperimentConfig& cfg, std::FILE* log, ProgressLine* progress)
+      : LogObserver(cfg, log), cfg_(cfg), progress_(progress) {}
+  void trial_recorded(const TrialSummary& s) override {
+    LogObserver::trial_recorded(s);
+    if (progress_) progress_->trial_done(s.trial, s.metrics.e_max, s.metrics.e_rms, cfg_.output.unit);
+  }
+  void guard_event(const GuardEvent& e, const std::string& text) override {
+    LogObserver::guard_event(e, text);
+    if (progress_) progress_->note(text);
+  }
+
+ private:
+  const config::ExperimentConfig& cfg_;
+  ProgressLine* progress_;
+};
 }  // namespace
 
 int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::atomic<bool>* stop,
@@ -32,8 +52,7 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
     auto& d = ctl.record();
     d.wall_time_s = seconds_since(t0);
     d.limits = plant.limit_counts();
-    const auto fig = exp.record(d);
-    if (progress) progress->trial_done(trial, fig.metrics.e_max, fig.metrics.e_rms, cfg.output.unit);
+    exp.record(d);  // reported to the experiment's observer (the progress line in process)
     if (trial < cfg.trials) {
       std::string why;
       if (auto next = exp.learn(d, trial + 1, &why)) {
@@ -64,7 +83,8 @@ int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_di
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(log == stdout ? nullptr : log, &std::fclose);
     std::optional<ProgressLine> progress;
     if (!verbose) progress.emplace(stdout, cfg.name, cfg.trials);
-    Experiment exp(cfg, out_dir, log);
+    InprocessObserver observer(cfg, log, progress ? &*progress : nullptr);
+    Experiment exp(cfg, out_dir, &observer);
     const int done = run_trials(cfg, exp, &stop, nullptr, progress ? &*progress : nullptr);
     if (progress) progress->finish("");
     if (done < cfg.trials) {

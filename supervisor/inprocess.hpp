@@ -15,7 +15,7 @@ namespace iterum::supervisor {
 // Runs every trial of cfg through exp; returns the number of trials completed (fewer
 // when stop was set). `last` receives the last trial's record when given.
 int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::atomic<bool>* stop = nullptr,
-               roles::TrialData* last = nullptr, ProgressLine* progress = nullptr);
+               roles::TrialData* last = nullptr, ProgressLine* progress = nullptr);  // progress: the running fraction (figures reach it through exp's observer)
 
 // run_trials with results in out_dir, a progress line on stdout and the experiment's log
 // in out_dir/logs/inprocess.log (verbose: the log on stdout instead). Returns a process

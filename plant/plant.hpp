@@ -1,0 +1,43 @@
+// The one interface the plant role, the convergence check and the in-process runner see
+// a model through (Drake's LeafSystem in small): one input u held over a sample (zero-order
+// hold), one output y, a state it can be put back to. The models (PmlmPlant, LpmPlant,
+// LtiPlant) stay plain classes with their own typed API; core/plants.cpp adapts each to
+// this interface with its configured initial state. Pure: no I/O, no clocks.
+#pragma once
+
+#include <memory>
+
+#include "plant/measurement_noise.hpp"
+
+namespace iterum::plant {
+
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  virtual std::unique_ptr<Plant> clone() const = 0;  // the whole state, for snapshots
+
+  // y_k: the model's output before the sensor (position in m, or an LTI plant's output
+  // in its own unit).
+  virtual double output() const = 0;
+  // Holds u over one sample period and advances to the next sample.
+  virtual void step(double u) = 0;
+  // The last step clipped the drive inside the model (an amplifier's current or force limit).
+  virtual bool drive_limited() const = 0;
+
+  // Back to the configured initial state, each state the sensor-like spread applies to
+  // moved by one draw of initial_error (initial_error.measure(x) is x when it is inactive).
+  virtual void reset(MeasurementNoise& initial_error) = 0;
+
+  // A mechanical axis reports where it is and how fast it moves (for end stops) and can be
+  // halted at a position; a model without travel returns false and ignores stop_at.
+  virtual bool motion(double& position_m, double& velocity_m_s) const = 0;
+  virtual void stop_at(double position_m) = 0;
+
+  // The model's linear part (friction, ripple and other nonlinear terms left out), at rest
+  // at the origin: what the convergence check linearises a feedback loop around. nullptr
+  // when the model has no such part separate from itself (an LTI plant: the check uses its
+  // lifted model).
+  virtual std::unique_ptr<Plant> linear_part() const = 0;
+};
+
+}  // namespace iterum::plant

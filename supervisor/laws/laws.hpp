@@ -1,0 +1,29 @@
+// The factories of the learning laws of supervisor/laws/, for the registry (registry.cpp).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "learning/p_type_ilc.hpp"  // UpdateStatus
+#include "supervisor/learning_law.hpp"
+
+namespace iterum::supervisor::laws {
+
+std::unique_ptr<LearningLaw> make_p_type_ilc(const config::ExperimentConfig& cfg);
+std::unique_ptr<LearningLaw> make_repetitive_control(const config::ExperimentConfig& cfg);
+std::unique_ptr<LearningLaw> make_predictive_ilc(const config::ExperimentConfig& cfg);
+// Chapter 4's three phases around the configured law (`inner`, learning in phase 1).
+std::unique_ptr<LearningLaw> make_pid_tuner(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> inner);
+
+// An algorithm's status as a law's outcome, with the reason the supervisor logs.
+inline LearningLaw::Outcome outcome(learning::UpdateStatus status, std::string* why) {
+  if (status == learning::UpdateStatus::kOk) return LearningLaw::Outcome::kLearned;
+  if (why) *why = status == learning::UpdateStatus::kNonFinite ? "non-finite samples" : "wrong record length";
+  return LearningLaw::Outcome::kRejected;
+}
+
+// State vectors: Eigen vectors appended to and read back from one std::vector<double>.
+void append(std::vector<double>& out, const Eigen::VectorXd& v);
+Eigen::VectorXd take(const std::vector<double>& in, std::size_t& at);  // throws std::invalid_argument
+
+}  // namespace iterum::supervisor::laws

@@ -1,0 +1,66 @@
+// The registry of learning laws: the config's learning.law to a factory and a convergence
+// check. One line per law; the PID tuner (task: tune_pid) wraps whichever law it learns with.
+#include <stdexcept>
+
+#include "supervisor/laws/laws.hpp"
+
+namespace iterum::supervisor {
+namespace {
+
+struct LawEntry {
+  config::LearningLaw law;
+  std::unique_ptr<LearningLaw> (*make)(const config::ExperimentConfig&);  // nullptr: learns nothing between trials
+  ConvergenceReport (*check)(const config::ExperimentConfig&);           // nullptr: no condition
+};
+
+const LawEntry kLaws[] = {
+    {config::LearningLaw::kNone, nullptr, nullptr},
+    {config::LearningLaw::kRbf, nullptr, nullptr},  // the controller's online RBF (3.6) only
+    {config::LearningLaw::kPTypeIlc, laws::make_p_type_ilc, check_p_type},
+    {config::LearningLaw::kRbfIlc, laws::make_p_type_ilc, check_p_type},  // (3.9): the ILC half; RBF in the controller
+    {config::LearningLaw::kRepetitiveControl, laws::make_repetitive_control, check_repetitive},
+    {config::LearningLaw::kPredictiveIlc, laws::make_predictive_ilc, check_predictive},
+};
+
+const LawEntry& entry(const config::ExperimentConfig& cfg) {
+  for (const auto& e : kLaws) {
+    if (e.law == cfg.learning.law) return e;
+  }
+  throw std::invalid_argument("no learning law registered for this learning.law");
+}
+
+}  // namespace
+
+std::unique_ptr<LearningLaw> make_learning_law(const config::ExperimentConfig& cfg) {
+  const LawEntry& e = entry(cfg);
+  std::unique_ptr<LearningLaw> law = e.make ? e.make(cfg) : nullptr;
+  if (cfg.task == config::Task::kTunePid) return laws::make_pid_tuner(cfg, std::move(law));
+  return law;
+}
+
+ConvergenceReport law_convergence(const config::ExperimentConfig& cfg) {
+  const LawEntry& e = entry(cfg);
+  return e.check ? e.check(cfg) : ConvergenceReport{};
+}
+
+namespace laws {
+
+void append(std::vector<double>& out, const Eigen::VectorXd& v) {
+  out.push_back(static_cast<double>(v.size()));
+  out.insert(out.end(), v.data(), v.data() + v.size());
+}
+
+Eigen::VectorXd take(const std::vector<double>& in, std::size_t& at) {
+  if (at >= in.size()) throw std::invalid_argument("learning law: saved state too short");
+  const double n = in[at];
+  if (!(n >= 0.0) || n > static_cast<double>(in.size() - at - 1)) {
+    throw std::invalid_argument("learning law: saved state of another shape");
+  }
+  const auto size = static_cast<Eigen::Index>(n);
+  Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(in.data() + at + 1, size);
+  at += 1 + static_cast<std::size_t>(size);
+  return v;
+}
+
+}  // namespace laws
+}  // namespace iterum::supervisor
