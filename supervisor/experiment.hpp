@@ -50,6 +50,8 @@ class Experiment {
   Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, ExperimentObserver* observer);
   // The same, reporting as LogObserver to `log` (nullptr: nowhere).
   Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* log);
+  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::nullptr_t)  // reports nowhere
+      : Experiment(cfg, out_dir, static_cast<ExperimentObserver*>(nullptr)) {}
 
   roles::LearningUpdate initial_update() const;
 
