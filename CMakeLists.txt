@@ -41,7 +41,7 @@ target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
-add_library(iterum_learning learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp
+add_library(iterum_learning learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp
                            learning/pid_autotuner.cpp)
 target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_learning PUBLIC Eigen3::Eigen PRIVATE PkgConfig::FFTW3)

@@ -38,6 +38,8 @@ add_executable(unit_tests
   actuation_latch_test.cpp
   learning_law_test.cpp
   plants_test.cpp
+  zero_phase_filter_test.cpp
+  filtered_ilc_test.cpp
   journal_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
