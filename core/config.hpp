@@ -152,6 +152,9 @@ struct LearningGuard {
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
+  // learning.accept: asymptotic lets a law that is only asymptotically convergent run when
+  // its predicted worst growth over the run stays within guard.max_error_growth.
+  bool accept_asymptotic = false;
   double gain = 0.0;      // ILC gain K of (3.8)
   int shift_steps = 1;
   LearningTarget target = LearningTarget::kReference;

@@ -18,6 +18,29 @@
 namespace iterum::supervisor {
 namespace {
 
+// Monotonic, asymptotic only or divergent from the lifted spectral radius rho and the
+// frequency condition; the worst growth over `trials` is bounded by sup f^(trials - 1).
+void classify(ConvergenceReport& r, double rho, const FrequencyCondition& fc, int trials) {
+  r.monotonic_factor = fc.sup;
+  if (!(rho < 1.0)) {
+    r.verdict = Verdict::kDivergent;
+  } else if (fc.sup < 1.0) {
+    r.verdict = Verdict::kMonotonic;
+  } else {
+    r.verdict = Verdict::kAsymptotic;
+    r.worst_growth = std::pow(fc.sup, std::max(0, trials - 1));
+    r.growth_band_low_rad_s = fc.band_low_rad_s;
+    r.growth_band_high_rad_s = fc.band_high_rad_s;
+    char buf[240];
+    std::snprintf(buf, sizeof buf, "not monotonic: the error near %.0f rad/s grows by %.4f per trial (%.0f-%.0f rad/s above 1); "
+                  "it converges asymptotically, but over %d trials it may grow by up to %.3g",
+                  fc.sup_w_rad_s, fc.sup, fc.band_low_rad_s, fc.band_high_rad_s, trials, r.worst_growth);
+    r.warnings.push_back(buf);
+  }
+  r.converges = r.verdict != Verdict::kDivergent;
+}
+
+
 // Chapter 5: Theorem 5.1's lifted figure |1 - γ CG| (5.4) with the shift applied, and the
 // per-two-cycle factor of a harmonic ω of the reference, |1 - γ e^{jω(T-N̄+1)h} P(e^{jωh})|,
 // which decides whether that harmonic of the error shrinks ((5.13) in the frequency domain).
@@ -60,6 +83,18 @@ ConvergenceReport repetitive(const config::ExperimentConfig& cfg) {
   }
   r.figures.push_back({"worst two-cycle factor over all harmonics", worst, "above 1: a long run grows there"});
   r.converges = theorem < 1.0 && fundamental < 1.0;
+  for (int k = 1; k <= period / 2; ++k) r.curve.push_back({k * w0, factor(k * w0), factor(k * w0)});
+  r.monotonic_factor = worst;  // per two periods
+  r.verdict = !r.converges ? Verdict::kDivergent : worst < 1.0 ? Verdict::kMonotonic : Verdict::kAsymptotic;
+  if (r.verdict == Verdict::kAsymptotic) {
+    r.worst_growth = std::pow(worst, std::max(0, cfg.trials - 1) / 2.0);
+    r.growth_band_low_rad_s = r.growth_band_high_rad_s = worst_w;
+    for (const auto& p : r.curve) {
+      if (p.factor < 1.0) continue;
+      if (p.w_rad_s < r.growth_band_low_rad_s) r.growth_band_low_rad_s = p.w_rad_s;
+      if (p.w_rad_s > r.growth_band_high_rad_s) r.growth_band_high_rad_s = p.w_rad_s;
+    }
+  }
   if (worst >= 1.0 && r.converges) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "the harmonic at %.2f rad/s grows by %.3f every two periods: without a filter a long run diverges",
@@ -111,7 +146,24 @@ ConvergenceReport predictive(const config::ExperimentConfig& cfg) {
   r.figures.push_back({"||G_plant - G_nominal|| (spectral)", model_error, "the model error"});
   r.figures.push_back({"theorem 6.2 admissible phi (spectral, with b)", bound.phi_upper_with_b,
                        "sufficient: model error below it certifies convergence"});
+  const Eigen::MatrixXd E = learning::closed_loop_matrix(truth.G(), law);
+  const double norm = learning::matrix_norm(E, learning::MatrixNorm::kSpectral);
+  r.figures.push_back({"||I - G_plant L|| (spectral)", norm, "< 1: monotonic convergence"});
+  r.monotonic_factor = norm;
   r.converges = rho_true < 1.0;
+  r.verdict = !r.converges ? Verdict::kDivergent : norm < 1.0 ? Verdict::kMonotonic : Verdict::kAsymptotic;
+  if (r.verdict == Verdict::kAsymptotic) {
+    // The exact worst growth max_k ||E^k|| over the run where it is cheap, else the bound ||E||^k.
+    if (E.rows() <= 400) {
+      Eigen::MatrixXd power = E;
+      for (int k = 1; k < cfg.trials; ++k) {
+        r.worst_growth = std::max(r.worst_growth, learning::matrix_norm(power, learning::MatrixNorm::kSpectral));
+        power = power * E;
+      }
+    } else {
+      r.worst_growth = std::pow(norm, std::max(0, cfg.trials - 1));
+    }
+  }
   if (model_error >= bound.phi_upper_with_b && r.converges) {
     r.warnings.push_back("the model error exceeds theorem 6.2's bound: not certified, though E's spectrum converges");
   }
@@ -141,6 +193,35 @@ void theorem_3_1(const config::ExperimentConfig& cfg, ConvergenceReport& r) {
   if (norm >= 1.0) {
     r.warnings.push_back("theorem 3.1's sufficient condition does not hold (its velocity row weighs C2 θ, "
                          "large at this gain): convergence rests on the lifted spectral radius");
+  }
+}
+
+// The verdict of a P-type law u_{i+1} = u_i + K e_i(t + shift) from the lifted map's
+// spectral radius rho and the impulse response g of what it learns through (g[j]: the
+// output j samples after a unit change of the learned signal).
+void classify_p_type(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg) {
+  const double h = cfg.sample_time_s;
+  const double k = cfg.learning.gain;
+  const int lead = cfg.learning.shift_steps;
+  const FrequencyCondition fc =
+      frequency_condition(g, h, [&](double w) { return k * std::polar(1.0, w * h * lead); }, {});
+  r.curve = fc.curve;
+  r.monotonic_factor = fc.sup;
+  r.figures.push_back({"sup |1 - K e^{jw shift h} G|", fc.sup, "< 1: monotonic convergence on long trials"});
+  classify(r, rho, fc, cfg.trials);
+  if (r.verdict != Verdict::kMonotonic) {
+    const double kmax = largest_monotonic_gain(g, h, lead);
+    const double cutoff = largest_monotonic_q_cutoff_hz(g, h, [&](double w) { return k * std::polar(1.0, w * h * lead); }, 2);
+    char buf[320];
+    if (kmax > 0.0) {
+      std::snprintf(buf, sizeof buf, "monotonic with gain below %.4g (e.g. %.3g)", kmax, 0.8 * kmax);
+      r.suggestion = buf;
+    }
+    if (cutoff > 0.0) {
+      std::snprintf(buf, sizeof buf, "%sa 2nd-order zero-phase Q-filter with cutoff below %.4g Hz (law: filtered_ilc) at this gain",
+                    r.suggestion.empty() ? "monotonic with " : "; or ", cutoff);
+      r.suggestion += buf;
+    }
   }
 }
 
@@ -182,29 +263,7 @@ ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
   }
   const double rho = std::abs(1.0 - cfg.learning.gain * (shift < g.size() ? g[shift] : 0.0));
   r.figures.push_back({"spectral radius |1 - K g[shift]|", rho, "lifted error map of (3.8) on the linear loop; < 1 required"});
-  // Truncate g where the stable loop's response has died out.
-  Eigen::Index len = g.size();
-  while (len > 1 && std::abs(g[len - 1]) <= 1e-9 * peak) --len;
-  double worst = 0.0, worst_w = 0.0;
-  const int points = 1024;
-  for (int i = 1; i <= points; ++i) {
-    const double w = 3.14159265358979323846 / h * i / points;
-    std::complex<double> gz = 0.0;
-    for (Eigen::Index j = 0; j < len; ++j) gz += g[j] * std::polar(1.0, -w * h * static_cast<double>(j));
-    const double f = std::abs(1.0 - cfg.learning.gain * std::polar(1.0, w * h * shift) * gz);
-    if (f > worst) {
-      worst = f;
-      worst_w = w;
-    }
-  }
-  r.figures.push_back({"sup |1 - K e^{jw shift h} G|", worst, "< 1: monotonic convergence on long trials"});
-  r.converges = rho < 1.0;
-  if (worst >= 1.0) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "not monotonic: the error near %.0f rad/s grows by %.4f per trial (no Q-filter); "
-                  "it converges asymptotically, but a long run can grow first", worst_w, worst);
-    r.warnings.push_back(buf);
-  }
+  classify_p_type(r, g, rho, cfg);
   if (cfg.learning.has_rbf()) r.warnings.push_back("the online RBF is left out of the check (time-varying)");
   if (cfg.plant.type == config::PlantType::kPmlm) theorem_3_1(cfg, r);
   return r;
@@ -238,7 +297,18 @@ ConvergenceReport p_type(const config::ExperimentConfig& cfg) {
     r.figures.push_back({"||I - K G|| (spectral)", learning::matrix_norm(E, learning::MatrixNorm::kSpectral),
                          "< 1: monotonic convergence"});
   }
-  r.converges = rho < 1.0 && cfg.learning.shift_steps == rel;
+  // The Markov parameters from the relative degree on: the lifted map's Toeplitz symbol.
+  Eigen::VectorXd g(cfg.samples_per_trial());
+  {
+    plant::LtiPlantOptions o;
+    o.input_delay_s = cfg.plant.lti.input_delay_s;
+    plant::LtiPlant(cfg.plant.lti.model, cfg.sample_time_s, o).markov_parameters(g);
+  }
+  classify_p_type(r, g, rho, cfg);
+  if (cfg.learning.shift_steps != rel) {
+    r.verdict = Verdict::kDivergent;  // the law reads the wrong sample: (3.8)'s map is not the one above
+  }
+  r.converges = r.verdict != Verdict::kDivergent;
   return r;
 }
 
@@ -249,5 +319,42 @@ ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) { return
 ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) { return p_type(cfg); }
 
 ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) { return law_convergence(cfg); }
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::kMonotonic: return "monotonic";
+    case Verdict::kAsymptotic: return "asymptotic only";
+    case Verdict::kDivergent: return "divergent";
+    case Verdict::kNone: break;
+  }
+  return "none";
+}
+
+std::string refusal(const ConvergenceReport& r, const config::ExperimentConfig& cfg) {
+  const std::string hint = r.suggestion.empty() ? "" : " (" + r.suggestion + ")";
+  char buf[400];
+  switch (r.verdict) {
+    case Verdict::kNone:
+    case Verdict::kMonotonic: return "";
+    case Verdict::kDivergent: return "the learning law diverges: its lifted error map's spectral radius is 1 or more" + hint;
+    case Verdict::kAsymptotic:
+      if (!cfg.learning.accept_asymptotic) {
+        std::snprintf(buf, sizeof buf, "the learning law converges only asymptotically: over %d trials the error may grow "
+                      "by up to %.3g first (%.0f-%.0f rad/s); learning.accept: asymptotic runs it if that stays within "
+                      "the learning guard's bound (%g)", cfg.trials, r.worst_growth, r.growth_band_low_rad_s,
+                      r.growth_band_high_rad_s, cfg.learning.guard.max_error_growth);
+        return buf + hint;
+      }
+      if (!(r.worst_growth <= cfg.learning.guard.max_error_growth)) {
+        std::snprintf(buf, sizeof buf, "the learning law converges only asymptotically and over %d trials the error may "
+                      "grow by up to %.3g (%.4g per trial near %.0f rad/s), beyond the learning guard's bound %g, "
+                      "although learning.accept is asymptotic", cfg.trials, r.worst_growth, r.monotonic_factor,
+                      r.curve.empty() ? 0.0 : r.growth_band_low_rad_s, cfg.learning.guard.max_error_growth);
+        return buf + hint;
+      }
+      return "";
+  }
+  return "";
+}
 
 }  // namespace iterum::supervisor

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "supervisor/frequency_condition.hpp"
 
 namespace iterum::supervisor {
 
@@ -15,12 +16,32 @@ struct ConvergenceFigure {
   std::string meaning;
 };
 
+// What a user can wait for (issue "verdicts that mean what they say"):
+//  - monotonic: the trial-to-trial error map contracts in the 2-norm (every trial is no
+//    worse than the one before, by the margin 1 - factor);
+//  - asymptotic: the spectral radius is below 1, so the error converges in the end, but
+//    it can grow first: by up to worst_growth over the run's trials, in [band_low, band_high];
+//  - divergent: the spectral radius is 1 or more.
+enum class Verdict { kNone, kMonotonic, kAsymptotic, kDivergent };
+const char* verdict_name(Verdict v);  // "monotonic", "asymptotic only", "divergent", "none"
+
 struct ConvergenceReport {
   bool applies = false;   // false: no condition for this learning law (yet)
-  bool converges = true;  // the verdict
+  bool converges = true;  // not divergent (the error converges in the end)
+  Verdict verdict = Verdict::kNone;
+  double monotonic_factor = 0.0;  // the contraction per trial (2-norm), < 1: monotonic
+  double worst_growth = 1.0;      // bound on ||e_k|| / ||e_1|| over the run's trials (1: never grows)
+  double growth_band_low_rad_s = 0.0, growth_band_high_rad_s = 0.0;
+  std::string suggestion;  // settings that would be monotonic, when it is not
+  std::vector<FrequencyPoint> curve;  // |Q (1 - L G)| against frequency, where the law has one
   std::vector<ConvergenceFigure> figures;
   std::vector<std::string> warnings;
 };
+
+// Why the config must not run as it is ("" : it may): divergent; or asymptotic only
+// unless learning.accept is asymptotic and the predicted growth stays within the learning
+// guard's bound. --allow-divergent overrides it (the caller's decision).
+std::string refusal(const ConvergenceReport& r, const config::ExperimentConfig& cfg);
 
 // The configured law's condition (its registry entry, supervisor/learning_law.hpp).
 ConvergenceReport check_convergence(const config::ExperimentConfig& cfg);
