@@ -77,7 +77,9 @@ target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------
-add_library(iterum_components components/realtime.cpp components/qos.cpp components/dds.cpp components/nodes.cpp components/launcher.cpp
+add_library(iterum_components components/realtime.cpp components/qos.cpp components/dds.cpp
+                              components/node_support.cpp components/messages.cpp components/plant_node.cpp
+                              components/controller_node.cpp components/supervisor_node.cpp components/launcher.cpp
                               components/security.cpp components/monitor.cpp
                               components/sample_checks.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_supervisor iterum_idl)

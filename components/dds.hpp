@@ -40,6 +40,7 @@ inline constexpr const char* kLearningUpdateTopic = "iterum/learning_update";
 inline constexpr const char* kRunControlTopic = "iterum/run_control";
 inline constexpr const char* kNodeStatusTopic = "iterum/node_status";
 inline constexpr const char* kParameterEstimatesTopic = "iterum/parameter_estimates";
+inline constexpr const char* kRunEventTopic = "iterum/run_event";
 
 class DdsError : public std::runtime_error {
  public:

@@ -17,7 +17,9 @@
 #include <optional>
 #include <thread>
 
-#include "components/monitor.hpp"
+#include "components/dds.hpp"
+#include "components/messages.hpp"
+#include "iterumPubSubTypes.h"
 #include "supervisor/progress.hpp"
 
 namespace iterum::launcher {
@@ -119,31 +121,54 @@ std::string tail(const std::string& path, std::size_t n) {
   return out;
 }
 
-// Reads the complete lines appended to a file since the last call.
-class LogFollower {
+// What iterum run shows of the run, from the nodes' DDS samples (no node's log is read):
+// the supervisor's status (each finished trial's figures), the controller's (the trial in
+// progress), and the run events (a learning-guard event at once; the plant's loop summary
+// at the end). A participant of the run's domain and transport, as the "monitor" identity.
+class RunFollower {
  public:
-  explicit LogFollower(std::string path) : path_(std::move(path)) {}
-  template <class F>
-  void each_new_line(F f) {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) return;
-    in.seekg(static_cast<std::streamoff>(offset_));
-    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::size_t start = 0;
-    for (std::size_t nl; (nl = chunk.find('\n', start)) != std::string::npos; start = nl + 1) {
-      f(chunk.substr(start, nl - start));
+  RunFollower(const config::DdsConfig& dds, std::uint64_t run)
+      : part_(dds, "monitor"),
+        status_r_(part_.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kFollowed)),
+        events_r_(part_.reader<msg::RunEventPubSubType>(dds::kRunEventTopic, dds::TopicKind::kEvents)),
+        run_(run) {}
+  void poll(supervisor::ProgressLine& progress) {
+    msg::NodeStatus s;
+    while (status_r_.take(s)) {
+      if (const auto f = nodes::finished_trial(s, run_, shown_)) {
+        shown_ = f->trial;
+        progress.trial_done(f->trial, f->e_max, f->e_rms, f->unit);
+      } else if (s.role() == "controller" && s.run_id() == run_ && s.samples_per_trial() > 0 &&
+                 s.state() == msg::NODE_RUNNING) {
+        progress.running(static_cast<int>(s.trial()), static_cast<double>(s.step()) / s.samples_per_trial());
+      }
     }
-    offset_ += start;
+    msg::RunEvent e;
+    while (events_r_.take(e)) {
+      if (e.run_id() != run_) continue;
+      if (e.kind() == msg::EVENT_LEARNING_GUARD) {
+        progress.note(e.text());  // safety events reach the terminal, not only the log
+      } else {
+        summary_.push_back(e.text());
+      }
+    }
   }
+  // The plant's loop summary (the network's cost, as the plant measured it).
+  const std::vector<std::string>& summary() const { return summary_; }
 
  private:
-  std::string path_;
-  std::size_t offset_ = 0;
+  dds::Participant part_;
+  dds::Reader<msg::NodeStatus> status_r_;
+  dds::Reader<msg::RunEvent> events_r_;
+  std::uint64_t run_;
+  int shown_ = 0;  // the last trial whose figures were shown
+  std::vector<std::string> summary_;
 };
 }  // namespace
 
 int launch_local(const LaunchOptions& opt) {
   std::vector<Child> children;
+  std::optional<supervisor::ProgressLine> progress;  // from the nodes' statuses and run events on DDS
   const std::string log_dir = opt.out_dir + "/logs";
   auto log_of = [&](const std::string& role) { return opt.verbose ? std::string() : log_dir + "/" + role + ".log"; };
   if (!opt.verbose) {
@@ -177,40 +202,20 @@ int launch_local(const LaunchOptions& opt) {
     c.running = true;
     children.push_back(c);
   }
-
-  // Progress: finished trials from the supervisor's log, the trial in progress from the
-  // controller's status on DDS (a watcher that cannot start only costs the percentage).
-  std::optional<supervisor::ProgressLine> progress;
-  std::optional<monitor::StatusWatcher> watcher;
-  LogFollower sup_log(log_dir + "/supervisor.log");
+  // After the first fork: the nodes need not inherit its sockets. Late joiners get the
+  // statuses' and events' durable history.
+  std::optional<RunFollower> follower;
   if (!opt.verbose && opt.config) {
     progress.emplace(stdout, opt.config->name, opt.config->trials);
-    if (progress->interactive()) {
-      try {
-        watcher.emplace(opt.config->dds);
-      } catch (const std::exception&) {
-      }
+    try {
+      follower.emplace(opt.config->dds, opt.run_id);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iterum: cannot follow the run on DDS (%s): no progress shown\n", e.what());
     }
   }
+
   auto show_progress = [&] {
-    if (!progress) return;
-    sup_log.each_new_line([&](const std::string& line) {
-      int trial = 0;
-      double e_max = 0, e_rms = 0;
-      std::string unit;
-      if (supervisor::parse_trial_line(line, trial, e_max, e_rms, unit)) {
-        progress->trial_done(trial, e_max, e_rms, unit == "1" ? "" : unit);
-      } else if (line.rfind("learning guard:", 0) == 0) {
-        progress->note(line);  // safety events reach the terminal, not only the log
-      }
-    });
-    if (watcher) {
-      for (const auto& [key, v] : watcher->poll()) {
-        if (v.role == "controller" && v.run_id == opt.run_id && v.samples_per_trial > 0 && v.state == "running") {
-          progress->running(static_cast<int>(v.trial), static_cast<double>(v.step) / v.samples_per_trial);
-        }
-      }
-    }
+    if (progress && follower) follower->poll(*progress);
   };
   auto report_failure = [&](const Child& c) {
     if (progress) progress->finish("");
@@ -288,14 +293,8 @@ int launch_local(const LaunchOptions& opt) {
     if (!any_running(children)) {
       show_progress();
       if (progress) progress->finish("");
-      if (!opt.verbose) {
-        // The network's cost, as the plant measured it.
-        LogFollower plant_log(log_of("plant"));
-        plant_log.each_new_line([](const std::string& line) {
-          if (line.find("loop (measurement") != std::string::npos || line.find("held actuations") != std::string::npos) {
-            std::printf("%s\n", line.c_str());
-          }
-        });
+      if (follower) {
+        for (const auto& line : follower->summary()) std::printf("%s\n", line.c_str());
       }
       return 0;
     }

@@ -49,6 +49,23 @@ void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kin
       limits.max_samples_per_instance = 4;
       limits.allocated_samples = 4;
       break;
+    case TopicKind::kFollowed:
+      // As kLatched for its writers; its reader keeps every sample until taken (iterum
+      // run takes them every 20 ms; the supervisor's status may change several times in that).
+      h.kind = KEEP_ALL_HISTORY_QOS;
+      limits.max_samples = 256;
+      limits.max_instances = 16;
+      limits.max_samples_per_instance = 256;
+      limits.allocated_samples = 16;
+      break;
+    case TopicKind::kEvents:
+      // A few per run (a learning-guard event at most per trial): KEEP_ALL bounded.
+      h.kind = KEEP_ALL_HISTORY_QOS;
+      limits.max_samples = 64;
+      limits.max_instances = 1;
+      limits.max_samples_per_instance = 64;
+      limits.allocated_samples = 4;
+      break;
   }
 }
 }  // namespace

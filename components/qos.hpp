@@ -15,6 +15,8 @@ enum class TopicKind {
   kServo,      // Measurement, Actuation: one sample per period, never lost, never late-joined
   kTrialData,  // TrialRecord: large, once per trial, never lost
   kLatched,    // LearningUpdate, RunControl, NodeStatus: the latest value survives for late joiners
+  kFollowed,   // a reader of a latched topic that must see every sample (iterum run's trial figures)
+  kEvents,     // RunEvent: one-shot, never lost, kept for late joiners
 };
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind);

@@ -31,12 +31,17 @@ class TeardownWatchdog {
         failure_(std::move(failure)),
         timeout_s_(timeout_s),
         exceptions_(std::uncaught_exceptions()) {}
+  // The outcome known (a node whose body returned it): made once the body is done, just
+  // before the teardown; exits with `code`, naming `why` when the code is not kExitOk.
+  TeardownWatchdog(std::string role, int code, std::string why, double timeout_s = 5.0)
+      : role_(std::move(role)), stop_(unused_stop_), known_code_(code), known_why_(std::move(why)), timeout_s_(timeout_s),
+        exceptions_(std::uncaught_exceptions()) {}
   ~TeardownWatchdog() {
-    const bool failed = std::uncaught_exceptions() > exceptions_;
-    const int code = !failed ? kExitOk : stop_.load() ? kExitInterrupted : kExitFailure;
+    const bool failed = known_code_ >= 0 ? known_code_ != kExitOk : std::uncaught_exceptions() > exceptions_;
+    const int code = known_code_ >= 0 ? known_code_ : !failed ? kExitOk : stop_.load() ? kExitInterrupted : kExitFailure;
     std::string why;
     if (failed) {
-      why = failure_ ? failure_() : std::string();
+      why = known_code_ >= 0 ? known_why_ : failure_ ? failure_() : std::string();
       if (why.empty()) why = "failed";
     }
     try {
@@ -56,8 +61,11 @@ class TeardownWatchdog {
 
  private:
   std::string role_;
+  std::atomic<bool> unused_stop_{false};
   const std::atomic<bool>& stop_;
   std::function<std::string()> failure_;
+  int known_code_ = -1;  // -1: from the exception in flight
+  std::string known_why_;
   double timeout_s_;
   int exceptions_;
 };

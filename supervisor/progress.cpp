@@ -97,15 +97,4 @@ void ProgressLine::draw(bool force) {
   drawn_ = true;
 }
 
-bool parse_trial_line(const std::string& line, int& trial, double& e_max, double& e_rms, std::string& unit) {
-  int n = 0;
-  char u1[16] = {}, u2[16] = {};
-  if (std::sscanf(line.c_str(), " trial %d/%d e_max = %lf %15s e_rms = %lf %15s", &trial, &n, &e_max, u1, &e_rms, u2) !=
-      6) {
-    return false;
-  }
-  unit = u1;
-  return true;
-}
-
 }  // namespace iterum::supervisor

@@ -34,7 +34,4 @@ class ProgressLine {
   std::chrono::steady_clock::time_point t0_, last_draw_{};
 };
 
-// "trial   7/20  e_max = 3.53 um  e_rms = 0.281 um", the line Experiment prints per trial.
-bool parse_trial_line(const std::string& line, int& trial, double& e_max, double& e_rms, std::string& unit);
-
 }  // namespace iterum::supervisor

@@ -20,19 +20,6 @@ std::string captured(const std::function<void(std::FILE*)>& f) {
 }
 }  // namespace
 
-TEST(Progress, ParsesTheExperimentsTrialLine) {
-  int trial = 0;
-  double e_max = 0, e_rms = 0;
-  std::string unit;
-  ASSERT_TRUE(supervisor::parse_trial_line("trial   7/20  e_max =    3.5300 um  e_rms =    0.2810 um", trial, e_max,
-                                           e_rms, unit));
-  EXPECT_EQ(trial, 7);
-  EXPECT_DOUBLE_EQ(e_max, 3.53);
-  EXPECT_DOUBLE_EQ(e_rms, 0.281);
-  EXPECT_EQ(unit, "um");
-  EXPECT_FALSE(supervisor::parse_trial_line("iterum supervisor: trial 3 not learned from", trial, e_max, e_rms, unit));
-}
-
 TEST(Progress, PlainLinePerTrialWhenNotATerminal) {
   const auto s = captured([](std::FILE* out) {
     supervisor::ProgressLine p(out, "x", 3, 0);

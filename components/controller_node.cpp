@@ -1,0 +1,453 @@
+// The controller node: computes u_k from y_k; at each trial boundary publishes the
+// trial's record and applies the learning update for the next trial (lockstep: waits for
+// it; real time: takes the newest that has arrived, and answers the next trial meanwhile).
+// Phases: join the run and match the plant and the supervisor; find where the run stands
+// (a replacement controller replays its journal); take the first update and reach the
+// plant; run the trials; finish.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "components/messages.hpp"
+#include "components/node_support.hpp"
+#include "components/realtime.hpp"
+#include "components/sample_checks.hpp"
+#include "core/roles.hpp"
+#include "supervisor/journal.hpp"
+
+namespace iterum::nodes {
+namespace {
+using dds::TopicKind;
+
+// The servo answer runs on Fast DDS' receive thread, inside the measurement reader's
+// callback: a thread hand-off less per step (BENCHMARKS.md section 6). The node's thread
+// arms it for a trial and waits for the trial's last step. Everything here is guarded by
+// m_, so the callback and the node's thread never touch the controller at once; only the
+// callback takes from the reader (the node's thread would otherwise wait for Fast DDS'
+// reader lock while holding m_, which the callback may be waiting for). Both timings.
+class ControllerServo {
+ public:
+  ControllerServo(dds::Participant& part, const config::ExperimentConfig& cfg, std::uint64_t run, roles::ControllerRole& ctl,
+                  dds::Reader<msg::Measurement>& meas_r, dds::Writer<msg::Actuation>& act_w, int answered)
+      : cfg_(cfg),
+        run_(run),
+        ctl_(ctl),
+        meas_r_(meas_r),
+        act_w_(act_w),
+        n_(ctl.samples_per_trial()),
+        publish_every_(cfg.controller.publish_estimates_every),
+        answered_(answered) {
+    // Online estimates go out as they evolve, decimated, for any DDS tool to watch.
+    est_w_ = part.writer<msg::ParameterEstimatesPubSubType>(dds::kParameterEstimatesTopic, TopicKind::kLatched);
+    est_.run_id(run);
+    for (const auto& name : roles::estimate_names(cfg)) est_.names().push_back(name);
+    est_.values().resize(est_.names().size());
+    a_.run_id(run);
+    early_.reserve(4096);  // as deep as the servo reader's history (qos.cpp)
+    listening_ = part.listen(meas_r_, [this] { on_measurement(); });
+  }
+  // Arms the servo for a trial: what arrived before it was armed is answered first.
+  // (The controller has begun the trial.)
+  void arm(int trial) {
+    std::lock_guard<std::mutex> lock(m_);
+    trial_ = trial;
+    next_step_ = 0;
+    watch_.arm();
+    for (const auto& e : early_) {
+      if (trial_ != 0) answer(e);
+    }
+    early_.clear();
+  }
+  // Until the armed trial's last step is answered (ok). A plant that sends nothing for
+  // allowed_s(step) is presumed dead.
+  template <class Beat, class Allowed>
+  Outcome watch(int trial, Beat beat, Allowed allowed_s, const std::atomic<bool>& stop) {
+    const Outcome o = watch_trial(
+        watch_, [&](int k) { beat(k, dropped_.load()); }, allowed_s,
+        [&] {
+          std::lock_guard<std::mutex> lock(m_);
+          trial_ = 0;
+        },
+        [&](int k) {
+          return Outcome::failed("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
+                                 std::to_string(k) + ") within " + std::to_string(allowed_s(k)) + " s");
+        },
+        stop);
+    if (!o.ok()) return o;
+    std::lock_guard<std::mutex> lock(m_);
+    if (!failure_.empty()) return Outcome::failed(failure_);
+    return {};
+  }
+  // What the plant reported of the trial just answered (read before the next is armed).
+  uint32_t held() const { return held_; }
+  roles::LimitCounts limits() const { return limits_; }
+  std::uint64_t dropped() {
+    std::lock_guard<std::mutex> lock(m_);
+    return dropped_;
+  }
+
+ private:
+  void answer(const msg::Measurement& s) {  // with m_ held; s is the awaited step
+    const int k = next_step_;
+    held_ = s.held_actuations();
+    limits_ = {static_cast<int>(s.saturated()), static_cast<int>(s.end_stop())};
+    a_.trial(s.trial());
+    a_.step(s.step());
+    a_.control_V(ctl_.step(k, s.position_m()));
+    if (!act_w_.write_within(a_, cfg_.dds.stall_timeout_s)) {
+      failure_ = "cannot publish an actuation: the plant acknowledged nothing for " +
+                 std::to_string(cfg_.dds.stall_timeout_s) + " s";
+    } else if (ctl_.has_estimates() && (k % publish_every_ == 0 || k + 1 == n_)) {
+      const auto& row = ctl_.record().estimates.row(k);
+      for (Eigen::Index j = 0; j < row.size(); ++j) est_.values()[static_cast<std::size_t>(j)] = row[j];
+      est_.trial(s.trial());
+      est_.step(s.step());
+      est_w_.write(est_);
+    }
+    next_step_ = k + 1;
+    watch_.step.store(next_step_, std::memory_order_relaxed);
+    if (next_step_ == n_ || !failure_.empty()) {
+      answered_ = trial_;
+      trial_ = 0;
+      watch_.finish();
+    }
+  }
+  bool in_order(const msg::Measurement& s, int trial, std::size_t step) const {
+    return s.run_id() == run_ && s.trial() == static_cast<uint32_t>(trial) && s.step() == step &&
+           std::isfinite(s.position_m());
+  }
+  void on_measurement() {
+    std::lock_guard<std::mutex> lock(m_);
+    while (meas_r_.take(sample_)) {
+      const auto& s = sample_;
+      if (trial_ != 0 && in_order(s, trial_, static_cast<std::size_t>(next_step_))) {
+        answer(s);
+      } else if (trial_ == 0 && failure_.empty() && early_.size() < early_.capacity() &&
+                 in_order(s, answered_ + 1, early_.size())) {
+        early_.push_back(s);  // the plant has begun the next trial (real time)
+      } else {
+        ++dropped_;
+      }
+    }
+  }
+
+  const config::ExperimentConfig& cfg_;
+  const std::uint64_t run_;
+  roles::ControllerRole& ctl_;
+  dds::Reader<msg::Measurement>& meas_r_;
+  dds::Writer<msg::Actuation>& act_w_;
+  dds::Writer<msg::ParameterEstimates> est_w_;
+  msg::ParameterEstimates est_;
+  const int n_;
+  const int publish_every_;
+  std::mutex m_;
+  TrialWatch watch_;
+  int trial_ = 0;     // trial being answered; 0 between trials
+  int answered_ = 0;  // the last trial whose every step was answered
+  int next_step_ = 0;
+  std::string failure_;
+  uint32_t held_ = 0;
+  roles::LimitCounts limits_;
+  std::atomic<std::uint64_t> dropped_{0};  // also read by the beat, outside the lock
+  std::vector<msg::Measurement> early_;   // the next trial's first steps, before it is armed
+  msg::Measurement sample_;
+  msg::Actuation a_;
+  dds::Listening listening_;  // last: stopped before the members above go
+};
+
+class ControllerNode {
+ public:
+  explicit ControllerNode(const NodeOptions& opt)
+      : opt_(opt),
+        cfg_(*opt.config),
+        stop_(*opt.stop),
+        realtime_(cfg_.timing == config::TimingMode::kRealtime),
+        prepared_((prepare_realtime_process(cfg_, "controller"), true)),
+        d_(cfg_, "controller"),
+        meas_r_(measurement_reader(d_.part, cfg_)),
+        act_w_(d_.part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo)),
+        rec_w_(d_.part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData)),
+        upd_r_(d_.part.reader<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched)),
+        rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)) {}
+  Outcome run();
+  std::uint64_t dropped() const { return dropped_; }
+  void leave_failure_status(const std::string& why) {
+    if (run_ == 0) return;  // not joined: no run to fail
+    d_.status.publish(run_, msg::NODE_FAILED, d_.status.trial(), why);
+    d_.status.flush();
+  }
+
+ private:
+  Outcome join_and_match();
+  Outcome find_first_trial();
+  Outcome replay_journal(roles::ControllerRole& ctl);
+  Outcome first_update();
+  Outcome reach_plant();
+  Outcome run_trials(roles::ControllerRole& ctl, ControllerServo& servo);
+  // What the record says besides the controller's samples.
+  struct TrialFacts {
+    uint32_t held;
+    roles::LimitCounts limits;
+    double wall_time_s;
+  };
+  Outcome publish_record(int trial, roles::TrialData& d, const roles::LearningUpdate& applied, const TrialFacts& facts);
+  Outcome finish(ControllerServo& servo);
+  bool update_ok(const msg::LearningUpdate& s, uint32_t min_trial) const {
+    return checks::valid_update(s, run_, min_trial, static_cast<std::size_t>(cfg_.samples_per_trial()));
+  }
+
+  const NodeOptions& opt_;
+  const config::ExperimentConfig& cfg_;
+  const std::atomic<bool>& stop_;
+  const bool realtime_;
+  bool prepared_;
+  NodeDomain d_;
+  dds::Reader<msg::Measurement> meas_r_;
+  dds::Writer<msg::Actuation> act_w_;
+  dds::Writer<msg::TrialRecord> rec_w_;
+  dds::Reader<msg::LearningUpdate> upd_r_;
+  dds::Reader<msg::RunControl> rc_r_;
+  std::uint64_t run_ = 0, dropped_ = 0, other_status_ = 0;
+  int first_trial_ = 1;
+  int trial_now_ = 0;  // as the plant's: alive while blocked
+  std::optional<supervisor::ControllerJournal> journal_;
+  msg::LearningUpdate um_;
+  roles::LearningUpdate update_;  // to apply in the next trial armed
+  msg::TrialRecord rec_;
+};
+
+Outcome ControllerNode::join_and_match() {
+  d_.status.publish(opt_.run_id, msg::NODE_STARTING, 0, "");
+  msg::RunControl rc;
+  if (auto o = join_run("controller", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
+  run_ = rc.run_id();
+  return require_matched([&] { return act_w_.matched() > 0 && meas_r_.matched() > 0 && rec_w_.matched() > 0; }, cfg_,
+                         stop_, "the plant and the supervisor");
+}
+
+// Where the run stands: the supervisor's status carries the last trial it recorded. A
+// fresh run starts at trial 1; a controller started again after one died resumes after
+// the last trial the supervisor holds (dds.controller_resume_s), replaying its journal.
+Outcome ControllerNode::find_first_trial() {
+  auto sup_r = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
+  msg::NodeStatus sup;
+  if (auto o = wait_for(sup_r, sup, [&](const msg::NodeStatus& s) { return is_running(s, "supervisor", run_); },
+                        cfg_.dds.trial_timeout_s, stop_, "the supervisor's status", other_status_);
+      !o.ok()) {
+    return o;
+  }
+  int last_recorded = static_cast<int>(sup.trial());
+  // The newest: the durable history holds a few, arriving one after the other. Bounded:
+  // the reader also hears every other node's status, so it may never fall quiet.
+  const auto settled = Clock::now() + std::chrono::milliseconds(200);
+  do {
+    while (sup_r.take(sup)) {
+      if (is_running(sup, "supervisor", run_)) last_recorded = std::max(last_recorded, static_cast<int>(sup.trial()));
+    }
+  } while (Clock::now() < settled && sup_r.wait(0.05));
+  first_trial_ = last_recorded + 1;
+  if (!opt_.out_dir.empty()) journal_.emplace(opt_.out_dir + "/state/controller", run_);
+  if (first_trial_ > cfg_.trials) return Outcome::failed("the run is complete: nothing to resume");
+  return {};
+}
+
+Outcome ControllerNode::replay_journal(roles::ControllerRole& ctl) {
+  if (first_trial_ == 1) return {};
+  if (!journal_) {
+    return Outcome::failed("cannot resume the run at trial " + std::to_string(first_trial_) +
+                           ": no controller journal (give the results directory, --out)");
+  }
+  const int n = ctl.samples_per_trial();
+  roles::LearningUpdate applied;
+  Eigen::VectorXd y;
+  for (int i = 1; i < first_trial_; ++i) {
+    try {
+      journal_->load(i, applied, y);
+    } catch (const supervisor::JournalError& e) {
+      return Outcome::failed(std::string("cannot resume the run: ") + e.what());
+    }
+    if (y.size() != n) return Outcome::failed("cannot resume the run: " + journal_->dir() + " holds trials of another length");
+    ctl.begin_trial(i, applied);
+    for (int k = 0; k < n; ++k) ctl.step(k, y[k]);
+  }
+  std::fprintf(stderr, "iterum controller: resuming run %llu at trial %d (replayed trials 1-%d from %s)\n",
+               static_cast<unsigned long long>(run_), first_trial_, first_trial_ - 1, journal_->dir().c_str());
+  return {};
+}
+
+// The first trial waits for its update in both timings (lockstep: exactly its own; real
+// time: the newest there is).
+Outcome ControllerNode::first_update() {
+  const auto first = static_cast<uint32_t>(first_trial_);
+  if (auto o = wait_for(
+          upd_r_, um_,
+          [&](const msg::LearningUpdate& s) {
+            return update_ok(s, 1) && (realtime_ ? s.apply_to_trial() <= first : s.apply_to_trial() == first);
+          },
+          cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(first_trial_) + " from the supervisor",
+          dropped_);
+      !o.ok()) {
+    return o;
+  }
+  update_ = to_update(um_);
+  while (realtime_ && upd_r_.take(um_)) {
+    if (update_ok(um_, 1) && um_.apply_to_trial() <= first && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
+      update_ = to_update(um_);
+    }
+  }
+  return {};
+}
+
+// Actuations must reach the plant before it is told to start: act_w.matched() may count
+// another participant's reader (a monitor, a probe), so wait for the plant's own, named
+// by the participant its status comes from. Then running (the plant's first measurement
+// waits for this; the servo callback is attached): the status' trial tells the plant
+// where to start.
+Outcome ControllerNode::reach_plant() {
+  // A reader of its own: the status topic's durable history gives it the plant's latest.
+  auto plant_r = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
+  msg::NodeStatus plant_status;
+  if (auto o = wait_for(
+          plant_r, plant_status,
+          [&](const msg::NodeStatus& s) { return s.role() == "plant" && (s.run_id() == run_ || s.run_id() == opt_.run_id); },
+          cfg_.dds.trial_timeout_s, stop_, "the plant's status", other_status_,
+          [&] {
+            d_.status.tick(0, 0, dropped_);
+            return std::string();
+          });
+      !o.ok()) {
+    return o;
+  }
+  const dds::PeerId plant_node = plant_r.last_sender();
+  if (auto o = require_matched([&] { return act_w_.matched_with(plant_node); }, cfg_, stop_, "the plant's actuation reader");
+      !o.ok()) {
+    return o;
+  }
+  d_.status.publish(run_, msg::NODE_RUNNING, first_trial_, first_trial_ > 1 ? "resumed" : "");
+  return {};
+}
+
+Outcome ControllerNode::run() {
+  if (auto o = join_and_match(); !o.ok()) return o;
+  roles::ControllerRole ctl(cfg_);
+  if (auto o = find_first_trial(); !o.ok()) return o;
+  if (auto o = replay_journal(ctl); !o.ok()) return o;
+  if (auto o = first_update(); !o.ok()) return o;
+  ControllerServo servo(d_.part, cfg_, run_, ctl, meas_r_, act_w_, first_trial_ - 1);
+  std::optional<realtime::CpuWakeGuard> awake;  // see the plant's
+  if (realtime_ && cfg_.realtime.keep_cpus_awake) {
+    awake.emplace();
+    std::fprintf(stderr, "iterum controller: %s\n", awake->description().c_str());
+  }
+  if (auto o = reach_plant(); !o.ok()) return o;
+  if (realtime_) {
+    std::fprintf(stderr, "iterum controller: records and journal off the servo path: %s\n",
+                 realtime::leave_servo_path(cfg_.realtime.fifo_priority).c_str());
+  }
+  if (auto o = run_trials(ctl, servo); !o.ok()) return o;
+  return finish(servo);
+}
+
+// Lockstep: trial i+1 starts, at a barrier, with the update learned from trial i. Real
+// time: the next trial is armed as soon as one ends (with the newest update that has
+// arrived: never waiting), and this thread journals and publishes the finished one
+// (`finished`, handed out by take_record: no copy) while the callback answers the next,
+// below the callback's priority: the boundary costs the servo no step.
+Outcome ControllerNode::run_trials(roles::ControllerRole& ctl, ControllerServo& servo) {
+  roles::TrialData finished = ctl.record();  // sized once, here
+  roles::LearningUpdate applied;             // the update the finished trial ran with, once replaced
+  Clock::time_point t0{};
+  const auto arm = [&](int trial) {
+    ctl.begin_trial(trial, update_);
+    trial_now_ = trial;
+    t0 = Clock::now();
+    servo.arm(trial);
+  };
+  bool armed = false;
+  for (int trial = first_trial_; trial <= cfg_.trials; ++trial) {
+    if (!armed) arm(trial);
+    armed = false;
+    // A controller replacing a dead one (any may be, with controller_resume_s) gets its
+    // first measurement once the plant has seen the dead one's reader go.
+    const auto allowed_s = [&](int k) {
+      return cfg_.dds.stall_timeout_s + (trial == first_trial_ && k == 0 ? cfg_.dds.controller_resume_s : 0.0);
+    };
+    const auto beat = [&](int k, std::uint64_t servo_dropped) { d_.status.tick(trial, k, dropped_ + servo_dropped); };
+    if (auto o = servo.watch(trial, beat, allowed_s, stop_); !o.ok()) return o;
+    const TrialFacts facts{servo.held(), servo.limits(), seconds_since(t0)};
+    const bool ahead = realtime_ && trial < cfg_.trials;
+    bool newer = false;  // real time: an update newer than the finished trial's arrived
+    if (ahead) {
+      ctl.take_record(finished);
+      // Newest by the trial it is for: the guard's fallback (an older update re-issued
+      // for a later trial) replaces the update it condemned.
+      while (upd_r_.take(um_)) {
+        if (update_ok(um_, 1) && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
+          if (!newer) std::swap(applied, update_);  // `applied`: the finished trial's
+          newer = true;
+          update_ = to_update(um_);
+        } else if (!update_ok(um_, 1)) {
+          ++dropped_;
+        }
+      }
+      arm(trial + 1);
+      armed = true;
+    }
+    if (auto o = publish_record(trial, ahead ? finished : ctl.record(), newer ? applied : update_, facts);
+        !o.ok()) {
+      return o;
+    }
+    if (trial == cfg_.trials) break;
+    if (!realtime_) {
+      const auto next = static_cast<uint32_t>(trial + 1);
+      const std::function<std::string()> alive = [&] {
+        d_.status.tick(trial_now_, 0, dropped_);
+        return std::string();
+      };
+      if (auto o = wait_for(upd_r_, um_,
+                            [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
+                            cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(next), dropped_,
+                            alive);
+          !o.ok()) {
+        return o;
+      }
+      update_ = to_update(um_);
+    }
+  }
+  return {};
+}
+
+// Journaled before the record goes out: whatever the supervisor holds, a restarted
+// controller can replay.
+Outcome ControllerNode::publish_record(int trial, roles::TrialData& d, const roles::LearningUpdate& applied,
+                                       const TrialFacts& facts) {
+  if (journal_) {
+    try {
+      journal_->completed(trial, applied, d.position_m);
+    } catch (const std::exception& e) {
+      return Outcome::failed(std::string("cannot journal trial ") + std::to_string(trial) + ": " + e.what());
+    }
+  }
+  d.wall_time_s = facts.wall_time_s;
+  d.held_actuations = static_cast<int>(facts.held);
+  d.limits = facts.limits;
+  to_message(d, run_, rec_);
+  if (!rec_w_.write_within(rec_, cfg_.dds.trial_timeout_s)) return Outcome::failed("cannot publish the trial record");
+  return {};
+}
+
+Outcome ControllerNode::finish(ControllerServo& servo) {
+  rec_w_.wait_acked(cfg_.dds.trial_timeout_s);
+  act_w_.wait_acked(2.0);
+  dropped_ += servo.dropped();
+  d_.status.update([&](msg::NodeStatus& st) { st.dropped(dropped_); });
+  d_.status.publish(run_, msg::NODE_DONE, cfg_.trials, "");
+  d_.status.flush();
+  return {};
+}
+
+}  // namespace
+
+int run_controller_node(const NodeOptions& opt) { return run_node<ControllerNode>("controller", opt); }
+
+}  // namespace iterum::nodes

@@ -1,0 +1,189 @@
+#include "components/node_support.hpp"
+
+#include <cmath>
+
+#include "components/messages.hpp"
+#include "components/realtime.hpp"
+
+namespace iterum::nodes {
+using dds::TopicKind;
+
+StatusPublisher::StatusPublisher(dds::Participant& p, std::string role, const config::ExperimentConfig& cfg)
+    : w_(p.writer<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched)) {
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  s_.role(std::move(role));
+  s_.host(host);
+  s_.pid(static_cast<uint32_t>(::getpid()));
+  s_.trials(static_cast<uint32_t>(cfg.trials));
+  s_.samples_per_trial(static_cast<uint32_t>(cfg.samples_per_trial()));
+  s_.unit(cfg.output.unit);
+  s_.e_max(std::nan(""));
+  s_.e_rms(std::nan(""));
+}
+
+int StatusPublisher::trial() {
+  std::lock_guard<std::mutex> lock(m_);
+  return static_cast<int>(s_.trial());
+}
+
+void StatusPublisher::publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text) {
+  std::lock_guard<std::mutex> lock(m_);
+  s_.run_id(run);
+  s_.state(state);
+  s_.trial(static_cast<uint32_t>(trial));
+  s_.message(text);
+  send();
+}
+
+void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
+  const auto now = Clock::now();
+  std::lock_guard<std::mutex> lock(m_);
+  if (now < next_) return;
+  s_.trial(static_cast<uint32_t>(trial));
+  s_.step(static_cast<uint32_t>(step));
+  s_.dropped(dropped);
+  if (loop_) {
+    const auto l = loop_->take_period();
+    s_.loop_p50_us(l.p50_us);
+    s_.loop_p99_us(l.p99_us);
+    s_.loop_max_us(l.max_us);
+  }
+  send();
+}
+
+void StatusPublisher::send() {
+  w_.write(s_);
+  next_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod));
+}
+
+EventPublisher::EventPublisher(dds::Participant& p, std::string role)
+    : w_(p.writer<msg::RunEventPubSubType>(dds::kRunEventTopic, TopicKind::kEvents)), role_(std::move(role)) {}
+
+void EventPublisher::publish(std::uint64_t run, int trial, msg::RunEventKind kind, const std::string& text) {
+  msg::RunEvent e = run_event(run, role_, trial, kind, text);
+  // An event no one acknowledges (no launcher) is not worth failing the run for.
+  if (!w_.write(e)) std::fprintf(stderr, "iterum %s: cannot publish the run event \"%s\"\n", role_.c_str(), text.c_str());
+}
+
+Every::Every(double period_s, std::function<void()> f)
+    : thread_([this, period_s, f = std::move(f)] {
+        std::unique_lock<std::mutex> lock(m_);
+        const auto period = std::chrono::duration<double>(period_s);
+        while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
+          lock.unlock();
+          f();
+          lock.lock();
+        }
+      }) {}
+
+Every::~Every() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    stop_ = true;
+  }
+  cv_.notify_one();
+  thread_.join();
+}
+
+void PeerTable::saw(const msg::NodeStatus& s, Clock::time_point at) {
+  if (s.run_id() != run_ || (s.role() != "plant" && s.role() != "controller")) return;
+  auto& p = peers_[s.role()];
+  p.seen = at;
+  p.state = s.state();
+  p.trial = s.trial();
+  p.step = s.step();
+  p.message = s.message();
+}
+
+std::string PeerTable::check(Clock::time_point now) const {
+  // A peer that failed says why (e.g. the controller: no measurement from the plant).
+  for (const auto& [role, p] : peers_) {
+    if (p.state == msg::NODE_FAILED) return "the " + role + " stopped: " + p.message;
+  }
+  const auto quiet_s = [&](const Peer& p) { return std::chrono::duration<double>(now - p.seen).count(); };
+  // The one silent the longest is the one to blame (the other may have given up on it).
+  const std::string* worst = nullptr;
+  double longest = 0.0;
+  // During a takeover the plant's status can be late too: its writes to the dead
+  // controller's shared-memory ports stall until that lease runs out (seen: > 2 s). A
+  // dead plant is still named at once: the controller's NODE_FAILED says so.
+  const double allowed = silence_s_ + controller_resume_s_;
+  for (const auto& [role, p] : peers_) {
+    const double quiet = quiet_s(p);
+    if (p.state != msg::NODE_DONE && quiet > allowed && quiet > longest) {
+      longest = quiet;
+      worst = &role;
+    }
+  }
+  if (!worst) return "";
+  // A peer's death can hold up the survivor's status as well: Fast DDS' shared-memory
+  // transport checks a dead reader's ports when it sends to them, and a surviving
+  // controller's status write was seen blocked for 3.8 s. So when the other servo peer
+  // fell quiet within kSameTimeS of this one, silence does not say which of them died:
+  // wait up to kTieBreakS longer for the survivor's next status or its NODE_FAILED.
+  for (const auto& [role, other] : peers_) {
+    if (role == *worst || other.state == msg::NODE_DONE) continue;
+    if (quiet_s(other) > longest - kSameTimeS && longest <= allowed + kTieBreakS) return "";
+  }
+  const Peer& p = peers_.at(*worst);
+  return presumed_dead_text(*worst, longest, p.trial, p.step);
+}
+
+Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
+                 msg::RunControl& joined) {
+  const auto& cfg = *opt.config;
+  const std::string digest = std::to_string(cfg.digest);
+  Outcome o = wait_for(
+      rc, joined,
+      [&](const msg::RunControl& s) {
+        if (s.command() != msg::RUN_START) return false;
+        if (opt.run_id != 0 && s.run_id() != opt.run_id) return false;
+        if (s.config_digest() != digest) {
+          std::fprintf(stderr, "iterum: ignoring run %llu: configured differently (digest %s, ours %s)\n",
+                       static_cast<unsigned long long>(s.run_id()), s.config_digest().c_str(), digest.c_str());
+          return false;
+        }
+        return true;
+      },
+      cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped);
+  if (!o.ok()) return o;
+  std::fprintf(stderr, "iterum %s: joined run %llu on DDS domain %d\n", role,
+               static_cast<unsigned long long>(joined.run_id()), cfg.dds.domain_id);
+  return {};
+}
+
+namespace {
+template <class PubSub>
+dds::Reader<typename PubSub::type> servo_reader(dds::Participant& part, const config::ExperimentConfig& cfg,
+                                                const char* role, const char* topic, int port_offset) {
+  if (cfg.timing != config::TimingMode::kRealtime || cfg.realtime.servo_receive_port < 0) {
+    return part.reader<PubSub>(topic, TopicKind::kServo);
+  }
+  const realtime::ScopedFifoPriority above(cfg.realtime.fifo_priority + 1);  // the new thread inherits it
+  const std::string& address = cfg.dds.interfaces.front();
+  const int port = cfg.realtime.servo_receive_port + port_offset;
+  auto r = part.servo_reader<PubSub>(topic, address, port);
+  std::fprintf(stderr, "iterum %s: servo samples on a receive thread of their own (UDP %s:%d, %s)\n", role,
+               address.c_str(), port,
+               above.raised() ? ("SCHED_FIFO " + std::to_string(cfg.realtime.fifo_priority + 1)).c_str()
+                              : "priority unchanged: not permitted");
+  return r;
+}
+}  // namespace
+
+dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const config::ExperimentConfig& cfg) {
+  return servo_reader<msg::MeasurementPubSubType>(part, cfg, "controller", dds::kMeasurementTopic, 1);
+}
+
+dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg) {
+  return servo_reader<msg::ActuationPubSubType>(part, cfg, "plant", dds::kActuationTopic, 0);
+}
+
+void prepare_realtime_process(const config::ExperimentConfig& cfg, const char* role) {
+  if (cfg.timing != config::TimingMode::kRealtime) return;
+  std::fprintf(stderr, "iterum %s: %s\n", role,
+               realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
+}
+
+}  // namespace iterum::nodes

@@ -1,0 +1,323 @@
+// What the three nodes share: how a step of a node ends (Outcome), the status heartbeat,
+// the run events, waits for samples, the trial watch of the servo nodes, the supervisor's
+// view of its peers, joining a run, and running a node to its exit status.
+#pragma once
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <utility>
+
+#include "components/dds.hpp"
+#include "components/loop_stats.hpp"
+#include "components/nodes.hpp"
+#include "components/teardown_watchdog.hpp"
+#include "iterumPubSubTypes.h"
+
+namespace iterum::nodes {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// How a node, or a step of it, ended: go on (ok), or stop the node, failed (with the
+// reason, for its log and its last status) or interrupted.
+class Outcome {
+ public:
+  enum class Kind { kOk, kFailed, kInterrupted };
+  Outcome() = default;
+  static Outcome failed(std::string why) { return Outcome(Kind::kFailed, std::move(why)); }
+  static Outcome interrupted() { return Outcome(Kind::kInterrupted, ""); }
+  bool ok() const { return kind_ == Kind::kOk; }
+  Kind kind() const { return kind_; }
+  const std::string& why() const { return why_; }
+  int exit_code() const {
+    return kind_ == Kind::kOk ? kExitOk : kind_ == Kind::kFailed ? kExitFailure : kExitInterrupted;
+  }
+
+ private:
+  Outcome(Kind k, std::string why) : kind_(k), why_(std::move(why)) {}
+  Kind kind_ = Kind::kOk;
+  std::string why_;
+};
+
+// Status topic: what this node is doing, for the launcher's progress line, iterum monitor
+// and the other nodes. publish() sends at once (a change of state); tick() at most every
+// kStatusPeriod, cheap enough for the servo loop (one clock read when not due).
+class StatusPublisher {
+ public:
+  static constexpr double kStatusPeriod = 0.5;
+  StatusPublisher(dds::Participant& p, std::string role, const config::ExperimentConfig& cfg);
+  // Sets fields of the next status (e.g. [](msg::NodeStatus& s) { s.dropped(n); }).
+  template <class F>
+  void update(F&& f) {
+    std::lock_guard<std::mutex> lock(m_);
+    f(s_);
+  }
+  int trial();
+  void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text);
+  void tick(int trial, int step, std::uint64_t dropped);
+  void watch_loop(components::LoopStats* l) { loop_ = l; }
+  void flush() { w_.wait_acked(1.0); }
+
+ private:
+  void send();
+  std::mutex m_;  // a real-time plant beats from a thread of its own
+  dds::Writer<msg::NodeStatus> w_;
+  msg::NodeStatus s_;
+  components::LoopStats* loop_ = nullptr;
+  Clock::time_point next_{};
+};
+
+// Run events (msg::RunEvent): what a person running the nodes is shown besides the status.
+class EventPublisher {
+ public:
+  EventPublisher(dds::Participant& p, std::string role);
+  // Also printed on stderr (the node's log), as `line`.
+  void publish(std::uint64_t run, int trial, msg::RunEventKind kind, const std::string& text);
+  void flush() { w_.wait_acked(2.0); }
+
+ private:
+  dds::Writer<msg::RunEvent> w_;
+  std::string role_;
+};
+
+// What every node has on the domain: its participant and its status.
+struct NodeDomain {
+  NodeDomain(const config::ExperimentConfig& cfg, const std::string& role)
+      : part(cfg.dds, role), status(part, role, cfg) {}
+  dds::Participant part;
+  StatusPublisher status;
+};
+
+// Calls f every period_s on a thread of its own, until destroyed (which waits for a call
+// in progress).
+class Every {
+ public:
+  Every(double period_s, std::function<void()> f);
+  ~Every();
+  Every(const Every&) = delete;
+  Every& operator=(const Every&) = delete;
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+// What a node makes of a sample: use it, skip it (expected, e.g. durable history it has
+// already), or drop it (invalid, stale, foreign: counted and reported).
+enum class Sample { kUse, kSkip, kDrop };
+
+// `what` names the awaited sample for a failure: a string, or a callable making one (so
+// no string is built per step).
+template <class What>
+std::string describe(const What& what) {
+  if constexpr (std::is_invocable_v<What>) {
+    return what();
+  } else {
+    return std::string(what);
+  }
+}
+
+// Until `take` yields a sample `accept` uses (into m): ok. Counts the dropped ones.
+// `accept` returns a Sample, or bool (false: drop). `watchdog` (optional), asked every
+// 0.1 s while waiting, names a reason to give up ("" : none).
+template <class Take, class Wait, class Msg, class Accept, class What>
+Outcome wait_for_sample(Take take, Wait wait, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
+                        const What& what, std::uint64_t& dropped, const std::function<std::string()>& watchdog = {}) {
+  const auto t0 = Clock::now();
+  for (;;) {
+    if (watchdog) {
+      if (const std::string why = watchdog(); !why.empty()) return Outcome::failed(why + "; no " + describe(what));
+    }
+    while (take(m)) {
+      const auto verdict = accept(m);
+      if constexpr (std::is_same_v<decltype(verdict), const bool>) {
+        if (verdict) return {};
+        ++dropped;
+      } else {
+        if (verdict == Sample::kUse) return {};
+        if (verdict == Sample::kDrop) ++dropped;
+      }
+    }
+    if (stop.load()) return Outcome::interrupted();
+    const double left = timeout_s - seconds_since(t0);
+    if (left <= 0) return Outcome::failed("no " + describe(what) + " within " + std::to_string(timeout_s) + " s");
+    wait(std::min(left, 0.1));
+  }
+}
+
+template <class Msg, class Accept, class What>
+Outcome wait_for(dds::Reader<Msg>& reader, Msg& m, Accept accept, double timeout_s, const std::atomic<bool>& stop,
+                 const What& what, std::uint64_t& dropped, const std::function<std::string()>& watchdog = {}) {
+  return wait_for_sample([&](Msg& s) { return reader.take(s); }, [&](double s) { return reader.wait(s); }, m, accept,
+                         timeout_s, stop, what, dropped, watchdog);
+}
+
+// How a servo node's reader callback tells the thread that armed a trial how far it has got.
+// The callback only stores the step (an atomic) and, once, at the trial's end takes the
+// watch's own lock to say so: the watching thread never needs the lock the callback holds
+// at every sample (a std::mutex taken at thousands of samples per second can starve a
+// thread that waits for it for seconds, and with it the node's status).
+struct TrialWatch {
+  std::mutex m;
+  std::condition_variable cv;
+  std::atomic<int> step{0};
+  std::atomic<bool> done{false};
+  void arm() {
+    step.store(0);
+    done.store(false);
+  }
+  void finish() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      done.store(true);
+    }
+    cv.notify_one();
+  }
+};
+
+// The thread that armed a trial (both servo nodes): waits until the watch is done (ok).
+// Every 0.1 s it beats (`beat(step)`). When the step has not moved for allowed_s(step) it
+// calls disarm() and returns stalled(step) (an Outcome); on stop, disarm() and interrupted.
+template <class Beat, class Allowed, class Disarm, class Stalled>
+Outcome watch_trial(TrialWatch& w, Beat beat, Allowed allowed_s, Disarm disarm, Stalled stalled,
+                    const std::atomic<bool>& stop) {
+  int last_step = -1;
+  auto last_progress = Clock::now();
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(w.m);
+      if (w.cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return w.done.load(); })) return {};
+    }
+    const int k = w.step.load();
+    if (k != last_step) {
+      last_step = k;
+      last_progress = Clock::now();
+    }
+    beat(k);
+    if (stop.load()) {
+      disarm();
+      return Outcome::interrupted();
+    }
+    if (seconds_since(last_progress) > allowed_s(k) && !w.done.load()) {
+      disarm();
+      return stalled(k);
+    }
+  }
+}
+
+// The supervisor's judgement of the servo nodes from their statuses: each publishes its
+// status every StatusPublisher::kStatusPeriod while it runs; one silent for longer than
+// silence_s (and not done) is presumed dead. No DDS: PeerWatch feeds it.
+class PeerTable {
+ public:
+  // A controller may be replaced within controller_resume_s: servo peers may be silent that much longer.
+  PeerTable(std::uint64_t run, double silence_s, double controller_resume_s)
+      : run_(run), silence_s_(silence_s), controller_resume_s_(controller_resume_s) {}
+  void saw(const msg::NodeStatus& s, Clock::time_point at);
+  // Why the run cannot go on ("" : it can).
+  std::string check(Clock::time_point now) const;
+
+  // Two peers quiet since within this of each other fell quiet "at the same time": two
+  // status periods (each beats every kStatusPeriod while it runs).
+  static constexpr double kSameTimeS = 2 * StatusPublisher::kStatusPeriod;
+  // How much longer the supervisor then waits to learn which one is alive.
+  static constexpr double kTieBreakS = 6.0;
+
+ private:
+  struct Peer {
+    Clock::time_point seen;
+    msg::NodeState state = msg::NODE_STARTING;
+    uint32_t trial = 0, step = 0;
+    std::string message;
+  };
+  std::uint64_t run_;
+  double silence_s_;
+  double controller_resume_s_;
+  std::map<std::string, Peer> peers_;
+};
+
+class PeerWatch {
+ public:
+  PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s, double controller_resume_s)
+      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kLatched)),
+        table_(run, silence_s, controller_resume_s) {}
+  std::string check() {
+    msg::NodeStatus s;
+    while (r_.take(s)) table_.saw(s, Clock::now());
+    return table_.check(Clock::now());
+  }
+
+ private:
+  dds::Reader<msg::NodeStatus> r_;
+  PeerTable table_;
+};
+
+// Join the supervisor's run: the RunControl must carry our config's digest.
+Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
+                 msg::RunControl& joined);
+
+// DDS discovery matched what `ready` asks for within the trial timeout: ok.
+template <class Pred>
+Outcome require_matched(Pred ready, const config::ExperimentConfig& cfg, const std::atomic<bool>& stop,
+                        const std::string& what) {
+  if (dds::wait_until(ready, cfg.dds.trial_timeout_s, stop)) return {};
+  if (stop.load()) return Outcome::interrupted();
+  return Outcome::failed("DDS discovery did not match " + what);
+}
+
+// A node's servo reader. With realtime.servo_receive_port (real time only) it has a receive
+// port, hence a receive thread, of its own, one priority above the node's other DDS threads:
+// no status sample or learning update is processed ahead of a servo sample (BENCHMARKS.md
+// section 7).
+dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
+dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
+
+// Real time: locks memory, moves to the servo CPU, SCHED_FIFO; says so on stderr.
+void prepare_realtime_process(const config::ExperimentConfig& cfg, const char* role);
+
+// Runs node.run() (which returns its Outcome; a std::exception is a failure too), says
+// how it ended on stderr, leaves a NODE_FAILED status naming the reason once the node had
+// joined a run, and returns the exit status. A DDS teardown that hangs then ends the
+// process with that status (TeardownWatchdog).
+template <class Node>
+int run_node(const char* role, const NodeOptions& opt) {
+  try {
+    Node node(opt);
+    Outcome o;
+    try {
+      o = node.run();
+    } catch (const std::exception& e) {
+      o = Outcome::failed(e.what());
+    }
+    if (o.kind() == Outcome::Kind::kFailed) node.leave_failure_status(o.why());
+    if (o.ok() && node.dropped()) {
+      std::fprintf(stderr, "iterum %s: dropped %llu invalid or stale samples\n", role,
+                   static_cast<unsigned long long>(node.dropped()));
+    } else if (o.kind() == Outcome::Kind::kInterrupted) {
+      std::fprintf(stderr, "iterum %s: interrupted, stopping\n", role);
+    } else if (!o.ok()) {
+      std::fprintf(stderr, "iterum %s: %s\n", role, o.why().c_str());
+    }
+    const TeardownWatchdog teardown(role, o.exit_code(), o.ok() ? "" : o.why().empty() ? "interrupted" : o.why());
+    return o.exit_code();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum %s: %s\n", role, e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace iterum::nodes

@@ -1,0 +1,255 @@
+// The supervisor node: owns the run (RunControl), learns between trials, writes the
+// results. It journals every record it learns from; restarted on the same results
+// directory it replays the journal and resumes where it died (the others wait at the
+// barrier). Phases: replay the journal; start (or resume) the run; take the trials'
+// records and learn from them; finish (the summary says how the run ended).
+#include <map>
+#include <random>
+
+#include "components/messages.hpp"
+#include "components/node_support.hpp"
+#include "components/sample_checks.hpp"
+#include "supervisor/experiment.hpp"
+#include "supervisor/journal.hpp"
+
+namespace iterum::nodes {
+namespace {
+using dds::TopicKind;
+
+// Where the journal left the run.
+struct Replayed {
+  roles::LearningUpdate latest;             // the initial update, or the last one learned
+  std::map<int, roles::TrialData> records;  // by trial
+  int last_recorded = 0;
+  bool learn_pending = false;  // the previous supervisor died while learning from last_recorded
+};
+
+// Replay: the same records through the same Experiment, in the same order.
+Replayed replay(supervisor::Experiment& exp, supervisor::SupervisorJournal& journal, const std::string& out_dir) {
+  Replayed r;
+  r.latest = exp.initial_update();
+  for (const auto& e : journal.events()) {
+    if (e.kind == supervisor::JournalEvent::Kind::kRecord) {
+      roles::TrialData d = journal.load(e.trial);
+      exp.record(d);
+      r.last_recorded = e.trial;
+      r.records[e.trial] = std::move(d);
+      r.learn_pending = true;
+    } else {
+      std::string why;
+      auto u = exp.learn(r.records.at(e.trial), e.trial + 1, &why);
+      r.latest = u ? std::move(*u) : exp.last_good_update(e.trial + 1);
+      r.learn_pending = false;
+    }
+  }
+  if (journal.resumed()) {
+    std::fprintf(stderr, "iterum supervisor: resuming run %llu after trial %d from %s/state\n",
+                 static_cast<unsigned long long>(journal.run_id()), r.last_recorded, out_dir.c_str());
+  }
+  return r;
+}
+
+std::uint64_t fresh_run_id() {
+  return std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32) | 1;
+}
+
+// What a failing run leaves: every finished trial's files, and a summary saying why.
+struct Finish {
+  supervisor::Experiment& exp;
+  Clock::time_point t0;
+  std::string status = "failed";
+  ~Finish() {
+    try {
+      exp.finish("distributed", seconds_since(t0), status);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iterum supervisor: cannot write the summary: %s\n", e.what());
+    }
+  }
+};
+
+class SupervisorNode {
+ public:
+  explicit SupervisorNode(const NodeOptions& opt)
+      : opt_(opt),
+        cfg_(*opt.config),
+        stop_(*opt.stop),
+        t_start_(Clock::now()),
+        exp_(cfg_, opt.out_dir, stdout),
+        journal_(opt.out_dir, cfg_.digest, opt.run_id, fresh_run_id()),
+        run_(journal_.run_id()),
+        replayed_(replay(exp_, journal_, opt.out_dir)),
+        d_(cfg_, "supervisor"),
+        rc_w_(d_.part.writer<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
+        upd_w_(d_.part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched)),
+        rec_r_(d_.part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData)),
+        peers_(d_.part, run_, cfg_.dds.stall_timeout_s, cfg_.dds.controller_resume_s),
+        events_(d_.part, "supervisor") {}
+  Outcome run();
+  std::uint64_t dropped() const { return dropped_; }
+  // The servo nodes watch no supervisor status for failures: they wait for its updates.
+  void leave_failure_status(const std::string&) {}
+
+ private:
+  void start_run();
+  Outcome learn_and_publish(const roles::TrialData& from);
+  void publish_guard_events(const std::string& why);
+  Outcome record_trials();
+  void finish();
+
+  const NodeOptions& opt_;
+  const config::ExperimentConfig& cfg_;
+  const std::atomic<bool>& stop_;
+  const Clock::time_point t_start_;
+  supervisor::Experiment exp_;
+  supervisor::SupervisorJournal journal_;
+  const std::uint64_t run_;
+  Replayed replayed_;  // built before the participant: a resumed supervisor joins ready
+  NodeDomain d_;
+  dds::Writer<msg::RunControl> rc_w_;
+  dds::Writer<msg::LearningUpdate> upd_w_;
+  dds::Reader<msg::TrialRecord> rec_r_;
+  PeerWatch peers_;
+  EventPublisher events_;
+  std::uint64_t dropped_ = 0;
+  msg::RunControl rc_;
+  msg::LearningUpdate um_;
+  std::string last_why_;             // a reason is reported once, not every trial
+  std::size_t guard_published_ = 0;  // Experiment::guard_events() published so far
+};
+
+void SupervisorNode::start_run() {
+  rc_.run_id(run_);
+  rc_.command(msg::RUN_START);
+  rc_.trials(static_cast<uint32_t>(cfg_.trials));
+  rc_.samples_per_trial(static_cast<uint32_t>(cfg_.samples_per_trial()));
+  rc_.config_digest(std::to_string(cfg_.digest));
+  rc_w_.write(rc_);
+  to_message(replayed_.latest, run_, um_);  // the initial update, or the last one learned before a restart
+  upd_w_.write(um_);
+  d_.status.publish(run_, msg::NODE_RUNNING, replayed_.last_recorded, journal_.resumed() ? "resumed" : "");
+  // Events of the replayed trials went out from the supervisor that recorded them.
+  guard_published_ = exp_.guard_events().size();
+}
+
+// Each new learning-guard event, as Experiment printed it (its line is in this log).
+void SupervisorNode::publish_guard_events(const std::string& why) {
+  const auto& events = exp_.guard_events();
+  for (; guard_published_ < events.size(); ++guard_published_) {
+    const auto& e = events[guard_published_];
+    // learn() said why it returned no update: the guard kept this one from the plant.
+    const bool update_rejected = why == "learning guard: " + e.reason;
+    events_.publish(run_, e.trial, msg::EVENT_LEARNING_GUARD, guard_event_text(e, update_rejected));
+  }
+}
+
+Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
+  if (cfg_.supervisor.artificial_delay_s > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(cfg_.supervisor.artificial_delay_s));
+  }
+  std::string why;
+  auto u = exp_.learn(from, from.trial + 1, &why);
+  publish_guard_events(why);
+  if (!u) {
+    // Never leave the loop without an update for the next trial: the last good one again.
+    if (why != last_why_) {
+      std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); the last good update stays\n",
+                   from.trial, why.c_str());
+    }
+    last_why_ = why;
+    u = exp_.last_good_update(from.trial + 1);
+  }
+  to_message(*u, run_, um_);
+  if (!upd_w_.write_within(um_, cfg_.dds.trial_timeout_s)) return Outcome::failed("cannot publish the learning update");
+  journal_.learned(from.trial);
+  return {};
+}
+
+// A record is the next one (lockstep), or any newer one (real time); older ones are the
+// durable history a restarted supervisor receives again: already journaled.
+Outcome SupervisorNode::record_trials() {
+  const bool realtime = cfg_.timing == config::TimingMode::kRealtime;
+  const auto n = static_cast<std::size_t>(cfg_.samples_per_trial());
+  int& last_recorded = replayed_.last_recorded;
+  auto record_ok = [&](const msg::TrialRecord& s) {
+    return s.run_id() == run_ &&
+           (static_cast<int>(s.trial()) == last_recorded + 1 || (realtime && static_cast<int>(s.trial()) > last_recorded));
+  };
+  auto already_have = [&](const msg::TrialRecord& s) {
+    return s.run_id() == run_ && static_cast<int>(s.trial()) <= last_recorded;
+  };
+  const std::function<std::string()> watchdog = [&] { return peers_.check(); };
+  msg::TrialRecord rec;
+  roles::TrialData d, newest;
+  while (last_recorded < cfg_.trials) {
+    if (auto o = wait_for(
+            rec_r_, rec,
+            [&](const msg::TrialRecord& s) {
+              if (already_have(s)) return Sample::kSkip;
+              // Malformed (wrong length, non-finite): dropped and counted, never learned from.
+              return record_ok(s) && checks::to_trial(s, n, d) ? Sample::kUse : Sample::kDrop;
+            },
+            cfg_.dds.trial_timeout_s, stop_, "trial record " + std::to_string(last_recorded + 1) + " from the controller",
+            dropped_, watchdog);
+        !o.ok()) {
+      return o;
+    }
+    bool have_newest = false;
+    do {  // real time: drain every record that has queued up, learn from the newest
+      if (already_have(rec)) continue;
+      if (!record_ok(rec) || !checks::to_trial(rec, n, d)) {
+        ++dropped_;
+        continue;
+      }
+      journal_.record(d);
+      const auto fig = exp_.record(d);
+      last_recorded = d.trial;
+      newest = d;
+      have_newest = true;
+      // The trial's figures: iterum run's progress line shows them.
+      d_.status.update([&](msg::NodeStatus& st) {
+        st.e_max(fig.metrics.e_max);
+        st.e_rms(fig.metrics.e_rms);
+        st.dropped(dropped_);
+      });
+      d_.status.publish(run_, msg::NODE_RUNNING, last_recorded, "");
+    } while (realtime && rec_r_.take(rec));
+    if (have_newest && last_recorded < cfg_.trials) {
+      if (auto o = learn_and_publish(newest); !o.ok()) return o;
+    }
+  }
+  return {};
+}
+
+void SupervisorNode::finish() {
+  rc_.command(msg::RUN_STOP);
+  rc_w_.write(rc_);
+  upd_w_.wait_acked(2.0);
+  rc_w_.wait_acked(2.0);
+  d_.status.publish(run_, msg::NODE_DONE, cfg_.trials, "");
+  events_.flush();
+  d_.status.flush();
+}
+
+Outcome SupervisorNode::run() {
+  start_run();
+  // A learning step the previous supervisor died in the middle of.
+  if (replayed_.learn_pending && replayed_.last_recorded < cfg_.trials) {
+    if (auto o = learn_and_publish(replayed_.records.at(replayed_.last_recorded)); !o.ok()) return o;
+  }
+  replayed_.records.clear();
+  Finish summary{exp_, t_start_};  // written when this returns, however it does
+  const Outcome o = record_trials();
+  switch (o.kind()) {
+    case Outcome::Kind::kOk: summary.status = "complete"; break;
+    case Outcome::Kind::kFailed: summary.status = "failed: " + o.why(); break;
+    case Outcome::Kind::kInterrupted: summary.status = "interrupted"; break;
+  }
+  if (o.ok()) finish();
+  return o;
+}
+
+}  // namespace
+
+int run_supervisor_node(const NodeOptions& opt) { return run_node<SupervisorNode>("supervisor", opt); }
+
+}  // namespace iterum::nodes
