@@ -53,9 +53,9 @@ void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kin
       // As kLatched for its writers; its reader keeps every sample until taken (iterum
       // run takes them every 20 ms; the supervisor's status may change several times in that).
       h.kind = KEEP_ALL_HISTORY_QOS;
-      limits.max_samples = 256;
+      limits.max_samples = 1024;  // Fast DDS: at least max_instances * max_samples_per_instance
       limits.max_instances = 16;
-      limits.max_samples_per_instance = 256;
+      limits.max_samples_per_instance = 64;
       limits.allocated_samples = 16;
       break;
     case TopicKind::kEvents:
