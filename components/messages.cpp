@@ -71,15 +71,6 @@ msg::RunEvent run_event(std::uint64_t run, const std::string& role, int trial, m
   return e;
 }
 
-std::string guard_event_text(const supervisor::GuardEvent& e, bool update_rejected) {
-  // The lines of Experiment::learn (supervisor/experiment.cpp), word for word.
-  if (update_rejected) {
-    return "learning guard: trial " + std::to_string(e.trial) + "'s update not applied (" + e.reason +
-           "); the last good update stays";
-  }
-  return "learning guard: trial " + std::to_string(e.trial) + ": " + e.reason + "; the update applied before it stays";
-}
-
 std::string loop_summary_text(const components::LatencySummary& l) {
   char line[200];
   std::snprintf(line, sizeof line,

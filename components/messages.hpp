@@ -25,10 +25,6 @@ std::string identity(const msg::NodeStatus& s);
 msg::RunEvent run_event(std::uint64_t run, const std::string& role, int trial, msg::RunEventKind kind,
                         const std::string& text);
 
-// A learning-guard event as Experiment prints it: `update_rejected` (the guard kept one
-// update from the plant) or learning stopped (the error grew beyond the bound).
-std::string guard_event_text(const supervisor::GuardEvent& e, bool update_rejected);
-
 // The plant's summary lines at its end (real time: how many actuations it held).
 std::string loop_summary_text(const components::LatencySummary& l);
 std::string held_summary_text(long held, long steps, long held_after_late_start, double worst_wake_late_s);

@@ -67,6 +67,26 @@ struct Finish {
   }
 };
 
+// The experiment's reports: its log lines (stdout, the node's log) and each learning-guard
+// event as a RunEvent sample, with the very sentence the log has, once the run is joined
+// (events of replayed trials went out from the supervisor that recorded them).
+class SupervisorObserver final : public supervisor::LogObserver {
+ public:
+  using LogObserver::LogObserver;
+  void connect(EventPublisher* events, std::uint64_t run) {
+    events_ = events;
+    run_ = run;
+  }
+  void guard_event(const supervisor::GuardEvent& e, const std::string& text) override {
+    LogObserver::guard_event(e, text);
+    if (events_) events_->publish(run_, e.trial, msg::EVENT_LEARNING_GUARD, text);
+  }
+
+ private:
+  EventPublisher* events_ = nullptr;
+  std::uint64_t run_ = 0;
+};
+
 class SupervisorNode {
  public:
   explicit SupervisorNode(const NodeOptions& opt)
@@ -74,7 +94,8 @@ class SupervisorNode {
         cfg_(*opt.config),
         stop_(*opt.stop),
         t_start_(Clock::now()),
-        exp_(cfg_, opt.out_dir, stdout),
+        observer_(cfg_, stdout),
+        exp_(cfg_, opt.out_dir, &observer_),
         journal_(opt.out_dir, cfg_.digest, opt.run_id, fresh_run_id()),
         run_(journal_.run_id()),
         replayed_(replay(exp_, journal_, opt.out_dir)),
@@ -92,7 +113,6 @@ class SupervisorNode {
  private:
   void start_run();
   Outcome learn_and_publish(const roles::TrialData& from);
-  void publish_guard_events(const std::string& why);
   Outcome record_trials();
   void finish();
 
@@ -100,6 +120,7 @@ class SupervisorNode {
   const config::ExperimentConfig& cfg_;
   const std::atomic<bool>& stop_;
   const Clock::time_point t_start_;
+  SupervisorObserver observer_;
   supervisor::Experiment exp_;
   supervisor::SupervisorJournal journal_;
   const std::uint64_t run_;
@@ -113,8 +134,7 @@ class SupervisorNode {
   std::uint64_t dropped_ = 0;
   msg::RunControl rc_;
   msg::LearningUpdate um_;
-  std::string last_why_;             // a reason is reported once, not every trial
-  std::size_t guard_published_ = 0;  // Experiment::guard_events() published so far
+  std::string last_why_;  // a reason is reported once, not every trial
 };
 
 void SupervisorNode::start_run() {
@@ -127,19 +147,7 @@ void SupervisorNode::start_run() {
   to_message(replayed_.latest, run_, um_);  // the initial update, or the last one learned before a restart
   upd_w_.write(um_);
   d_.status.publish(run_, msg::NODE_RUNNING, replayed_.last_recorded, journal_.resumed() ? "resumed" : "");
-  // Events of the replayed trials went out from the supervisor that recorded them.
-  guard_published_ = exp_.guard_events().size();
-}
-
-// Each new learning-guard event, as Experiment printed it (its line is in this log).
-void SupervisorNode::publish_guard_events(const std::string& why) {
-  const auto& events = exp_.guard_events();
-  for (; guard_published_ < events.size(); ++guard_published_) {
-    const auto& e = events[guard_published_];
-    // learn() said why it returned no update: the guard kept this one from the plant.
-    const bool update_rejected = why == "learning guard: " + e.reason;
-    events_.publish(run_, e.trial, msg::EVENT_LEARNING_GUARD, guard_event_text(e, update_rejected));
-  }
+  observer_.connect(&events_, run_);  // from here on, guard events go out as samples
 }
 
 Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
@@ -147,8 +155,7 @@ Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
     std::this_thread::sleep_for(std::chrono::duration<double>(cfg_.supervisor.artificial_delay_s));
   }
   std::string why;
-  auto u = exp_.learn(from, from.trial + 1, &why);
-  publish_guard_events(why);
+  auto u = exp_.learn(from, from.trial + 1, &why);  // a guard event goes out through observer_
   if (!u) {
     // Never leave the loop without an update for the next trial: the last good one again.
     if (why != last_why_) {

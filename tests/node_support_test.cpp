@@ -223,14 +223,7 @@ TEST(Messages, StatusHelpers) {
   EXPECT_EQ(nodes::identity(s), "h:12");
 }
 
-TEST(Messages, GuardEventTextIsExperimentsLine) {
-  const iterum::supervisor::GuardEvent grew{7, "e_RMS grew to 1.62 times trial 1's (limit 1.5): learning stops"};
-  EXPECT_EQ(nodes::guard_event_text(grew, false),
-            "learning guard: trial 7: e_RMS grew to 1.62 times trial 1's (limit 1.5): learning stops; the update "
-            "applied before it stays");
-  const iterum::supervisor::GuardEvent kept{3, "non-finite values"};
-  EXPECT_EQ(nodes::guard_event_text(kept, true),
-            "learning guard: trial 3's update not applied (non-finite values); the last good update stays");
+TEST(Messages, RunEventCarriesItsRunRoleTrialAndKind) {
   const auto e = nodes::run_event(9, "supervisor", 7, msg::EVENT_LEARNING_GUARD, "x");
   EXPECT_EQ(e.run_id(), 9u);
   EXPECT_EQ(e.role(), "supervisor");

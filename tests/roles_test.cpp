@@ -171,3 +171,27 @@ TEST(Roles, TakeRecordHandsTheTrialOutWithoutCopyingAndTheNextTrialIsUnchanged) 
   wrong.feedback_V.resize(3);
   EXPECT_THROW(a.take_record(wrong), std::invalid_argument);
 }
+
+// What an Experiment reports goes to its observer, in the sentences the logs and the
+// launcher show (no printing of its own).
+TEST(Roles, ExperimentReportsTrialsAndGuardEventsToItsObserver) {
+  struct Recorder : supervisor::ExperimentObserver {
+    std::vector<int> trials;
+    std::vector<std::string> guard;
+    void trial_recorded(const supervisor::TrialSummary& s) override { trials.push_back(s.trial); }
+    void guard_event(const supervisor::GuardEvent& e, const std::string& text) override {
+      EXPECT_FALSE(e.reason.empty());
+      guard.push_back(text);
+    }
+  } seen;
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch5_rc_usual_delay.yaml",
+                                       config::parse_overrides({"experiment.trials=30", "learning.guard.max_error_growth=1.2"}));
+  supervisor::Experiment exp(cfg, "", &seen);
+  supervisor::run_trials(cfg, exp);
+  EXPECT_EQ(seen.trials.size(), 30u);
+  EXPECT_EQ(seen.trials.back(), 30);
+  ASSERT_EQ(seen.guard.size(), 1u);
+  EXPECT_EQ(seen.guard[0].rfind("learning guard: trial " + std::to_string(exp.guard_events()[0].trial) + ": e_RMS grew to ", 0), 0u)
+      << seen.guard[0];
+  EXPECT_NE(seen.guard[0].find("; the update applied before it stays"), std::string::npos);
+}
