@@ -63,7 +63,10 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- core: the config schema, the shared trial types and the node roles (no DDS) -------------
-add_library(iterum_core core/config.cpp core/roles.cpp)
+add_library(iterum_core core/schema.cpp core/config.cpp core/config_experiment.cpp core/config_plant.cpp
+                       core/config_controller.cpp core/config_trajectory.cpp core/config_task.cpp
+                       core/config_learning.cpp core/config_dds.cpp core/config_thesis.cpp core/config_files.cpp
+                       core/roles.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 

@@ -132,8 +132,11 @@ int main(int argc, char** argv) {
 
   Common check_common;
   std::string check_file;
+  bool check_schema = false;
   auto* check = app.add_subcommand("check", "validate a config");
-  check->add_option("config", check_file, "experiment config (YAML)")->required();
+  auto* check_config = check->add_option("config", check_file, "experiment config (YAML)");
+  check->add_flag("--schema", check_schema, "print the reference of every config key (Markdown) instead")
+      ->excludes(check_config);
   add_common(check, check_common);
 
   std::string report_dir;
@@ -164,6 +167,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    if (*check && !check_schema && check_file.empty()) throw CLI::RequiredError("config");  // one or the other
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : iterum::nodes::kExitUsage;
   }
@@ -171,6 +175,10 @@ int main(int argc, char** argv) {
 
   try {
     if (*check) {
+      if (check_schema) {
+        std::fputs(iterum::config::schema_reference().c_str(), stdout);
+        return 0;
+      }
       const auto cfg = load(check_file, check_common);
       std::printf("%s: valid (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
                   cfg.trials, cfg.samples_per_trial(), cfg.sample_time_s, iterum::config::timing_name(cfg.timing));

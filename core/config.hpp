@@ -1,5 +1,8 @@
 // Experiment configuration: one YAML file describes a whole experiment. Loading
 // validates everything up front; any problem is a ConfigError naming file, line and key.
+// The structs are here; each section's schema and reader is in core/config_<section>.cpp,
+// and what the config names on the file system is resolved after parsing
+// (core/config_files.cpp).
 #pragma once
 
 #include <cstdint>
@@ -80,6 +83,9 @@ struct ControllerConfig {
   FeedforwardType feedforward = FeedforwardType::kNone;
   learning::LinearMotorModel feedforward_model;         // kInverseModel
   learning::AdaptiveRippleFeedforwardConfig adaptive;   // kAdaptiveRipple
+  // kAdaptiveRipple: the identification.json (as written in the config) whose dominant
+  // frequency resolve_files puts in adaptive; empty: ripple_frequency_per_mm was given.
+  std::string ripple_frequency_from;
   int publish_estimates_every = 25;                     // samples between ParameterEstimates
 };
 
@@ -296,6 +302,11 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
 // Only the thesis: section of a config (e.g. a results directory's config.yaml, whose
 // relative paths no longer resolve); validated as load_config does.
 ThesisConfig load_thesis_section(const std::string& path);
+
+// The reference of every key (iterum check --schema): one Markdown table of key path, type,
+// default, unit, description, constraint and when the key is read. The sections declare
+// their keys beside their readers (core/config_*.cpp, machinery in core/schema.hpp).
+std::string schema_reference();
 
 const char* timing_name(TimingMode m);
 

@@ -13,6 +13,7 @@ add_executable(unit_tests
   p_type_ilc_test.cpp
   metrics_test.cpp
   config_test.cpp
+  schema_test.cpp
   roles_test.cpp
   thesis_ch2_test.cpp
   thesis_ch3_test.cpp

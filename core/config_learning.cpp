@@ -1,0 +1,181 @@
+// learning: the trial-to-trial law (section 3.4's ILC, RBF and RBF-ILC; chapter 5's RC;
+// chapter 6's predictive ILC) and the supervisor's guard on its updates. The law-specific
+// subsections are read here too.
+#include "core/config_sections.hpp"
+
+namespace iterum::config::sections {
+using namespace schema;
+
+namespace {
+
+const std::string kIlc = "learning.law: p_type_ilc, rbf_ilc";
+
+const SectionSpec& guard_spec() {
+  static const SectionSpec spec{
+      "an update is never applied when non-finite, learned from a trial whose error grew beyond this, or beyond the "
+      "end stops (input_max); the last good update stays",
+      {
+          number("max_error_growth", LearningGuard{}.max_error_growth, "", "e_RMS of the trial / e_RMS of trial 1",
+                 rule("> 1", [](double v) { return v > 1.0; }, "must be above 1")),
+      }};
+  return spec;
+}
+
+const SectionSpec& nominal_model_spec() {
+  static const SectionSpec spec{"the model the law is designed on (an LTI model as plant.type: lti takes it)",
+                                lti_keys("")};
+  return spec;
+}
+
+const SectionSpec& predictive_spec() {
+  static const PredictiveConfig d{};
+  static const SectionSpec spec{
+      "chapter 6's predictive ILC (6.20), designed on a nominal model of the plant",
+      {
+          whole("horizon", std::nullopt, "samples", "h", at_least(1)),
+          number("gamma", std::nullopt, "", "input weight", positive()),
+          choice("solver", {"dense", "riccati"}, d.riccati ? "riccati" : "dense",
+                 "dense: the lifted inverse; riccati: the structured O(N) solve"),
+          number("observer_gain", d.observer_gain, "", "> 0: the observer variant (6.21)-(6.23)", non_negative()),
+          section("nominal_model", nominal_model_spec(), "the design model").if_absent("the plant's own (exact)"),
+      }};
+  return spec;
+}
+
+const SectionSpec& repetitive_spec() {
+  static const SectionSpec spec{
+      "chapter 5's RC law (5.3) with the time shift N-bar = T - N of the assumed delay",
+      {
+          number("gain", std::nullopt, "", "gamma"),
+          flag("usual", false, "N-bar = 0: the usual RC of Figure 5.1"),
+          number("assumed_delay_s", 0.0, "s", "L-bar of Figure 5.2",
+                 also(non_negative(), "shorter than the period"))
+              .only_when("learning.repetitive.usual: false"),
+          choice("initial_input", {"zero", "reference"}, std::nullopt, "cycle 1's input: zero or the reference itself"),
+      }};
+  return spec;
+}
+
+const SectionSpec& rbf_spec() {
+  static const SectionSpec spec{
+      "section 3.4's radial basis function network (3.6)",
+      {
+          whole("centres", std::nullopt, "", "L, spread evenly over [0, T_p]", between(2, 100000)),
+          number("spread_s", std::nullopt, "s", "sigma", positive()),
+          number("gain", std::nullopt, "", "gamma of (3.6)",
+                 rule("in (0, 1)", [](double v) { return v > 0.0 && v < 1.0; },
+                      "must lie in (0, 1), as (3.6) requires")),
+      }};
+  return spec;
+}
+
+void read_ilc(Section& s, LearningConfig& l) {
+  l.gain = s.number("gain");
+  l.shift_steps = s.whole("shift_steps");
+  l.target = s.choice("target") == "reference" ? LearningTarget::kReference : LearningTarget::kFeedforward;
+}
+
+void read_predictive(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = LearningTarget::kFeedforward;
+  if (c.plant.type != PlantType::kLti) s.fail("law", "predictive ILC needs an LTI plant (plant.type: lti)");
+  Section r = s.child("predictive");
+  auto& pr = l.predictive;
+  pr.horizon = r.whole("horizon");
+  pr.gamma = r.number("gamma");
+  pr.riccati = r.choice("solver") == "riccati";
+  pr.observer_gain = r.number("observer_gain");
+  if (r.has_child("nominal_model")) {
+    Section m = r.child("nominal_model");
+    read_lti(m, pr.nominal, c.sample_time_s);
+    m.done();
+  } else {
+    pr.nominal = c.plant.lti;  // the exact model
+  }
+  r.done();
+}
+
+void read_repetitive(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = LearningTarget::kFeedforward;
+  Section r = s.child("repetitive");
+  l.rc.gain = r.number("gain");
+  l.rc.usual = r.boolean("usual");
+  if (!l.rc.usual) l.rc.assumed_delay_s = r.number("assumed_delay_s");
+  if (!l.rc.usual && l.rc.assumed_delay_s >= c.period_s()) {
+    r.fail("assumed_delay_s", "must be shorter than the period (N-bar = T - N >= 0)");
+  }
+  l.rc.initial_input_is_reference = r.choice("initial_input") == "reference";
+  r.done();
+  if (c.plant.reset_between_trials) {
+    s.fail("law", "repetitive control runs without reset between periods: set plant.reset_between_trials: false");
+  }
+  if (c.timing != TimingMode::kLockstep) {
+    s.fail("law", "(5.3) reads the two previous periods at each boundary: repetitive control needs timing: lockstep");
+  }
+}
+
+void read_rbf(Section& s, LearningConfig& l) {
+  Section r = s.child("rbf");
+  l.rbf.centres = r.whole("centres");
+  l.rbf.spread_s = r.number("spread_s");
+  l.rbf.gain = r.number("gain");
+  r.done();
+}
+
+}  // namespace
+
+const SectionSpec& learning_spec() {
+  static const SectionSpec spec{
+      "the trial-to-trial learning law",
+      {
+          section("guard", guard_spec(), "the supervisor's guard on learning"),
+          choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control", "predictive_ilc"}, std::nullopt,
+                 "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
+                 "task tune_pid needs p_type_ilc on the reference"),
+          number("gain", std::nullopt, "", "ILC gain K of (3.8)").only_when(kIlc),
+          whole("shift_steps", 1, "samples", "the ILC's time shift", at_least(0)).only_when(kIlc),
+          choice("target", {"reference", "feedforward"}, "reference",
+                 "what the ILC adjusts: the reference (chapters 3, 4) or the input (5, 6)")
+              .only_when(kIlc),
+          section("predictive", predictive_spec(), "the predictive ILC")
+              .if_absent("required with law: predictive_ilc")
+              .only_when("learning.law: predictive_ilc"),
+          section("repetitive", repetitive_spec(), "the repetitive controller")
+              .if_absent("required with law: repetitive_control")
+              .only_when("learning.law: repetitive_control"),
+          section("rbf", rbf_spec(), "the RBF network")
+              .if_absent("required with law: rbf, rbf_ilc")
+              .only_when("learning.law: rbf, rbf_ilc"),
+      }};
+  return spec;
+}
+
+void read_learning(Section& top, ExperimentConfig& c) {
+  Section s = top.child("learning");
+  if (s.has_child("guard")) {
+    Section g = s.child("guard");
+    c.learning.guard.max_error_growth = g.number("max_error_growth");
+    g.done();
+  } else {
+    s.mark_used("guard");
+  }
+  const std::string law = s.choice("law");
+  auto& l = c.learning;
+  l.law = law == "none"                 ? LearningLaw::kNone
+          : law == "p_type_ilc"         ? LearningLaw::kPTypeIlc
+          : law == "rbf"                ? LearningLaw::kRbf
+          : law == "rbf_ilc"            ? LearningLaw::kRbfIlc
+          : law == "repetitive_control" ? LearningLaw::kRepetitiveControl
+                                        : LearningLaw::kPredictiveIlc;
+  if (l.has_ilc()) read_ilc(s, l);
+  if (c.task == Task::kTunePid && (l.law != LearningLaw::kPTypeIlc || l.target != LearningTarget::kReference)) {
+    s.fail("law", "task tune_pid needs the P-type ILC on the reference (chapter 4's phase 1)");
+  }
+  if (l.law == LearningLaw::kPredictiveIlc) read_predictive(s, c);
+  if (l.law == LearningLaw::kRepetitiveControl) read_repetitive(s, c);
+  if (l.has_rbf()) read_rbf(s, l);
+  s.done();
+}
+
+}  // namespace iterum::config::sections

@@ -1,0 +1,103 @@
+// trajectory: the reference of one trial: a minimum-jerk move (2.29), a constant velocity
+// (section 2.3), one period of a sinusoid or a step.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/config_sections.hpp"
+
+namespace iterum::config::sections {
+using namespace schema;
+
+const SectionSpec& trajectory_spec() {
+  static const std::string jerk = "trajectory.type: minimum_jerk";
+  static const SectionSpec spec{
+      "the reference of one trial, which must stay within the plant's travel and end stops",
+      {
+          choice("type", {"minimum_jerk", "constant_velocity", "sinusoid", "step"}, std::nullopt,
+                 "minimum_jerk (2.29); constant_velocity (section 2.3); sinusoid: one period per trial; step"),
+          number("start_m", 0.0, "m (or output unit)", "where the trial starts; a sinusoid's offset"),
+          number("distance_m", std::nullopt, "m", "length of the move").only_when(jerk),
+          number("move_time_s", std::nullopt, "s", "duration of the move (the trial: twice it with return_to_start)",
+                 positive())
+              .only_when(jerk),
+          flag("return_to_start", true, "move back to start_m in a second move_time_s").only_when(jerk),
+          number("velocity_m_s", std::nullopt, "m/s", "the constant velocity",
+                 rule("!= 0", [](double v) { return v != 0.0; }, "must not be zero"))
+              .only_when("trajectory.type: constant_velocity"),
+          number("duration_s", std::nullopt, "s", "the trial's duration", positive())
+              .only_when("trajectory.type: constant_velocity, step"),
+          number("amplitude", std::nullopt, "m (or output unit)", "the sinusoid's amplitude; the step's size")
+              .only_when("trajectory.type: sinusoid, step"),
+          number("period_s", std::nullopt, "s", "the sinusoid's period: the trial", positive())
+              .only_when("trajectory.type: sinusoid"),
+          number("phase_rad", 0.0, "rad", "offset + amplitude sin(2 pi t / period + phase)")
+              .only_when("trajectory.type: sinusoid"),
+          number("step_time_s", 0.0, "s", "start_m until then, start_m + amplitude from then on", non_negative())
+              .only_when("trajectory.type: step"),
+      }};
+  return spec;
+}
+
+void read_trajectory(Section& top, ExperimentConfig& c) {
+  Section s = top.child("trajectory");
+  auto& t = c.trajectory;
+  const std::string ttype = s.choice("type");
+  const bool jerk = ttype == "minimum_jerk";
+  t.type = jerk ? TrajectoryType::kMinimumJerk
+           : ttype == "sinusoid" ? TrajectoryType::kSinusoid
+           : ttype == "step"     ? TrajectoryType::kStep
+                                 : TrajectoryType::kConstantVelocity;
+  t.start_m = s.number("start_m");
+  std::string extent_key;
+  double extent = 0.0;
+  if (jerk) {
+    t.distance_m = s.number("distance_m");
+    t.move_time_s = s.number("move_time_s");
+    t.return_to_start = s.boolean("return_to_start");
+    extent_key = "distance_m";
+    extent = t.distance_m;
+  } else if (t.type == TrajectoryType::kConstantVelocity) {
+    t.velocity_m_s = s.number("velocity_m_s");
+    t.duration_s = s.number("duration_s");
+    extent_key = "duration_s";
+    extent = t.velocity_m_s * t.duration_s;
+  } else if (t.type == TrajectoryType::kSinusoid) {
+    t.amplitude = s.number("amplitude");  // start_m is the offset
+    t.duration_s = s.number("period_s");
+    t.phase_rad = s.number("phase_rad");
+    extent_key = "amplitude";
+  } else {
+    t.amplitude = s.number("amplitude");  // the step's size
+    t.step_time_s = s.number("step_time_s");
+    t.duration_s = s.number("duration_s");
+    extent_key = "amplitude";
+    extent = t.amplitude;
+  }
+  double lo = std::min(t.start_m, t.start_m + extent);
+  double hi = std::max(t.start_m, t.start_m + extent);
+  if (t.type == TrajectoryType::kSinusoid) {
+    lo = t.start_m - std::abs(t.amplitude);
+    hi = t.start_m + std::abs(t.amplitude);
+  }
+  if ((lo < 0.0 && c.plant.type == PlantType::kPmlm) || hi > c.plant.travel_m) {
+    std::ostringstream os;
+    os << "the move from " << t.start_m << " m over " << extent << " m leaves the plant's travel [0, "
+       << c.plant.travel_m << "] m (plant.travel_m)";
+    s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
+  }
+  const auto& lim = c.plant.limits;
+  if (lim.end_stops && (lo <= lim.end_stop_low_m || hi >= lim.end_stop_high_m)) {
+    std::ostringstream os;
+    os << "the move [" << lo << ", " << hi << "] m reaches the end stops [" << lim.end_stop_low_m << ", "
+       << lim.end_stop_high_m << "] m (plant.limits.end_stops_m)";
+    s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
+  }
+  const std::string period_key = jerk ? "move_time_s" : t.type == TrajectoryType::kSinusoid ? "period_s" : "duration_s";
+  if (t.type == TrajectoryType::kStep && t.step_time_s >= t.duration_s) s.fail("step_time_s", "must lie within the trial");
+  if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
+  if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
+  s.done();
+}
+
+}  // namespace iterum::config::sections
