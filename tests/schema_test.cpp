@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstdio>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include "core/config_sections.hpp"
@@ -71,19 +73,21 @@ std::string trimmed(const std::string& s) {
 }
 
 // The node at a dotted path; a "[]" step takes a list's first entry (or a lone mapping).
-YAML::Node node_at(YAML::Node root, const std::string& path) {
-  YAML::Node cur = root;
-  for (auto part : split(path, '.')) {
-    const bool list = part.size() > 2 && part.compare(part.size() - 2, 2, "[]") == 0;
-    if (list) part.resize(part.size() - 2);
-    if (!cur.IsMap() || !cur[part]) return YAML::Node();
-    cur.reset(cur[part]);
-    if (list && cur.IsSequence()) {
-      if (cur.size() == 0) return YAML::Node();
-      cur.reset(cur[0]);
-    }
-  }
-  return cur;
+// Const access only: a non-const operator[] would add the key it looks for.
+YAML::Node node_at(const YAML::Node& cur, const std::vector<std::string>& parts, std::size_t i) {
+  if (i == parts.size()) return cur;
+  std::string part = parts[i];
+  const bool list = part.size() > 2 && part.compare(part.size() - 2, 2, "[]") == 0;
+  if (list) part.resize(part.size() - 2);
+  if (!cur.IsMap() || !cur[part]) return YAML::Node();
+  const YAML::Node next = cur[part];
+  if (list && next.IsSequence()) return next.size() == 0 ? YAML::Node() : node_at(next[0], parts, i + 1);
+  return node_at(next, parts, i + 1);
+}
+YAML::Node node_at(const YAML::Node& root, const std::string& path) { return node_at(root, split(path, '.'), 0); }
+bool present(const YAML::Node& root, const std::string& path) {
+  const YAML::Node n = node_at(root, path);
+  return n.IsDefined() && !n.IsNull();
 }
 
 // A value the key accepts on its own: its default, or one of its kind.
@@ -108,6 +112,7 @@ YAML::Node example(const schema::Key& k) {
   if (k.type.find("[from, to]") != std::string::npos) return YAML::Load("[0.1, 0.2]");
   if (k.type.find("[low, high]") != std::string::npos) return YAML::Load("[-10, 10]");
   if (k.type.find("[a b A1 A2]") != std::string::npos) return YAML::Load("[0, 1, 0, 0]");
+  if (k.type == "list of lists") return YAML::Load("[[-1]]");
   if (k.type.rfind("list", 0) == 0) return YAML::Load("[1]");
   if (k.type == "text") return YAML::Node("x");
   return YAML::Node(2);
@@ -226,6 +231,7 @@ TEST(Schema, EveryDeclaredKeyIsAcceptedByTheLoader) {
   const std::string dir = scratch_dir("schema");
   std::filesystem::create_directories(dir);
   int loaded = 0, total = 0;
+  std::string refused;  // keys whose variant fails on its example value or an excluded sibling
   for (const auto& r : schema::rows(sections::config_spec())) {
     const auto conds = conditions(r.path);
     // A shipped config in which the key is read: its conditions hold there; one that has
@@ -239,14 +245,30 @@ TEST(Schema, EveryDeclaredKeyIsAcceptedByTheLoader) {
       }
       if (!holds) continue;
       const auto dot = r.path.rfind('.');
-      const int score = node_at(root, r.path) ? 2 : dot != std::string::npos && node_at(root, r.path.substr(0, dot)) ? 1 : 0;
+      const int score = present(root, r.path) ? 2 : dot != std::string::npos && present(root, r.path.substr(0, dot)) ? 1 : 0;
       if (score > best) best = score, base = file;
     }
     YAML::Node root = YAML::Clone(configs.at(base.empty() ? "ch3_ilc_pmlm.yaml" : base));
     if (base.empty()) {
       for (const auto& [path, values] : conds) put(root, path, YAML::Node(values.front()));
     }
-    if (!node_at(root, r.path)) put(root, r.path, example(*r.key));
+    if (!present(root, r.path)) {
+      // One of exclusive alternatives ("give exactly one of a, b and c"), or inside one: the others go.
+      const std::string one = "give exactly one of ";
+      std::string prefix;
+      for (const auto& part : split(r.path, '.')) {
+        const std::string parent = prefix;
+        prefix = prefix.empty() ? part : prefix + "." + part;
+        const schema::Key* k = key_at(prefix);
+        if (!k || k->absent.rfind(one, 0) != 0 || parent.empty()) continue;
+        YAML::Node map = node_at(root, parent);
+        const std::string names = std::regex_replace(k->absent.substr(one.size()), std::regex(" and "), ", ");
+        for (const auto& other : split(names, ',')) {
+          if (map.IsMap() && trimmed(other) != k->name) map.remove(trimmed(other));
+        }
+      }
+      put(root, r.path, example(*r.key));
+    }
     YAML::Emitter out;
     out << root;
     const std::string file = write_text(dir + "/variant.yaml", std::string(out.c_str()) + "\n");
@@ -255,12 +277,14 @@ TEST(Schema, EveryDeclaredKeyIsAcceptedByTheLoader) {
       load_config(file);
       ++loaded;
     } catch (const ConfigError& e) {
+      refused += " " + r.path + " (" + e.what() + ")";
       EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos)
           << r.path << " (in " << (base.empty() ? "ch3_ilc_pmlm.yaml, conditions set" : base) << "): " << e.what();
     }
   }
   std::filesystem::remove_all(dir);
-  // Most variants load as they are; the rest fail on their example value or a sibling they
-  // exclude (period_m against spatial_frequency_per_mm), never as unknown.
-  EXPECT_GT(loaded, total * 3 / 4) << loaded << " of " << total;
+  std::printf("schema: %d of %d single-key variants load as they are; the others:%s\n", loaded, total, refused.c_str());
+  // Nearly all load as they are; the rest fail on their example value (a file that is not
+  // there, a static gain), which the loader read and checked: never as unknown.
+  EXPECT_GE(loaded * 100, total * 95) << loaded << " of " << total;
 }
