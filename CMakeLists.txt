@@ -76,7 +76,7 @@ add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp s
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
                               supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
-                              supervisor/laws/pid_tuner_law.cpp)
+                              supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})

@@ -25,14 +25,30 @@
 namespace {
 std::atomic<bool> g_stop{false};
 
-// Prints the convergence figures of cfg's learning law; returns the verdict.
+// Prints the convergence figures and the verdict of cfg's learning law; returns whether
+// the config may run as it is ("" from refusal(): monotonic, or accepted asymptotic).
 bool print_convergence(const iterum::config::ExperimentConfig& cfg, std::FILE* out) {
+  using iterum::supervisor::Verdict;
   const auto r = iterum::supervisor::check_convergence(cfg);
   if (!r.applies) return true;
   for (const auto& f : r.figures) std::fprintf(out, "  %-48s %.7g  (%s)\n", f.name.c_str(), f.value, f.meaning.c_str());
   for (const auto& w : r.warnings) std::fprintf(out, "  warning: %s\n", w.c_str());
-  std::fprintf(out, "  verdict: %s\n", r.converges ? "converges" : "does NOT converge");
-  return r.converges;
+  switch (r.verdict) {
+    case Verdict::kMonotonic:
+      std::fprintf(out, "  verdict: monotonic (contracts by %.4g per trial, margin %.3g)\n", r.monotonic_factor,
+                   1.0 - r.monotonic_factor);
+      break;
+    case Verdict::kAsymptotic:
+      std::fprintf(out, "  verdict: asymptotic only (converges in the end; over %d trials the error may grow by up to %.3g, "
+                   "%.0f-%.0f rad/s)\n", cfg.trials, r.worst_growth, r.growth_band_low_rad_s, r.growth_band_high_rad_s);
+      break;
+    case Verdict::kDivergent: std::fprintf(out, "  verdict: divergent (does NOT converge)\n"); break;
+    case Verdict::kNone: std::fprintf(out, "  verdict: %s\n", r.converges ? "converges" : "does NOT converge"); break;
+  }
+  if (!r.suggestion.empty() && r.verdict != Verdict::kMonotonic) std::fprintf(out, "  suggestion: %s\n", r.suggestion.c_str());
+  const std::string why = iterum::supervisor::refusal(r, cfg);
+  if (!why.empty()) std::fprintf(out, "  refused: %s\n", why.c_str());
+  return why.empty();
 }
 extern "C" void on_signal(int) { g_stop.store(true); }
 
@@ -242,7 +258,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", run_file.c_str(), needed);
       return iterum::nodes::kExitUsage;
     }
-    if (!allow_divergent && !iterum::supervisor::check_convergence(cfg).converges) {
+    if (!allow_divergent && !iterum::supervisor::refusal(iterum::supervisor::check_convergence(cfg), cfg).empty()) {
       std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", run_file.c_str());
       print_convergence(cfg, stderr);
       std::fprintf(stderr, "iterum: refusing to run (--allow-divergent runs it anyway)\n");

@@ -52,6 +52,8 @@ trajectory:
 
 learning:
   law: p_type_ilc            # (3.7)-(3.8)
+  accept: asymptotic         # the thesis' law has no Q-filter: |1 - K G| peaks at 1.0027 near 1829 rad/s, so it
+                             # converges only asymptotically (iterum check: growth <= 1.05 over 20 trials, within the guard)
   gain: 0.15                 # K, section 3.4.2
   shift_steps: 1             # e_i(t+1) in (3.8)
 

@@ -51,6 +51,7 @@ trajectory:
 
 learning:
   law: rbf_ilc               # (3.9)
+  accept: asymptotic         # no Q-filter in the thesis: 1.0027 per trial near 1829 rad/s (<= 1.14 over 50 trials)
   gain: 0.15                 # ILC K
   shift_steps: 1
   rbf:

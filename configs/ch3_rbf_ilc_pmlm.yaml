@@ -51,6 +51,7 @@ trajectory:
 
 learning:
   law: rbf_ilc               # (3.9)
+  accept: asymptotic         # no Q-filter in the thesis: 1.0027 per trial near 1829 rad/s (<= 1.05 over 20 trials)
   gain: 0.15                 # ILC K, as in the ILC-only scheme "for a fair comparison"
   shift_steps: 1             # e_i(t+1) in (3.8)
   rbf:

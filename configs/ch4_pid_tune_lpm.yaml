@@ -56,6 +56,7 @@ tuning:
 
 learning:
   law: p_type_ilc            # (4.3) on the reference
+  accept: asymptotic         # no Q-filter in the thesis: |1 - lambda G| just above 1 from 6780 rad/s (growth <= 1.01 over the run)
   gain: 0.14                 # lambda
   shift_steps: 1
 

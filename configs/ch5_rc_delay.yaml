@@ -28,6 +28,7 @@ trajectory:
 
 learning:
   law: repetitive_control
+  accept: asymptotic         # (5.3) has no filter: high harmonics grow every two periods (<= 2.03 over 30 periods, iterum check)
   repetitive:
     gain: 0.4                # gamma
     assumed_delay_s: 2       # L-bar: exact; N-bar = T - N

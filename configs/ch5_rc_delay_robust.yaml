@@ -31,6 +31,7 @@ trajectory:
 
 learning:
   law: repetitive_control
+  accept: asymptotic         # (5.3) has no filter: with the 40 % delay error up to 7.99 over 30 periods, within the guard (10)
   repetitive:
     gain: 0.4                # gamma
     assumed_delay_s: 2.8     # 40 % over the true 2 s (section 5.4.3)

@@ -119,7 +119,7 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc };
 
 // Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
 struct PredictiveConfig {
@@ -155,6 +155,15 @@ struct LearningGuard {
   double max_error_growth = 10.0;  // e_RMS of the trial / e_RMS of trial 1
 };
 
+// The filtered ILC u_{i+1} = Q (u_i + L e_i) (learning/filtered_ilc.hpp).
+struct FilteredIlcConfig {
+  double gamma_p = 0.0;  // L: gain on e(t + lead)
+  double gamma_d = 0.0;  // L: gain on e(t + lead) - e(t + lead - 1) (PD-type); 0: P-type
+  int lead = 1;          // L's phase lead, samples
+  int q_order = 0;       // Q: zero-phase Butterworth order; 0: no Q-filter
+  double q_cutoff_hz = 0.0;
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -167,6 +176,7 @@ struct LearningConfig {
   RbfConfig rbf;
   RepetitiveConfig rc;
   PredictiveConfig predictive;
+  FilteredIlcConfig filtered;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

@@ -69,6 +69,49 @@ const SectionSpec& rbf_spec() {
   return spec;
 }
 
+const SectionSpec& q_filter_spec() {
+  static const SectionSpec spec{
+      "Q: a Butterworth low-pass run forward and backward over the trial (zero phase, |H|^2)",
+      {
+          whole("order", std::nullopt, "", "Butterworth order", between(1, 8)),
+          number("cutoff_hz", std::nullopt, "Hz", "cutoff (-3 dB of one pass; |H|^2 = 0.5 there)", positive()),
+      }};
+  return spec;
+}
+
+const SectionSpec& filtered_spec() {
+  static const SectionSpec spec{
+      "the filtered ILC u_{i+1} = Q (u_i + L e_i): L = gamma_p e(t + lead) + gamma_d (e(t + lead) - e(t + lead - 1))",
+      {
+          number("gamma_p", std::nullopt, "", "L's proportional gain"),
+          number("gamma_d", 0.0, "", "L's derivative gain (PD-type, MATLAB's ILC block); 0: P-type"),
+          whole("lead", 1, "samples", "L's phase lead", at_least(0)),
+          section("q_filter", q_filter_spec(), "the robustness filter Q").if_absent("none (Q = 1)"),
+      }};
+  return spec;
+}
+
+void read_filtered(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = s.choice("target") == "reference" ? LearningTarget::kReference : LearningTarget::kFeedforward;
+  Section r = s.child("filtered");
+  auto& f = l.filtered;
+  f.gamma_p = r.number("gamma_p");
+  f.gamma_d = r.number("gamma_d");
+  f.lead = r.whole("lead");
+  if (f.gamma_d != 0.0 && f.lead < 1) r.fail("lead", "the derivative term reads e(t + lead - 1): lead must be >= 1");
+  if (r.has_child("q_filter")) {
+    Section q = r.child("q_filter");
+    f.q_order = q.whole("order");
+    f.q_cutoff_hz = q.number("cutoff_hz");
+    if (!(f.q_cutoff_hz < 0.5 / c.sample_time_s)) q.fail("cutoff_hz", "must be below the Nyquist frequency 1/(2 h)");
+    q.done();
+  } else {
+    r.mark_used("q_filter");
+  }
+  r.done();
+}
+
 void read_ilc(Section& s, LearningConfig& l) {
   l.gain = s.number("gain");
   l.shift_steps = s.whole("shift_steps");
@@ -123,6 +166,34 @@ void read_rbf(Section& s, LearningConfig& l) {
   r.done();
 }
 
+// The laws a config can name, each with the reader of its own keys (none: the law has
+// no keys of its own, or they are read with the ILC's shared ones). Adding a law: a row here
+// (and its LearningLaw in supervisor/laws/ with its registry line).
+struct LawSection {
+  const char* name;
+  LearningLaw law;
+  void (*read)(Section& learning, ExperimentConfig& c);
+};
+const LawSection kLawSections[] = {
+    {"none", LearningLaw::kNone, nullptr},
+    {"p_type_ilc", LearningLaw::kPTypeIlc, [](Section& s, ExperimentConfig& c) { read_ilc(s, c.learning); }},
+    {"rbf", LearningLaw::kRbf, [](Section& s, ExperimentConfig& c) { read_rbf(s, c.learning); }},
+    {"rbf_ilc", LearningLaw::kRbfIlc,
+     [](Section& s, ExperimentConfig& c) {
+       read_ilc(s, c.learning);
+       read_rbf(s, c.learning);
+     }},
+    {"repetitive_control", LearningLaw::kRepetitiveControl, read_repetitive},
+    {"predictive_ilc", LearningLaw::kPredictiveIlc, read_predictive},
+    {"filtered_ilc", LearningLaw::kFilteredIlc, read_filtered},
+};
+
+std::vector<std::string> law_names() {
+  std::vector<std::string> names;
+  for (const auto& l : kLawSections) names.emplace_back(l.name);
+  return names;
+}
+
 }  // namespace
 
 const SectionSpec& learning_spec() {
@@ -130,14 +201,17 @@ const SectionSpec& learning_spec() {
       "the trial-to-trial learning law",
       {
           section("guard", guard_spec(), "the supervisor's guard on learning"),
-          choice("law", {"none", "p_type_ilc", "rbf", "rbf_ilc", "repetitive_control", "predictive_ilc"}, std::nullopt,
+          choice("law", law_names(), std::nullopt,
                  "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
-                 "task tune_pid needs p_type_ilc on the reference"),
+                 "the filtered ILC Q (u + L e); task tune_pid needs p_type_ilc on the reference"),
+          choice("accept", {"monotonic", "asymptotic"}, "monotonic",
+                 "which convergence a run needs (iterum check's verdict): asymptotic also runs a law whose error "
+                 "may grow first, when the predicted growth over the run stays within guard.max_error_growth"),
           number("gain", std::nullopt, "", "ILC gain K of (3.8)").only_when(kIlc),
           whole("shift_steps", 1, "samples", "the ILC's time shift", at_least(0)).only_when(kIlc),
           choice("target", {"reference", "feedforward"}, "reference",
                  "what the ILC adjusts: the reference (chapters 3, 4) or the input (5, 6)")
-              .only_when(kIlc),
+              .only_when(kIlc + ", filtered_ilc"),
           section("predictive", predictive_spec(), "the predictive ILC")
               .if_absent("required with law: predictive_ilc")
               .only_when("learning.law: predictive_ilc"),
@@ -147,6 +221,9 @@ const SectionSpec& learning_spec() {
           section("rbf", rbf_spec(), "the RBF network")
               .if_absent("required with law: rbf, rbf_ilc")
               .only_when("learning.law: rbf, rbf_ilc"),
+          section("filtered", filtered_spec(), "the filtered ILC")
+              .if_absent("required with law: filtered_ilc")
+              .only_when("learning.law: filtered_ilc"),
       }};
   return spec;
 }
@@ -162,19 +239,15 @@ void read_learning(Section& top, ExperimentConfig& c) {
   }
   const std::string law = s.choice("law");
   auto& l = c.learning;
-  l.law = law == "none"                 ? LearningLaw::kNone
-          : law == "p_type_ilc"         ? LearningLaw::kPTypeIlc
-          : law == "rbf"                ? LearningLaw::kRbf
-          : law == "rbf_ilc"            ? LearningLaw::kRbfIlc
-          : law == "repetitive_control" ? LearningLaw::kRepetitiveControl
-                                        : LearningLaw::kPredictiveIlc;
-  if (l.has_ilc()) read_ilc(s, l);
+  l.accept_asymptotic = s.choice("accept") == "asymptotic";
+  for (const auto& entry : kLawSections) {
+    if (law != entry.name) continue;
+    l.law = entry.law;
+    if (entry.read) entry.read(s, c);
+  }
   if (c.task == Task::kTunePid && (l.law != LearningLaw::kPTypeIlc || l.target != LearningTarget::kReference)) {
     s.fail("law", "task tune_pid needs the P-type ILC on the reference (chapter 4's phase 1)");
   }
-  if (l.law == LearningLaw::kPredictiveIlc) read_predictive(s, c);
-  if (l.law == LearningLaw::kRepetitiveControl) read_repetitive(s, c);
-  if (l.has_rbf()) read_rbf(s, l);
   s.done();
 }
 

@@ -31,6 +31,7 @@ void classify(ConvergenceReport& r, double rho, const FrequencyCondition& fc, in
     r.worst_growth = std::pow(fc.sup, std::max(0, trials - 1));
     r.growth_band_low_rad_s = fc.band_low_rad_s;
     r.growth_band_high_rad_s = fc.band_high_rad_s;
+    r.worst_w_rad_s = fc.sup_w_rad_s;
     char buf[240];
     std::snprintf(buf, sizeof buf, "not monotonic: the error near %.0f rad/s grows by %.4f per trial (%.0f-%.0f rad/s above 1); "
                   "it converges asymptotically, but over %d trials it may grow by up to %.3g",
@@ -88,7 +89,7 @@ ConvergenceReport repetitive(const config::ExperimentConfig& cfg) {
   r.verdict = !r.converges ? Verdict::kDivergent : worst < 1.0 ? Verdict::kMonotonic : Verdict::kAsymptotic;
   if (r.verdict == Verdict::kAsymptotic) {
     r.worst_growth = std::pow(worst, std::max(0, cfg.trials - 1) / 2.0);
-    r.growth_band_low_rad_s = r.growth_band_high_rad_s = worst_w;
+    r.growth_band_low_rad_s = r.growth_band_high_rad_s = r.worst_w_rad_s = worst_w;
     for (const auto& p : r.curve) {
       if (p.factor < 1.0) continue;
       if (p.w_rad_s < r.growth_band_low_rad_s) r.growth_band_low_rad_s = p.w_rad_s;
@@ -196,31 +197,17 @@ void theorem_3_1(const config::ExperimentConfig& cfg, ConvergenceReport& r) {
   }
 }
 
-// The verdict of a P-type law u_{i+1} = u_i + K e_i(t + shift) from the lifted map's
-// spectral radius rho and the impulse response g of what it learns through (g[j]: the
-// output j samples after a unit change of the learned signal).
 void classify_p_type(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg) {
-  const double h = cfg.sample_time_s;
-  const double k = cfg.learning.gain;
+  const double h = cfg.sample_time_s, k = cfg.learning.gain;
   const int lead = cfg.learning.shift_steps;
-  const FrequencyCondition fc =
-      frequency_condition(g, h, [&](double w) { return k * std::polar(1.0, w * h * lead); }, {});
-  r.curve = fc.curve;
-  r.monotonic_factor = fc.sup;
-  r.figures.push_back({"sup |1 - K e^{jw shift h} G|", fc.sup, "< 1: monotonic convergence on long trials"});
-  classify(r, rho, fc, cfg.trials);
+  classify_learning(r, g, rho, cfg, [=](double w) { return k * std::polar(1.0, w * h * lead); }, {}, 2);
+  r.figures.push_back({"sup |1 - K e^{jw shift h} G|", r.monotonic_factor, "< 1: monotonic convergence on long trials"});
   if (r.verdict != Verdict::kMonotonic) {
-    const double kmax = largest_monotonic_gain(g, h, lead);
-    const double cutoff = largest_monotonic_q_cutoff_hz(g, h, [&](double w) { return k * std::polar(1.0, w * h * lead); }, 2);
-    char buf[320];
-    if (kmax > 0.0) {
-      std::snprintf(buf, sizeof buf, "monotonic with gain below %.4g (e.g. %.3g)", kmax, 0.8 * kmax);
-      r.suggestion = buf;
-    }
-    if (cutoff > 0.0) {
-      std::snprintf(buf, sizeof buf, "%sa 2nd-order zero-phase Q-filter with cutoff below %.4g Hz (law: filtered_ilc) at this gain",
-                    r.suggestion.empty() ? "monotonic with " : "; or ", cutoff);
-      r.suggestion += buf;
+    if (const double kmax = largest_monotonic_gain(g, h, lead); kmax > 0.0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "monotonic with gain below %.4g (e.g. %.3g)%s", kmax, 0.8 * kmax,
+                    r.suggestion.empty() ? "" : "; or ");
+      r.suggestion = buf + r.suggestion;
     }
   }
 }
@@ -232,25 +219,11 @@ void classify_p_type(ConvergenceReport& r, const Eigen::VectorXd& g, double rho,
 ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
   ConvergenceReport r;
   r.applies = true;
-  const double h = cfg.sample_time_s;
-  const int n = cfg.samples_per_trial();
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
-  learning::PidController pid(cfg.controller.gains, h);
-  const double offset_m = 1e-6;  // a unit (um) impulse: linear, so its size does not matter
-  // At sample 1, not 0: the PID's first sample has no derivative, so the map is Toeplitz
-  // (shift-invariant) only from sample 1 on.
-  const int at = 1;
-  // The loop's linear part (core/plants.hpp); none for an LTI plant (checked lifted).
-  const std::unique_ptr<plant::Plant> p = plants::make_plant(cfg)->linear_part();
-  if (!p) {
+  Eigen::VectorXd g;
+  if (!learned_response(cfg, g)) {
     r.applies = false;
     return r;
   }
-  for (int k = 0; k < n; ++k) {
-    y[k] = p->output();
-    p->step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
-  }
-  const Eigen::VectorXd g = y.tail(n - at) / offset_m;
   const int shift = cfg.learning.shift_steps;
   const double peak = g.cwiseAbs().maxCoeff();
   int first = 0;
@@ -297,13 +270,8 @@ ConvergenceReport p_type(const config::ExperimentConfig& cfg) {
     r.figures.push_back({"||I - K G|| (spectral)", learning::matrix_norm(E, learning::MatrixNorm::kSpectral),
                          "< 1: monotonic convergence"});
   }
-  // The Markov parameters from the relative degree on: the lifted map's Toeplitz symbol.
-  Eigen::VectorXd g(cfg.samples_per_trial());
-  {
-    plant::LtiPlantOptions o;
-    o.input_delay_s = cfg.plant.lti.input_delay_s;
-    plant::LtiPlant(cfg.plant.lti.model, cfg.sample_time_s, o).markov_parameters(g);
-  }
+  Eigen::VectorXd g;  // the Markov parameters: the lifted map's Toeplitz symbol
+  learned_response(cfg, g);
   classify_p_type(r, g, rho, cfg);
   if (cfg.learning.shift_steps != rel) {
     r.verdict = Verdict::kDivergent;  // the law reads the wrong sample: (3.8)'s map is not the one above
@@ -313,6 +281,50 @@ ConvergenceReport p_type(const config::ExperimentConfig& cfg) {
 }
 
 }  // namespace
+
+bool learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g) {
+  const double h = cfg.sample_time_s;
+  const int n = cfg.samples_per_trial();
+  if (cfg.learning.target == config::LearningTarget::kReference && cfg.controller.feedback) {
+    // The loop's linear part (core/plants.hpp); none for an LTI plant (checked lifted).
+    const std::unique_ptr<plant::Plant> p = plants::make_plant(cfg)->linear_part();
+    if (!p) return false;
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+    learning::PidController pid(cfg.controller.gains, h);
+    const double offset_m = 1e-6;  // a unit (um) impulse: linear, so its size does not matter
+    // At sample 1, not 0: the PID's first sample has no derivative, so the map is Toeplitz
+    // (shift-invariant) only from sample 1 on.
+    const int at = 1;
+    for (int k = 0; k < n; ++k) {
+      y[k] = p->output();
+      p->step(pid.update(k == at ? offset_m : 0.0, y[k]).voltage_V);
+    }
+    g = y.tail(n - at) / offset_m;
+    return true;
+  }
+  if (cfg.plant.type != config::PlantType::kLti || cfg.controller.feedback) return false;
+  g.resize(n);
+  plant::LtiPlantOptions o;
+  o.input_delay_s = cfg.plant.lti.input_delay_s;
+  plant::LtiPlant(cfg.plant.lti.model, h, o).markov_parameters(g);
+  return true;
+}
+
+void classify_learning(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg,
+                       const Response& l, const Gain& q, int q_order) {
+  const double h = cfg.sample_time_s;
+  const FrequencyCondition fc = frequency_condition(g, h, l, q);
+  r.curve = fc.curve;
+  classify(r, rho, fc, cfg.trials);
+  if (r.verdict != Verdict::kMonotonic) {
+    if (const double cutoff = largest_monotonic_q_cutoff_hz(g, h, l, q_order); cutoff > 0.0) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "monotonic with an order-%d zero-phase Q-filter of cutoff below %.4g Hz "
+                    "(law: filtered_ilc, filtered.q_filter) and this L", q_order, cutoff);
+      r.suggestion = buf;
+    }
+  }
+}
 
 ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg) { return repetitive(cfg); }
 ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) { return predictive(cfg); }
@@ -349,7 +361,7 @@ std::string refusal(const ConvergenceReport& r, const config::ExperimentConfig& 
         std::snprintf(buf, sizeof buf, "the learning law converges only asymptotically and over %d trials the error may "
                       "grow by up to %.3g (%.4g per trial near %.0f rad/s), beyond the learning guard's bound %g, "
                       "although learning.accept is asymptotic", cfg.trials, r.worst_growth, r.monotonic_factor,
-                      r.curve.empty() ? 0.0 : r.growth_band_low_rad_s, cfg.learning.guard.max_error_growth);
+                      r.worst_w_rad_s, cfg.learning.guard.max_error_growth);
         return buf + hint;
       }
       return "";

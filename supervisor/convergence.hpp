@@ -32,6 +32,7 @@ struct ConvergenceReport {
   double monotonic_factor = 0.0;  // the contraction per trial (2-norm), < 1: monotonic
   double worst_growth = 1.0;      // bound on ||e_k|| / ||e_1|| over the run's trials (1: never grows)
   double growth_band_low_rad_s = 0.0, growth_band_high_rad_s = 0.0;
+  double worst_w_rad_s = 0.0;  // where the factor peaks
   std::string suggestion;  // settings that would be monotonic, when it is not
   std::vector<FrequencyPoint> curve;  // |Q (1 - L G)| against frequency, where the law has one
   std::vector<ConvergenceFigure> figures;
@@ -51,5 +52,15 @@ ConvergenceReport check_convergence(const config::ExperimentConfig& cfg);
 ConvergenceReport check_p_type(const config::ExperimentConfig& cfg);
 ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg);
 ConvergenceReport check_predictive(const config::ExperimentConfig& cfg);
+
+// Building blocks of a law's check. The impulse response g of what the law learns through
+// (g[j]: the output j samples after a unit change at sample 0): a motor loop's linear part
+// under its PID from a reference offset, or an LTI plant's Markov parameters from its input.
+// false when the config has neither (no linear map to check).
+bool learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g);
+// Fills verdict, factor, growth, band, curve and (not monotonic) a Q-filter cutoff
+// suggestion from the lifted spectral radius rho and u_{i+1} = Q (u_i + L e_i) on g.
+void classify_learning(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg,
+                       const Response& l, const Gain& q, int q_order);
 
 }  // namespace iterum::supervisor

@@ -20,6 +20,7 @@ const LawEntry kLaws[] = {
     {config::LearningLaw::kRbfIlc, laws::make_p_type_ilc, check_p_type},  // (3.9): the ILC half; RBF in the controller
     {config::LearningLaw::kRepetitiveControl, laws::make_repetitive_control, check_repetitive},
     {config::LearningLaw::kPredictiveIlc, laws::make_predictive_ilc, check_predictive},
+    {config::LearningLaw::kFilteredIlc, laws::make_filtered_ilc, laws::check_filtered_ilc},
 };
 
 const LawEntry& entry(const config::ExperimentConfig& cfg) {
