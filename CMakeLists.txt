@@ -63,7 +63,7 @@ target_include_directories(iterum_idl SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 
 # --- core: the config schema, the shared trial types and the node roles (no DDS) -------------
-add_library(iterum_core core/config.cpp core/roles.cpp)
+add_library(iterum_core core/config.cpp core/roles.cpp core/child_process.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
@@ -71,6 +71,7 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
                               supervisor/convergence.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
+                              supervisor/run_reader.cpp supervisor/plots.cpp supervisor/render.cpp
                               supervisor/inprocess.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)

@@ -2,7 +2,6 @@
 
 #include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,11 +11,10 @@
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "core/config.hpp"
-#include "components/launcher.hpp"
+#include "core/child_process.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/reproduction.hpp"
 #include "supervisor/results.hpp"
@@ -30,18 +28,26 @@ namespace {
 int run_logged(const std::vector<std::string>& args, const std::string& log, const std::atomic<bool>& stop) {
   std::error_code ec;
   std::filesystem::remove(log, ec);  // a fresh log per run
-  const pid_t pid = launcher::spawn(args, log);
-  if (pid < 0) return 1 << 8;
+  child_process::ChildOptions o;
+  o.stdout_to = child_process::Output::kAppendToFile;
+  o.stderr_to = child_process::Output::kAppendToFile;
+  o.output_file = log;
+  o.die_with_parent = true;  // no experiment outlives reproduce
+  child_process::Child child = child_process::spawn(args, o);
+  if (!child.started()) {
+    if (std::FILE* f = std::fopen(log.c_str(), "a")) {
+      std::fprintf(f, "iterum: %s\n", child.error().c_str());
+      std::fclose(f);
+    }
+    return 127 << 8;  // as a shell reports a command it cannot run
+  }
   for (;;) {
-    int st = 0;
-    const pid_t r = ::waitpid(pid, &st, WNOHANG);
-    if (r == pid) return st;
+    if (const auto st = child.wait_for(0.05)) return *st;
     if (stop.load()) {
-      ::kill(pid, SIGINT);
-      ::waitpid(pid, &st, 0);
+      child.signal(SIGINT);
+      child.wait();
       return -1;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
 

@@ -1,5 +1,7 @@
 // The per-run report: plots (gnuplot, PNG and SVG) and report.md / report.html, written
-// into a finished (or interrupted) results directory from the files already in it.
+// into a finished (or interrupted) results directory from the files already in it. The
+// run is read by run_reader.hpp, the plots planned and drawn by plots.hpp, the text
+// rendered by render.hpp; this file decides what the report says.
 //
 // Plots need gnuplot on the machine (Debian: gnuplot-nox). Without it the report is
 // written without plots and one warning line says so: a report never fails a run.
@@ -48,7 +50,8 @@ struct ReportStatus {
 
 // Writes into `results_dir`: report.gp (the gnuplot script; `cd DIR && gnuplot report.gp`
 // redraws every plot), convergence / tracking_error / learned_signals / estimates .png and
-// .svg (those the data allows), report.md and report.html (PNGs embedded, stands alone).
+// .svg (those the data allows), report.md (links the PNGs) and report.html (the SVGs
+// inline, stands alone).
 // Every file is written whole (temporary name, then rename). Never throws: a problem is a
 // warning in the returned status.
 ReportStatus write_report(const std::string& results_dir, const ReportInputs& in = {});

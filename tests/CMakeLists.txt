@@ -36,7 +36,10 @@ add_executable(unit_tests
   realtime_test.cpp
   teardown_watchdog_test.cpp
   actuation_latch_test.cpp
-  journal_test.cpp)
+  journal_test.cpp
+  child_process_test.cpp
+  text_test.cpp
+  run_reader_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

@@ -122,7 +122,13 @@ TEST(Report, WritesTablesAndPlots) {
   EXPECT_TRUE(contains(md, "Tracking error of trials 1, 2 and 3"));
   EXPECT_TRUE(contains(md, "not drawn: x_rbf_um."));  // all zero
   const std::string html = read_text(dir + "/report.html");
-  EXPECT_TRUE(contains(html, "src=\"data:image/png;base64,iVBORw0KGgo"));  // a PNG's signature, embedded
+  // Each plot's SVG inline (vector, zoomable), its ids prefixed so the plots share the page.
+  for (const char* plot : {"convergence", "tracking_error", "learned_signals", "estimates"}) {
+    EXPECT_TRUE(contains(html, "<div class=\"plot\" style=\"max-width:900px\">\n<svg role=\"img\"")) << plot;
+    EXPECT_TRUE(contains(html, "id=\"" + std::string(plot) + "-gnuplot_canvas\"")) << plot;
+  }
+  EXPECT_FALSE(contains(html, "<?xml"));
+  EXPECT_FALSE(contains(html, "data:image/png"));
   EXPECT_TRUE(contains(html, "<td>0.03125</td>"));
   EXPECT_FALSE(leftovers(dir));
 }
@@ -154,6 +160,7 @@ TEST(Report, WithoutGnuplotWarnsOnceAndStillWritesTheReport) {
   const std::string html = read_text(dir + "/report.html");
   EXPECT_TRUE(contains(html, "<td>0.0625</td>"));
   EXPECT_FALSE(contains(html, "data:image/png"));
+  EXPECT_FALSE(contains(html, "<svg"));
   EXPECT_FALSE(leftovers(dir));
 }
 

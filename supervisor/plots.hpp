@@ -1,0 +1,56 @@
+// The report's plots: which figures a run's data allows (gnuplot commands for each), the
+// script report.gp that draws them all, and gnuplot run on it once per figure (PNG and
+// SVG). gnuplot is run directly, never through a shell, with a timeout.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "supervisor/run_reader.hpp"
+
+namespace iterum::supervisor {
+
+struct Figure {
+  std::string name;      // file stem, and the script's `fig` value
+  std::string caption;   // for the report
+  std::string body;      // gnuplot commands drawing it (terminal and output already set)
+  int width = 900, height = 500;
+  std::string note;      // shown under the plot in the report
+};
+
+struct FigurePlan {
+  std::vector<Figure> figures;  // in the report's order
+  // The online estimates' final values (name, value with unit), read with Figure 2.11's
+  // plot: those of summary.json's final_estimates that the estimates file has.
+  std::vector<std::pair<std::string, std::string>> final_estimates;
+};
+
+// The figures `run`'s data allows: convergence, tracking error of the first, middle and
+// last trials, the parts of the last trial's control, the online estimates (Figure 2.11)
+// and the PID tuner's step responses (Figure 4.10). run.experiment titles them and
+// run.unit labels their axes.
+FigurePlan plan_figures(const RunData& run);
+
+// report.gp: every figure, one `if (fig eq ...)` block each; `gnuplot report.gp` in the
+// results directory redraws them all.
+std::string gnuplot_script(const std::vector<Figure>& figures);
+
+struct Drawing {
+  bool gnuplot_missing = false;       // the executable was not found: nothing drawn
+  bool all_drawn = false;             // gnuplot ran and drew every figure
+  std::vector<const Figure*> drawn;   // those drawn (both files on disk)
+  std::vector<std::string> files;     // NAME.png, NAME.svg of each drawn figure
+};
+
+// Writes dir/report.gp and draws each figure with `gnuplot_executable` (a name looked up
+// on PATH, or a path) into dir/NAME.png and NAME.svg, each written whole. Every problem is
+// one line given to `warn`; never throws for a gnuplot failure.
+Drawing draw_figures(const std::string& dir, const std::vector<Figure>& figures, const std::string& gnuplot_executable,
+                     const std::function<void(const std::string&)>& warn);
+
+// "b_m_per_V_s2" (an estimates_NNN.csv column) -> {"b", "m/(V s²)"}.
+std::pair<std::string, std::string> estimate_name_unit(const std::string& column);
+
+}  // namespace iterum::supervisor
