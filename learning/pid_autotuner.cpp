@@ -6,27 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "learning/state_variable_filter.hpp"  // detail::small_matrix_exponential
+
 namespace iterum::learning {
 namespace {
-
-// exp(M) by scaling and squaring with a Taylor series; for the small, well-scaled
-// matrices here (norm halved to <= 0.5, 20 terms) the truncation error is < 1e-22.
-Eigen::Matrix4d expm(const Eigen::Matrix4d& m) {
-  int squarings = 0;
-  double norm = m.cwiseAbs().rowwise().sum().maxCoeff();
-  while (norm > 0.5) {
-    norm /= 2.0;
-    ++squarings;
-  }
-  const Eigen::Matrix4d x = m / std::ldexp(1.0, squarings);
-  Eigen::Matrix4d term = Eigen::Matrix4d::Identity(), sum = Eigen::Matrix4d::Identity();
-  for (int k = 1; k <= 20; ++k) {
-    term = (term * x / k).eval();
-    sum += term;
-  }
-  for (int s = 0; s < squarings; ++s) sum = (sum * sum).eval();
-  return sum;
-}
 
 void require_positive(double v, const char* what) {
   if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive and finite");
@@ -46,7 +29,10 @@ EstimatorFilter::EstimatorFilter(double wn, double zeta, double h) {
   aug(2, 1) = -wn * wn;
   aug(2, 2) = -2.0 * zeta * wn;
   aug(2, 3) = wn * wn;
-  const Eigen::Matrix4d e = expm(aug * h);
+  // The state-variable filter's exponential (bit for bit the one this file had): Eigen's
+  // .exp() gives the same trials here but changes pid_tuning.json's gains in the last
+  // digits (kp 0.743099134208927 -> 0.7430991342089218), so results would not be identical.
+  const Eigen::Matrix4d e = detail::small_matrix_exponential<4>(aug * h);
   ad_ = e.topLeftCorner<3, 3>();
   bd_ = e.topRightCorner<3, 1>();
 }

@@ -46,6 +46,12 @@ struct FilterOutput {
 
 namespace detail {
 // exp(M) for a small fixed-size matrix: scale to ‖M‖∞ ≤ 1/2, 20-term Taylor, square back.
+// Also the PID tuner's (pid_autotuner.cpp). Kept instead of Eigen's MatrixFunctions
+// .exp() (plant/, convergence.cpp) for byte-identical results: for section 2.5's filter
+// at h = 0.4 ms Eigen's Padé exp differs in the last 1-4 ulps of Φ (e.g. Φ(1,1)
+// 0.95676750360955765 vs ...809), which changes ch2_rls_pmlm's and ch2_rls_pmlm_robust's
+// trial_001.csv (last %.10g digit of control, error, estimates) and ch2_rls_pmlm's e_rms
+// by 2.3e-12 relative.
 template <int N>
 Eigen::Matrix<double, N, N> small_matrix_exponential(const Eigen::Matrix<double, N, N>& m) {
   using Mat = Eigen::Matrix<double, N, N>;
