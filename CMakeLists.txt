@@ -66,7 +66,7 @@ target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 add_library(iterum_core core/schema.cpp core/config.cpp core/config_experiment.cpp core/config_plant.cpp
                        core/config_controller.cpp core/config_trajectory.cpp core/config_task.cpp
                        core/config_learning.cpp core/config_dds.cpp core/config_thesis.cpp core/config_files.cpp
-                       core/roles.cpp core/plants.cpp)
+                       core/roles.cpp core/plants.cpp core/child_process.cpp)
 target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
@@ -74,6 +74,7 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
                               supervisor/convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
+                              supervisor/run_reader.cpp supervisor/plots.cpp supervisor/render.cpp
                               supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp)

@@ -42,7 +42,10 @@ add_executable(unit_tests
   zero_phase_filter_test.cpp
   filtered_ilc_test.cpp
   journal_test.cpp
-  node_support_test.cpp)
+  node_support_test.cpp
+  child_process_test.cpp
+  text_test.cpp
+  run_reader_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
