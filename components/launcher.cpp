@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "components/dds.hpp"
+#include "core/child_process.hpp"
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/progress.hpp"
@@ -27,35 +28,29 @@ namespace {
 
 struct Child {
   std::string role;
-  pid_t pid = -1;
+  child_process::Child proc;
   bool running = false;
   int status = 0;
 };
 
 }  // namespace
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid != 0) return pid;
-  // Child: die with the launcher, so no node outlives it even after a SIGKILL.
-  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-  if (::getppid() != parent) ::_exit(1);
+child_process::Child spawn(const std::vector<std::string>& args, const std::string& log) {
+  child_process::ChildOptions o;
+  o.die_with_parent = true;  // no node outlives the launcher, even after a SIGKILL
   if (!log.empty()) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd < 0) {
-      std::fprintf(stderr, "iterum: cannot write %s: %s\n", log.c_str(), std::strerror(errno));
-      ::_exit(127);
-    }
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
+    o.stdout_to = o.stderr_to = child_process::Output::kAppendToFile;
+    o.output_file = log;
   }
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  ::execv(argv[0], argv.data());
-  std::fprintf(stderr, "iterum: cannot start %s: %s\n", argv[0], std::strerror(errno));
-  ::_exit(127);
+  child_process::Child c = child_process::spawn(args, o);
+  if (!c.started()) {
+    std::fprintf(stderr, "iterum: %s\n", c.error().c_str());
+    if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
+      std::fprintf(f, "iterum: %s\n", c.error().c_str());
+      std::fclose(f);
+    }
+  }
+  return c;
 }
 
 namespace {
@@ -69,11 +64,10 @@ std::string describe(int status) {
 void reap(std::vector<Child>& children, bool block) {
   for (auto& c : children) {
     if (!c.running) continue;
-    int st = 0;
-    const pid_t r = ::waitpid(c.pid, &st, block ? 0 : WNOHANG);
-    if (r == c.pid) {
+    const std::optional<int> st = block ? std::optional<int>(c.proc.wait()) : c.proc.try_wait();
+    if (st) {
       c.running = false;
-      c.status = st;
+      c.status = *st;
     }
   }
 }
@@ -88,7 +82,7 @@ bool any_running(const std::vector<Child>& children) {
 // SIGTERM, a grace period, then SIGKILL: every child is gone when this returns.
 void stop_all(std::vector<Child>& children) {
   for (auto& c : children) {
-    if (c.running) ::kill(c.pid, SIGTERM);
+    if (c.running) c.proc.signal(SIGTERM);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (any_running(children) && std::chrono::steady_clock::now() < deadline) {
@@ -98,7 +92,7 @@ void stop_all(std::vector<Child>& children) {
   for (auto& c : children) {
     if (c.running) {
       std::fprintf(stderr, "iterum: node %s did not stop, killing it\n", c.role.c_str());
-      ::kill(c.pid, SIGKILL);
+      c.proc.signal(SIGKILL);
     }
   }
   reap(children, true);
@@ -193,14 +187,13 @@ int launch_local(const LaunchOptions& opt) {
   for (const char* role : {"supervisor", "controller", "plant"}) {
     Child c;
     c.role = role;
-    c.pid = spawn(args_of(role), log_of(role));
-    if (c.pid < 0) {
-      std::fprintf(stderr, "iterum: cannot fork: %s\n", std::strerror(errno));
+    c.proc = spawn(args_of(role), log_of(role));
+    if (!c.proc.started()) {
       stop_all(children);
       return 1;
     }
     c.running = true;
-    children.push_back(c);
+    children.push_back(std::move(c));
   }
   // After the first fork: the nodes need not inherit its sockets. Late joiners get the
   // statuses' and events' durable history.
@@ -253,8 +246,8 @@ int launch_local(const LaunchOptions& opt) {
       auto args = args_of(c.role);
       args.push_back("--set");
       args.push_back("dds.participant_id=" + std::to_string((c.role == "supervisor" ? 20 : 30) + r));
-      c.pid = spawn(args, log_of(c.role));
-      c.running = c.pid > 0;
+      c.proc = spawn(args, log_of(c.role));
+      c.running = c.proc.started();
       c.status = 0;
     }
     // The node to blame: one that died of a signal before one that gave up waiting for it

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/child_process.hpp"
 #include "core/config.hpp"
 
 namespace iterum::launcher {
@@ -30,8 +31,9 @@ struct LaunchOptions {
 };
 
 // Starts args[0] with args as a child that dies with this process (PR_SET_PDEATHSIG);
-// its stdout and stderr are appended to `log` ("" : this process's own). -1: fork failed.
-pid_t spawn(const std::vector<std::string>& args, const std::string& log);
+// its stdout and stderr are appended to `log` ("" : this process's own). Not started():
+// why is printed and appended to the log.
+child_process::Child spawn(const std::vector<std::string>& args, const std::string& log);
 
 // Returns 0 when every node finished cleanly, 1 (naming the node, with the end of its
 // log) when one failed, 130 when interrupted.

@@ -3,6 +3,7 @@
 #include <regex>
 
 #include "core/config_sections.hpp"
+#include "core/text.hpp"
 
 namespace iterum::config::sections {
 using namespace schema;
@@ -12,12 +13,6 @@ namespace {
 bool valid_ours_term(const std::string& t) {
   static const std::regex term(R"(^([A-Za-z0-9_.-]+::)?((e_max|e_rms)@([1-9][0-9]*|last)|[a-z_]+\.json:/[^ ]*)$)");
   return std::regex_match(t, term);
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(' ');
-  const auto e = s.find_last_not_of(' ');
-  return b == std::string::npos ? "" : s.substr(b, e - b + 1);
 }
 
 const SectionSpec& figure_spec() {
@@ -52,8 +47,8 @@ ThesisFigure read_figure(Section& f) {
   // A JSON pointer contains '/': split on " / " only.
   const auto sep = t.ours.find(" / ");
   const bool ok = sep != std::string::npos
-                      ? valid_ours_term(trim(t.ours.substr(0, sep))) && valid_ours_term(trim(t.ours.substr(sep + 3)))
-                      : valid_ours_term(trim(t.ours));
+                      ? valid_ours_term(text::trim(t.ours.substr(0, sep))) && valid_ours_term(text::trim(t.ours.substr(sep + 3)))
+                      : valid_ours_term(text::trim(t.ours));
   if (!ok) f.fail("ours", "'" + t.ours + "': expected [EXPERIMENT::](e_max|e_rms)@(N|last) or FILE.json:/pointer, or A / B");
   t.unit = f.text("unit");
   const std::string check = f.choice("check");
