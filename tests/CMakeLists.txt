@@ -83,6 +83,8 @@ iterum_process_test(controller_resume 116)
 iterum_process_test(realtime_own_receive_thread 117)
 # Byte-identical results of every shipped config (in process, no DDS; the domain is unused).
 iterum_process_test(outputs_unchanged 118)
+# Convergence verdicts against the long runs they predict (in process; the domain is unused).
+iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 add_subdirectory(tools)
