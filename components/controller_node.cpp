@@ -183,7 +183,9 @@ class ControllerNode {
   Outcome replay_journal(roles::ControllerRole& ctl);
   Outcome first_update();
   Outcome reach_plant();
-  Outcome run_trials(roles::ControllerRole& ctl, ControllerServo& servo);
+  // The two timing modes' loops over the trials (see their comments).
+  Outcome run_lockstep_trials(roles::ControllerRole& ctl, ControllerServo& servo);
+  Outcome run_realtime_trials(roles::ControllerRole& ctl, ControllerServo& servo);
   // What the record says besides the controller's samples.
   struct TrialFacts {
     uint32_t held;
@@ -192,6 +194,9 @@ class ControllerNode {
   };
   Outcome publish_record(int trial, roles::TrialData& d, const roles::LearningUpdate& applied, const TrialFacts& facts);
   Outcome finish(ControllerServo& servo);
+  void arm(int trial, roles::ControllerRole& ctl, ControllerServo& servo);
+  Outcome serve(int trial, ControllerServo& servo, TrialFacts& facts);  // until its last step
+  Outcome await_update(int trial);                                      // lockstep's barrier
   bool update_ok(const msg::LearningUpdate& s, uint32_t min_trial) const {
     return checks::valid_update(s, run_, min_trial, static_cast<std::size_t>(cfg_.samples_per_trial()));
   }
@@ -200,6 +205,7 @@ class ControllerNode {
   const config::ExperimentConfig& cfg_;
   const std::atomic<bool>& stop_;
   const bool realtime_;
+  Clock::time_point trial_start_{};  // of the trial armed last
   bool prepared_;
   NodeDomain d_;
   dds::Reader<msg::Measurement> meas_r_;
@@ -344,75 +350,87 @@ Outcome ControllerNode::run() {
     std::fprintf(stderr, "iterum controller: records and journal off the servo path: %s\n",
                  realtime::leave_servo_path(cfg_.realtime.fifo_priority).c_str());
   }
-  if (auto o = run_trials(ctl, servo); !o.ok()) return o;
+  const auto o = realtime_ ? run_realtime_trials(ctl, servo) : run_lockstep_trials(ctl, servo);
+  if (!o.ok()) return o;
   return finish(servo);
 }
 
-// Lockstep: trial i+1 starts, at a barrier, with the update learned from trial i. Real
-// time: the next trial is armed as soon as one ends (with the newest update that has
-// arrived: never waiting), and this thread journals and publishes the finished one
+void ControllerNode::arm(int trial, roles::ControllerRole& ctl, ControllerServo& servo) {
+  ctl.begin_trial(trial, update_);
+  trial_now_ = trial;
+  trial_start_ = Clock::now();
+  servo.arm(trial);
+}
+
+Outcome ControllerNode::serve(int trial, ControllerServo& servo, TrialFacts& facts) {
+  // A controller replacing a dead one (any may be, with controller_resume_s) gets its
+  // first measurement once the plant has seen the dead one's reader go.
+  const auto allowed_s = [&](int k) {
+    return cfg_.dds.stall_timeout_s + (trial == first_trial_ && k == 0 ? cfg_.dds.controller_resume_s : 0.0);
+  };
+  const auto beat = [&](int k, std::uint64_t servo_dropped) { d_.status.tick(trial, k, dropped_ + servo_dropped); };
+  if (auto o = servo.watch(trial, beat, allowed_s, stop_); !o.ok()) return o;
+  facts = TrialFacts{servo.held(), servo.limits(), seconds_since(trial_start_)};
+  return {};
+}
+
+Outcome ControllerNode::await_update(int trial) {
+  const auto next = static_cast<uint32_t>(trial + 1);
+  const std::function<std::string()> alive = [&] {
+    d_.status.tick(trial_now_, 0, dropped_);
+    return std::string();
+  };
+  if (auto o = wait_for(upd_r_, um_,
+                        [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
+                        cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(next), dropped_,
+                        alive);
+      !o.ok()) {
+    return o;
+  }
+  update_ = to_update(um_);
+  return {};
+}
+
+// Lockstep: trial i+1 starts, at a barrier, with the update learned from trial i.
+Outcome ControllerNode::run_lockstep_trials(roles::ControllerRole& ctl, ControllerServo& servo) {
+  for (int trial = first_trial_; trial <= cfg_.trials; ++trial) {
+    arm(trial, ctl, servo);
+    TrialFacts facts{};
+    if (auto o = serve(trial, servo, facts); !o.ok()) return o;
+    if (auto o = publish_record(trial, ctl.record(), update_, facts); !o.ok()) return o;
+    if (trial == cfg_.trials) break;
+    if (auto o = await_update(trial); !o.ok()) return o;
+  }
+  return {};
+}
+
+// Real time: the next trial is armed as soon as one ends, with the newest update that has
+// arrived (never waiting), and this thread journals and publishes the finished one
 // (`finished`, handed out by take_record: no copy) while the callback answers the next,
 // below the callback's priority: the boundary costs the servo no step.
-Outcome ControllerNode::run_trials(roles::ControllerRole& ctl, ControllerServo& servo) {
+Outcome ControllerNode::run_realtime_trials(roles::ControllerRole& ctl, ControllerServo& servo) {
   roles::TrialData finished = ctl.record();  // sized once, here
   roles::LearningUpdate applied;             // the update the finished trial ran with, once replaced
-  Clock::time_point t0{};
-  const auto arm = [&](int trial) {
-    ctl.begin_trial(trial, update_);
-    trial_now_ = trial;
-    t0 = Clock::now();
-    servo.arm(trial);
-  };
-  bool armed = false;
+  arm(first_trial_, ctl, servo);
   for (int trial = first_trial_; trial <= cfg_.trials; ++trial) {
-    if (!armed) arm(trial);
-    armed = false;
-    // A controller replacing a dead one (any may be, with controller_resume_s) gets its
-    // first measurement once the plant has seen the dead one's reader go.
-    const auto allowed_s = [&](int k) {
-      return cfg_.dds.stall_timeout_s + (trial == first_trial_ && k == 0 ? cfg_.dds.controller_resume_s : 0.0);
-    };
-    const auto beat = [&](int k, std::uint64_t servo_dropped) { d_.status.tick(trial, k, dropped_ + servo_dropped); };
-    if (auto o = servo.watch(trial, beat, allowed_s, stop_); !o.ok()) return o;
-    const TrialFacts facts{servo.held(), servo.limits(), seconds_since(t0)};
-    const bool ahead = realtime_ && trial < cfg_.trials;
-    bool newer = false;  // real time: an update newer than the finished trial's arrived
-    if (ahead) {
-      ctl.take_record(finished);
-      // Newest by the trial it is for: the guard's fallback (an older update re-issued
-      // for a later trial) replaces the update it condemned.
-      while (upd_r_.take(um_)) {
-        if (update_ok(um_, 1) && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
-          if (!newer) std::swap(applied, update_);  // `applied`: the finished trial's
-          newer = true;
-          update_ = to_update(um_);
-        } else if (!update_ok(um_, 1)) {
-          ++dropped_;
-        }
+    TrialFacts facts{};
+    if (auto o = serve(trial, servo, facts); !o.ok()) return o;
+    if (trial == cfg_.trials) return publish_record(trial, ctl.record(), update_, facts);
+    ctl.take_record(finished);
+    // Newest by the trial it is for: the guard's fallback (an older update re-issued for a
+    // later trial) replaces the update it condemned.
+    bool newer = false;  // an update newer than the finished trial's arrived
+    while (upd_r_.take(um_)) {
+      if (update_ok(um_, 1) && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
+        if (!newer) std::swap(applied, update_);  // `applied`: the finished trial's
+        newer = true;
+        update_ = to_update(um_);
+      } else if (!update_ok(um_, 1)) {
+        ++dropped_;
       }
-      arm(trial + 1);
-      armed = true;
     }
-    if (auto o = publish_record(trial, ahead ? finished : ctl.record(), newer ? applied : update_, facts);
-        !o.ok()) {
-      return o;
-    }
-    if (trial == cfg_.trials) break;
-    if (!realtime_) {
-      const auto next = static_cast<uint32_t>(trial + 1);
-      const std::function<std::string()> alive = [&] {
-        d_.status.tick(trial_now_, 0, dropped_);
-        return std::string();
-      };
-      if (auto o = wait_for(upd_r_, um_,
-                            [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
-                            cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(next), dropped_,
-                            alive);
-          !o.ok()) {
-        return o;
-      }
-      update_ = to_update(um_);
-    }
+    arm(trial + 1, ctl, servo);
+    if (auto o = publish_record(trial, finished, newer ? applied : update_, facts); !o.ok()) return o;
   }
   return {};
 }

@@ -53,7 +53,7 @@ grep -q "iterum plant: no actuation for 1.0* s: controller presumed dead, input 
   "$WORK/rtcut.plant.log" || fail "plant did not report the outage: $(cat "$WORK/rtcut.plant.log")"
 grep -q "iterum controller: no measurement from the plant (trial [0-9]*, step [0-9]*) within 1.0* s" \
   "$WORK/rtcut.controller.log" || fail "controller did not report the outage: $(cat "$WORK/rtcut.controller.log")"
-grep -Eq "iterum supervisor: (no trial record [0-9]* from the controller within 4.0* s|the controller has sent no status for|the plant stopped: no actuation from the controller)" \
+grep -Eq "iterum supervisor: (no trial record [0-9]* from the controller within 4.0* s|the controller has sent no status for|the plant stopped: no actuation (from the controller|for 1.0* s: controller presumed dead))" \
   "$WORK/rtcut.supervisor.log" || fail "supervisor did not report the outage: $(cat "$WORK/rtcut.supervisor.log")"
 for role in plant controller supervisor; do echo "$role: $(grep -m1 "iterum $role: no " "$WORK/rtcut.$role.log")"; done
 done_trials=$(rows rtcut)

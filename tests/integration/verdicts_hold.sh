@@ -29,7 +29,8 @@ pass "asymptotic only refused unless the config accepts it"
 filtered=(configs/ch3_filtered_ilc_pmlm.yaml --set experiment.sample_time_s=0.001 --set experiment.trials=300)
 iterum check "${filtered[@]}" > "$WORK/filtered.check" || fail "iterum check refused the filtered ILC"
 grep -q "verdict: monotonic" "$WORK/filtered.check" || fail "filtered ILC not monotonic: $(cat "$WORK/filtered.check")"
-iterum run "${filtered[@]}" --mode inprocess --out "$WORK/filtered" > /dev/null
+iterum run "${filtered[@]}" --mode inprocess --out "$WORK/filtered" > "$WORK/filtered.log" 2>&1 ||
+  fail "filtered run: $(tail -5 "$WORK/filtered.log")"
 # e_RMS never above the trial before, but for what the check leaves out: it is made on the
 # loop's linear part, and the PMLM's friction and ripple keep a floor of about 1 % of trial
 # 1's e_RMS (0.1 um) where the error wanders (measured: the first rise is at trial 36,
@@ -37,14 +38,16 @@ iterum run "${filtered[@]}" --mode inprocess --out "$WORK/filtered" > /dev/null
 awk -F, 'NR == 2 { floor = 0.01 * $3 }
          NR > 2 && $3 > prev * (1 + 1e-6) && $3 > floor { print "trial " $1 ": e_rms " $3 " > " prev; bad = 1 }
          NR > 1 { prev = $3 } END { exit bad }' "$WORK/filtered/trials.csv" >&2 || fail "the monotonic law's e_RMS grew"
-first="$(column "$WORK/filtered/trials.csv" 3 | head -1)"; last="$(column "$WORK/filtered/trials.csv" 3 | tail -1)"
+# (awk, not column | head: head's early exit is a SIGPIPE that pipefail would count as a failure)
+first="$(awk -F, 'NR == 2 { print $3 }' "$WORK/filtered/trials.csv")"; last="$(awk -F, 'END { print $3 }' "$WORK/filtered/trials.csv")"
 pass "filtered ILC monotonic over 300 trials: e_RMS $first -> $last um"
 
 # Divergent: the usual RC grows over 300 periods (guard off).
 iterum check configs/ch5_rc_usual_delay.yaml > "$WORK/usual.check" && fail "iterum check passed a divergent law"
 grep -q "verdict: divergent" "$WORK/usual.check" || fail "usual RC not divergent: $(cat "$WORK/usual.check")"
 iterum run configs/ch5_rc_usual_delay.yaml --mode inprocess --allow-divergent --out "$WORK/usual" \
-  --set experiment.trials=300 --set learning.guard.max_error_growth=1e12 > /dev/null
-first="$(column "$WORK/usual/trials.csv" 3 | head -1)"; last="$(column "$WORK/usual/trials.csv" 3 | tail -1)"
+  --set experiment.trials=300 --set learning.guard.max_error_growth=1e12 > "$WORK/usual.log" 2>&1 ||
+  fail "usual RC run: $(tail -5 "$WORK/usual.log")"
+first="$(awk -F, 'NR == 2 { print $3 }' "$WORK/usual/trials.csv")"; last="$(awk -F, 'END { print $3 }' "$WORK/usual/trials.csv")"
 awk -v a="$first" -v b="$last" 'BEGIN { exit !(b > 10 * a) }' || fail "divergent law did not grow: $first -> $last"
 pass "divergent usual RC grows: e_RMS $first -> $last over 300 periods"
