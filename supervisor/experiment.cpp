@@ -83,7 +83,7 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
                                                        std::string* why) {
   // The guard's bound on the error: a trial beyond it condemns the update applied in it;
   // learning then stops for the rest of the run (a law that diverged once will again).
-  if (!trials_.empty() && trials_.front().metrics.e_rms > 0.0) {
+  if (!trials_.empty() && trials_.front().metrics.e_rms > 0.0 && (!law_ || law_->judged_by_guard(d.trial))) {
     const double growth = learning::tracking_metrics(d.error_m()).e_rms * cfg_.output.scale / trials_.front().metrics.e_rms;
     if (growth > cfg_.learning.guard.max_error_growth && !learning_suspended_) {
       learning_suspended_ = true;

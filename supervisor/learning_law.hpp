@@ -48,6 +48,11 @@ class LearningLaw {
   // trials set and its vectors empty.
   virtual Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) = 0;
 
+  // Whether the learning guard judges the record of `trial` (its error against trial 1's):
+  // a validation trial (the tuner's phase 3) is not learning, and its error says nothing
+  // about the law.
+  virtual bool judged_by_guard(int /*trial*/) const { return true; }
+
   // After each trial's figures are known (the tuner measures its phases here). Returns a
   // line for the progress output ("" for none); results_dir "" means no files.
   virtual std::string recorded(const roles::TrialData& /*d*/, const std::vector<TrialSummary>& /*trials*/,

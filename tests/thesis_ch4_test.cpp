@@ -49,3 +49,18 @@ TEST(Section4_3, Phase3TheTunedPidAloneIsTenTimesBetter) {
   EXPECT_LT(t[20].metrics.e_rms, 0.1 * t[0].metrics.e_rms);  // thesis 12.9 -> 0.81 um
   EXPECT_LT(t[22].metrics.e_rms, t[21].metrics.e_rms);       // on the steps: tuned vs PID1
 }
+
+// Phase 3's validation trials are not learning: the learning guard does not judge them.
+// PID1 alone on the step set-points (trial ilc + 2) has an e_RMS far beyond 10x trial 1's
+// (937 um in the shipped config); before, the guard fired on it, the last trial never got
+// its step set-points and re-ran the sinusoid, and step_response plotted that as the tuned PID.
+TEST(Section4_3, Phase3ValidationTrialsAreNotJudgedByTheLearningGuard) {
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch4_pid_tune_lpm.yaml");
+  supervisor::Experiment exp(cfg, "", nullptr);
+  roles::TrialData last;
+  ASSERT_EQ(supervisor::run_trials(cfg, exp, nullptr, &last), 23);
+  EXPECT_GT(exp.trials()[21].metrics.e_rms, 10.0 * exp.trials()[0].metrics.e_rms);  // the case that matters
+  EXPECT_TRUE(exp.guard_events().empty());
+  const Eigen::VectorXd steps = supervisor::step_sequence_m(cfg.tuning, cfg.sample_time_s, last.samples());
+  EXPECT_EQ(last.reference_m, steps);  // trial 23: the tuned PID on the step set-points
+}

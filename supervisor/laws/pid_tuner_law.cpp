@@ -71,6 +71,9 @@ class PidTunerLaw final : public LearningLaw {
     return Outcome::kValidation;
   }
 
+  // Trials after ilc_trials run the fit's gains or PID1 on prescribed references.
+  bool judged_by_guard(int trial) const override { return trial <= cfg_.tuning.ilc_trials; }
+
   std::string recorded(const roles::TrialData& d, const std::vector<TrialSummary>& trials,
                        const std::string& results_dir) override {
     // Phase 2 after the ILC trials; phase 3's figures from the three validation trials.
