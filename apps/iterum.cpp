@@ -17,7 +17,9 @@
 #include "components/monitor.hpp"
 #include "components/nodes.hpp"
 #include "reproduce.hpp"
+#include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"
+#include "supervisor/run_reader.hpp"
 #include "supervisor/reproduction.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
@@ -50,6 +52,27 @@ bool print_convergence(const iterum::config::ExperimentConfig& cfg, std::FILE* o
   if (!why.empty()) std::fprintf(out, "  refused: %s\n", why.c_str());
   return why.empty();
 }
+// iterum check --plot DIR: the law's condition against frequency, as the run's report draws it.
+bool plot_convergence(const iterum::config::ExperimentConfig& cfg, const std::string& dir) {
+  namespace sv = iterum::supervisor;
+  const auto r = sv::check_convergence(cfg);
+  if (r.curve.empty()) {
+    std::fprintf(stderr, "iterum: this learning law has no frequency-domain condition to plot\n");
+    return false;
+  }
+  std::filesystem::create_directories(dir);
+  sv::write_convergence_condition(dir, r);
+  sv::RunData run = sv::read_run(dir);
+  run.experiment = cfg.name;
+  std::vector<sv::Figure> figs;
+  for (auto& f : sv::plan_figures(run).figures) {
+    if (f.name == "convergence_condition") figs.push_back(f);
+  }
+  const auto d = sv::draw_figures(dir, figs, "gnuplot", [](const std::string& w) { std::fprintf(stderr, "%s\n", w.c_str()); });
+  std::printf("  plot: %s/convergence_condition.csv%s\n", dir.c_str(), d.all_drawn ? " (.png, .svg)" : "");
+  return true;
+}
+
 extern "C" void on_signal(int) { g_stop.store(true); }
 
 void install_signal_handlers() {
@@ -105,6 +128,91 @@ std::vector<std::string> forwarded_args(const Common& c) {
   }
   return out;
 }
+
+// iterum run / identify / tune: one experiment, in process or as three nodes over DDS.
+struct RunCommand {
+  std::string file, out, mode;
+  bool verbose = false, allow_divergent = false;
+  const char* task = nullptr;  // identify/tune: the task the config must have
+};
+
+int run_command(const RunCommand& c, const Common& common) {
+  const auto cfg = load(c.file, common);  // validated before anything is created
+  const char* needed = c.task && std::string(c.task) == "identify_ripple" && cfg.task != iterum::config::Task::kIdentifyRipple
+                           ? "identify_ripple"
+                       : c.task && std::string(c.task) == "tune_pid" && cfg.task != iterum::config::Task::kTunePid
+                           ? "tune_pid"
+                           : nullptr;
+  if (needed) {
+    std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", c.file.c_str(), needed);
+    return iterum::nodes::kExitUsage;
+  }
+  if (!c.allow_divergent && !iterum::supervisor::refusal(iterum::supervisor::check_convergence(cfg), cfg).empty()) {
+    std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", c.file.c_str());
+    print_convergence(cfg, stderr);
+    std::fprintf(stderr, "iterum: refusing to run (--allow-divergent runs it anyway)\n");
+    return iterum::nodes::kExitUsage;
+  }
+  const std::string out = c.out.empty() ? default_out_dir(cfg.name) : c.out;
+  std::printf("iterum: %s, %d trials, %s, %s -> %s\n", cfg.name.c_str(), cfg.trials, c.mode.c_str(),
+              iterum::config::timing_name(cfg.timing), out.c_str());
+  std::fflush(stdout);
+  int rc = 0;
+  if (c.mode == "inprocess") {
+    rc = iterum::supervisor::run_inprocess(cfg, out, g_stop, c.verbose);
+  } else {
+    iterum::launcher::LaunchOptions opt;
+    opt.executable = self_exe();
+    opt.config_path = c.file;
+    opt.node_args = forwarded_args(common);
+    opt.out_dir = out;
+    std::random_device rd;
+    opt.run_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1;
+    opt.stop = &g_stop;
+    opt.config = &cfg;
+    opt.verbose = c.verbose;
+    rc = iterum::launcher::launch_local(opt);
+  }
+  if (rc == 0) std::printf("iterum: done; results in %s (report: %s/report.md)\n", out.c_str(), out.c_str());
+  return rc;
+}
+
+// iterum report DIR: report.md, report.html and the plots again from a results directory.
+int report_command(const std::string& report_dir) {
+  const std::string cfg_file = report_dir + "/config.yaml";
+  iterum::config::ThesisConfig thesis;
+  std::optional<iterum::config::ExperimentConfig> as_run;  // for the convergence check, when it still loads
+  if (std::filesystem::exists(cfg_file)) {
+    thesis = iterum::config::load_thesis_section(cfg_file);
+    try {
+      as_run = iterum::config::load_config(cfg_file);
+    } catch (const iterum::config::ConfigError&) {
+    }
+  }
+  const auto st = iterum::supervisor::write_report(
+      report_dir, iterum::supervisor::report_inputs(report_dir, thesis, as_run ? &*as_run : nullptr));
+  if (!st.written) return iterum::nodes::kExitFailure;
+  std::printf("iterum: wrote %s/report.md and report.html (%zu plots)\n", report_dir.c_str(), st.plots.size());
+  return 0;
+}
+
+// iterum monitor: the nodes of a domain, from their status topic.
+int monitor_command(const std::string& file, const Common& common, double duration_s, bool once) {
+  iterum::config::DdsConfig dds;
+  if (!file.empty()) {
+    dds = load(file, common).dds;
+  } else {
+    for (const auto& [k, v] : iterum::config::parse_overrides(common.sets)) {
+      throw iterum::config::ConfigError("--set " + k + "=" + v + ": monitor takes --set only with --config");
+    }
+  }
+  if (common.domain >= 0) dds.domain_id = common.domain;
+  iterum::monitor::MonitorOptions mo;
+  mo.duration_s = duration_s;
+  mo.once = once;
+  return iterum::monitor::run_monitor(dds, mo, g_stop);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,6 +261,10 @@ int main(int argc, char** argv) {
   auto* check_config = check->add_option("config", check_file, "experiment config (YAML)");
   check->add_flag("--schema", check_schema, "print the reference of every config key (Markdown) instead")
       ->excludes(check_config);
+  std::string check_plot_dir;
+  check->add_option("--plot", check_plot_dir,
+                    "write the convergence condition |Q(1 - L G)| against frequency to DIR "
+                    "(convergence_condition.csv, .png, .svg)");
   add_common(check, check_common);
 
   std::string report_dir;
@@ -198,45 +310,17 @@ int main(int argc, char** argv) {
       const auto cfg = load(check_file, check_common);
       std::printf("%s: valid (%s, %d trials of %d samples, h = %g s, %s)\n", check_file.c_str(), cfg.name.c_str(),
                   cfg.trials, cfg.samples_per_trial(), cfg.sample_time_s, iterum::config::timing_name(cfg.timing));
-      return print_convergence(cfg, stdout) ? 0 : iterum::nodes::kExitFailure;
+      const bool may_run = print_convergence(cfg, stdout);
+      if (!check_plot_dir.empty() && !plot_convergence(cfg, check_plot_dir)) return iterum::nodes::kExitFailure;
+      return may_run ? 0 : iterum::nodes::kExitFailure;
     }
-    if (*report) {
-      const std::string cfg_file = report_dir + "/config.yaml";
-      iterum::config::ThesisConfig thesis;
-      std::optional<iterum::config::ExperimentConfig> as_run;  // for the convergence check, when it still loads
-      if (std::filesystem::exists(cfg_file)) {
-        thesis = iterum::config::load_thesis_section(cfg_file);
-        try {
-          as_run = iterum::config::load_config(cfg_file);
-        } catch (const iterum::config::ConfigError&) {
-        }
-      }
-      const auto st = iterum::supervisor::write_report(
-          report_dir, iterum::supervisor::report_inputs(report_dir, thesis, as_run ? &*as_run : nullptr));
-      if (!st.written) return iterum::nodes::kExitFailure;
-      std::printf("iterum: wrote %s/report.md and report.html (%zu plots)\n", report_dir.c_str(), st.plots.size());
-      return 0;
-    }
+    if (*report) return report_command(report_dir);
     if (*reproduce) {
       return iterum::apps::reproduce({self_exe(), repro_configs, repro_out.empty() ? default_out_dir("reproduce") : repro_out,
                                       repro_file, repro_notes, repro_mode},
                                      g_stop);
     }
-    if (*mon) {
-      iterum::config::DdsConfig dds;
-      if (!monitor_file.empty()) {
-        dds = load(monitor_file, monitor_common).dds;
-      } else {
-        for (const auto& [k, v] : iterum::config::parse_overrides(monitor_common.sets)) {
-          throw iterum::config::ConfigError("--set " + k + "=" + v + ": monitor takes --set only with --config");
-        }
-      }
-      if (monitor_common.domain >= 0) dds.domain_id = monitor_common.domain;
-      iterum::monitor::MonitorOptions mo;
-      mo.duration_s = monitor_duration;
-      mo.once = monitor_once;
-      return iterum::monitor::run_monitor(dds, mo, g_stop);
-    }
+    if (*mon) return monitor_command(monitor_file, monitor_common, monitor_duration, monitor_once);
     if (*node) {
       const auto cfg = load(node_file, node_common);
       iterum::nodes::NodeOptions opt;
@@ -250,42 +334,8 @@ int main(int argc, char** argv) {
       return iterum::nodes::run_supervisor_node(opt);
     }
     // run, identify or tune: identify and tune are runs whose config has their task
-    const auto cfg = load(run_file, run_common);  // validated before anything is created
-    const char* needed = *identify && cfg.task != iterum::config::Task::kIdentifyRipple ? "identify_ripple"
-                         : *tune && cfg.task != iterum::config::Task::kTunePid        ? "tune_pid"
-                                                                                       : nullptr;
-    if (needed) {
-      std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", run_file.c_str(), needed);
-      return iterum::nodes::kExitUsage;
-    }
-    if (!allow_divergent && !iterum::supervisor::refusal(iterum::supervisor::check_convergence(cfg), cfg).empty()) {
-      std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", run_file.c_str());
-      print_convergence(cfg, stderr);
-      std::fprintf(stderr, "iterum: refusing to run (--allow-divergent runs it anyway)\n");
-      return iterum::nodes::kExitUsage;
-    }
-    const std::string out = run_out.empty() ? default_out_dir(cfg.name) : run_out;
-    std::printf("iterum: %s, %d trials, %s, %s -> %s\n", cfg.name.c_str(), cfg.trials, run_mode.c_str(),
-                iterum::config::timing_name(cfg.timing), out.c_str());
-    std::fflush(stdout);
-    int rc = 0;
-    if (run_mode == "inprocess") {
-      rc = iterum::supervisor::run_inprocess(cfg, out, g_stop, run_verbose);
-    } else {
-      iterum::launcher::LaunchOptions opt;
-      opt.executable = self_exe();
-      opt.config_path = run_file;
-      opt.node_args = forwarded_args(run_common);
-      opt.out_dir = out;
-      std::random_device rd;
-      opt.run_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1;
-      opt.stop = &g_stop;
-      opt.config = &cfg;
-      opt.verbose = run_verbose;
-      rc = iterum::launcher::launch_local(opt);
-    }
-    if (rc == 0) std::printf("iterum: done; results in %s (report: %s/report.md)\n", out.c_str(), out.c_str());
-    return rc;
+    const char* task = *identify ? "identify_ripple" : *tune ? "tune_pid" : nullptr;
+    return run_command({run_file, run_out, run_mode, run_verbose, allow_divergent, task}, run_common);
   } catch (const iterum::config::ConfigError& e) {
     std::fprintf(stderr, "iterum: %s\n", e.what());
     return iterum::nodes::kExitUsage;

@@ -40,6 +40,12 @@ Replayed replay(supervisor::Experiment& exp, supervisor::SupervisorJournal& jour
       auto u = exp.learn(r.records.at(e.trial), e.trial + 1, &why);
       r.latest = u ? std::move(*u) : exp.last_good_update(e.trial + 1);
       r.learn_pending = false;
+      // The replay must reach the state the run had (bit for bit): else resuming would
+      // continue another run (a different build, a damaged record).
+      if (!journal.state_matches(e.trial, exp.law_state())) {
+        throw supervisor::JournalError("replaying the journal does not reproduce the learning law's state after trial " +
+                                       std::to_string(e.trial) + ": refusing to resume");
+      }
     }
   }
   if (journal.resumed()) {
@@ -167,7 +173,7 @@ Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
   }
   to_message(*u, run_, um_);
   if (!upd_w_.write_within(um_, cfg_.dds.trial_timeout_s)) return Outcome::failed("cannot publish the learning update");
-  journal_.learned(from.trial);
+  journal_.learned(from.trial, exp_.law_state());
   return {};
 }
 

@@ -1,6 +1,7 @@
 #include "supervisor/convergence.hpp"
 
 #include "supervisor/learning_law.hpp"
+#include "supervisor/results.hpp"
 
 #include <cmath>
 #include <complex>
@@ -331,6 +332,23 @@ ConvergenceReport check_predictive(const config::ExperimentConfig& cfg) { return
 ConvergenceReport check_p_type(const config::ExperimentConfig& cfg) { return p_type(cfg); }
 
 ConvergenceReport check_convergence(const config::ExperimentConfig& cfg) { return law_convergence(cfg); }
+
+void write_convergence_condition(const std::string& dir, const ConvergenceReport& r) {
+  if (r.curve.empty()) return;
+  bool filtered = false;
+  for (const auto& p : r.curve) filtered = filtered || p.unfiltered != p.factor;
+  std::string csv = filtered ? "w_rad_s,factor,unfiltered\n" : "w_rad_s,factor\n";
+  char line[96];
+  for (const auto& p : r.curve) {
+    if (filtered) {
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g\n", p.w_rad_s, p.factor, p.unfiltered);
+    } else {
+      std::snprintf(line, sizeof line, "%.9g,%.9g\n", p.w_rad_s, p.factor);
+    }
+    csv += line;
+  }
+  write_file_atomically(dir + "/convergence_condition.csv", csv);
+}
 
 const char* verdict_name(Verdict v) {
   switch (v) {

@@ -53,6 +53,11 @@ ConvergenceReport check_p_type(const config::ExperimentConfig& cfg);
 ConvergenceReport check_repetitive(const config::ExperimentConfig& cfg);
 ConvergenceReport check_predictive(const config::ExperimentConfig& cfg);
 
+// Writes dir/convergence_condition.csv (w_rad_s,factor[,unfiltered]) from r's curve, for
+// the report's plot and iterum check --plot; nothing when r has no curve. Throws
+// std::runtime_error when it cannot write.
+void write_convergence_condition(const std::string& dir, const ConvergenceReport& r);
+
 // Building blocks of a law's check. The impulse response g of what the law learns through
 // (g[j]: the output j samples after a unit change at sample 0): a motor loop's linear part
 // under its PID from a reference offset, or an LTI plant's Markov parameters from its input.

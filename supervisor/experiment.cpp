@@ -1,5 +1,7 @@
 #include "supervisor/experiment.hpp"
 
+#include "supervisor/convergence.hpp"
+
 #include <cmath>
 
 #include "supervisor/identification.hpp"
@@ -157,6 +159,8 @@ void Experiment::finish(const std::string& mode, double wall_time_s, const std::
   if (!writer_) return;
   writer_->set_guard_events(guard_events_);
   writer_->write_summary(mode, wall_time_s, status);
+  // The law's condition against frequency, for the report's plot (the run's own model).
+  write_convergence_condition(writer_->dir(), check_convergence(cfg_));
   // Plots and report.md/html from the files just written; a missing gnuplot only warns.
   write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis, &cfg_));
 }

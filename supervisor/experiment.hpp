@@ -70,6 +70,8 @@ class Experiment {
   void finish(const std::string& mode, double wall_time_s, const std::string& status);
   const std::vector<GuardEvent>& guard_events() const { return guard_events_; }
   const std::vector<TrialSummary>& trials() const { return trials_; }
+  // The law's cross-trial state (LearningLaw::save_state; empty without a law).
+  std::vector<double> law_state() const { return law_ ? law_->save_state() : std::vector<double>{}; }
 
  private:
   const config::ExperimentConfig& cfg_;

@@ -169,7 +169,38 @@ void SupervisorJournal::record(const roles::TrialData& d) {
   append("record " + std::to_string(d.trial));
 }
 
-void SupervisorJournal::learned(int trial) { append("learn " + std::to_string(trial)); }
+namespace {
+std::string law_state_path(const std::string& dir, int trial) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/law_%03d.bin", trial);
+  return dir + name;
+}
+}  // namespace
+
+void SupervisorJournal::learned(int trial, const std::vector<double>& law_state) {
+  if (!law_state.empty()) {
+    std::string bytes(law_state.size() * sizeof(double), '\0');
+    std::memcpy(bytes.data(), law_state.data(), bytes.size());
+    write_file_atomically(law_state_path(dir_, trial), bytes);
+  }
+  append("learn " + std::to_string(trial));
+}
+
+std::optional<std::vector<double>> SupervisorJournal::law_state(int trial) const {
+  std::ifstream in(law_state_path(dir_, trial), std::ios::binary);
+  if (!in) return std::nullopt;
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() % sizeof(double) != 0) throw JournalError("damaged " + law_state_path(dir_, trial));
+  std::vector<double> state(bytes.size() / sizeof(double));
+  if (!state.empty()) std::memcpy(state.data(), bytes.data(), bytes.size());
+  return state;
+}
+
+bool SupervisorJournal::state_matches(int trial, const std::vector<double>& state) const {
+  const auto saved = law_state(trial);
+  if (!saved) return true;
+  return saved->size() == state.size() && std::memcmp(saved->data(), state.data(), state.size() * sizeof(double)) == 0;
+}
 
 roles::TrialData SupervisorJournal::load(int trial) const {
   std::ifstream in(record_path(dir_, trial), std::ios::binary);

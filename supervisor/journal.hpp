@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,7 +45,14 @@ class SupervisorJournal {
   const std::vector<JournalEvent>& events() const { return events_; }  // of the earlier run(s)
 
   void record(const roles::TrialData& d);  // persists d, then its event
-  void learned(int trial);
+  // The learning law's state after learning from `trial` (LearningLaw::save_state), then
+  // the event. Not to restore from (replay is the uninterrupted run's own path) but to
+  // check it: a replay that does not reach the same state refuses to resume.
+  void learned(int trial, const std::vector<double>& law_state = {});
+  // The state saved with trial's learn event; nullopt when none was saved.
+  std::optional<std::vector<double>> law_state(int trial) const;
+  // True when no state was saved with trial's learn event, or `state` is it bit for bit.
+  bool state_matches(int trial, const std::vector<double>& state) const;
   roles::TrialData load(int trial) const;
 
  private:

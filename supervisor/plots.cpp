@@ -128,6 +128,29 @@ void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& f
   figs.push_back(f);
 }
 
+// The law's frequency-domain convergence condition (convergence_condition.csv, written
+// with the run): |Q(1 - L G)| against frequency with the unit line, and without Q where a
+// Q-filter is set (the analogue of IterativeLearningControl2.jl's ilc_theorem).
+void add_convergence_condition(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
+  if (!run.has_file(kConvergenceConditionCsv)) return;
+  const CsvShape shape = scan_csv(run.dir + "/" + kConvergenceConditionCsv);
+  if (shape.rows < 2) return;
+  bool filtered = false;
+  for (const auto& c : shape.columns) filtered = filtered || c == "unfiltered";
+  Figure f{"convergence_condition", "Convergence condition: |Q(1 - L G)| against frequency (below 1: the error "
+           "shrinks there every trial)", "", 900, 500, ""};
+  std::string& b = f.body;
+  b += "  set title " + gp(l.title_head + "trial-to-trial factor of the error, per frequency") + "\n";
+  b += "  set xlabel 'frequency (rad/s)'\n  set ylabel 'factor per trial'\n";
+  b += "  set logscale x\n  set grid xtics ytics mxtics\n  set key top left\n  set yrange [0:*]\n";
+  b += "  plot " + gp(kConvergenceConditionCsv) + " skip 1 using 1:2 with lines ls 1 title '|Q (1 - L G)|', \\\n";
+  if (filtered) b += "       '' skip 1 using 1:3 with lines ls 2 dt 2 title '|1 - L G| (without Q)', \\\n";
+  b += "       1 with lines lc rgb '#000000' dt 3 title 'unit line'\n";
+  f.note = "Computed by iterum check on the model the run used (the linear part of a motor loop). Above the unit "
+           "line the error at that frequency grows from trial to trial.";
+  figs.push_back(f);
+}
+
 // The tracking error of the first, middle and last trials (those with a per-sample file).
 void add_tracking_error(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
   const auto& trials = run.trials;
@@ -355,6 +378,7 @@ FigurePlan plan_figures(const RunData& run) {
   l.axis_u = run.unit == "1" ? "plant output units" : l.u;
   FigurePlan plan;
   add_convergence(run, l, plan.figures);
+  add_convergence_condition(run, l, plan.figures);
   add_tracking_error(run, l, plan.figures);
   add_learned_signals(run, l, plan.figures);
   add_estimates(run, l, plan);

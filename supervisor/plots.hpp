@@ -12,6 +12,9 @@
 
 namespace iterum::supervisor {
 
+// The convergence condition's curve a run writes (convergence.hpp: write_convergence_condition).
+inline constexpr const char* kConvergenceConditionCsv = "convergence_condition.csv";
+
 struct Figure {
   std::string name;      // file stem, and the script's `fig` value
   std::string caption;   // for the report

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -102,5 +104,28 @@ TEST(ControllerJournal, TrialsRoundTripBitForBitAndBelongToOneRun) {
   const std::string f = dir + "/controller_003.bin";
   std::filesystem::resize_file(f, std::filesystem::file_size(f) - 3);
   EXPECT_THROW(j.load(3, back, y_back), supervisor::JournalError);
+  std::filesystem::remove_all(dir);
+}
+
+// The learning law's state goes with each learn event, so a replay can be checked against
+// it bit for bit (NaN included: the tuner's step metrics hold NaN for a step never risen).
+TEST(Journal, KeepsTheLawStateOfEachLearnEventToCheckAReplay) {
+  const std::string dir = test::scratch_dir("journal-state");
+  std::filesystem::remove_all(dir);
+  supervisor::SupervisorJournal j(dir, 42, 0, 99);
+  const std::vector<double> state{1.5, -2.0, std::nan("")};
+  j.record(record(1, 5));
+  j.learned(1, state);
+  j.record(record(2, 5));
+  j.learned(2);  // a law without state: nothing saved
+  ASSERT_TRUE(j.law_state(1).has_value());
+  EXPECT_EQ(j.law_state(1)->size(), 3u);
+  EXPECT_FALSE(j.law_state(2).has_value());
+  EXPECT_TRUE(j.state_matches(1, state));
+  EXPECT_FALSE(j.state_matches(1, {1.5, -2.0, 0.0}));
+  EXPECT_FALSE(j.state_matches(1, {1.5, -2.0}));
+  EXPECT_TRUE(j.state_matches(2, {7.0}));  // nothing saved: nothing to contradict
+  std::ofstream(dir + "/state/law_001.bin", std::ios::binary | std::ios::trunc) << "12345";
+  EXPECT_THROW(j.law_state(1), supervisor::JournalError);  // not a whole number of doubles
   std::filesystem::remove_all(dir);
 }
