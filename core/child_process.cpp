@@ -197,6 +197,19 @@ Child spawn(const std::vector<std::string>& argv, const ChildOptions& opt) {
     }
     const int null_fd = to_null ? ::open("/dev/null", O_RDWR | O_CLOEXEC) : -1;
     if (to_null && null_fd < 0) fail(kOpenNull);
+    // A program starts with default signal handling, whatever this process ignores or
+    // blocks (an ignored SIGINT would be inherited through exec; a blocked mask too):
+    // sigaction and sigprocmask are async-signal-safe.
+    {
+      struct sigaction dfl {};
+      dfl.sa_handler = SIG_DFL;
+      for (int sig : {SIGINT, SIGTERM, SIGQUIT, SIGHUP, SIGPIPE, SIGCHLD, SIGUSR1, SIGUSR2, SIGALRM}) {
+        ::sigaction(sig, &dfl, nullptr);
+      }
+      sigset_t none;
+      ::sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    }
     // Opened before chdir: a relative log path is the caller's.
     const int file_fd = to_file ? ::open(file, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644) : -1;
     if (to_file && file_fd < 0) fail(kOpenFile);

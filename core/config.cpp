@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "core/config_sections.hpp"
@@ -42,6 +43,35 @@ void apply_override(YAML::Node root, const std::string& path, const std::string&
   cur[parts.back()] = YAML::Load(value);
 }
 
+// yaml-cpp keeps the first of two equal keys and drops the other without a word: a
+// mapping that says kp twice must be refused, naming both lines. Iterative (a deep file
+// must not overflow the stack here either).
+void refuse_duplicate_keys(const std::string& path, const YAML::Node& root) {
+  std::vector<std::pair<YAML::Node, std::string>> todo{{root, ""}};
+  while (!todo.empty()) {
+    auto [node, where] = todo.back();
+    todo.pop_back();
+    if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) todo.emplace_back(node[i], where + "[" + std::to_string(i) + "]");
+    } else if (node.IsMap()) {
+      std::map<std::string, int> seen;  // key -> its first line
+      for (const auto& kv : node) {
+        const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+        const std::string full = where.empty() ? key : where + "." + key;
+        const int line = kv.first.Mark().line + 1;
+        if (!key.empty()) {
+          if (const auto it = seen.find(key); it != seen.end()) {
+            throw ConfigError(path + ":" + std::to_string(line) + ": " + full + ": duplicated key (first at line " +
+                              std::to_string(it->second) + "); say it once");
+          }
+          seen.emplace(key, line);
+        }
+        todo.emplace_back(kv.second, full);
+      }
+    }
+  }
+}
+
 // The file's text and its YAML mapping; every problem a ConfigError naming file and line.
 YAML::Node load_yaml(const std::string& path, std::string& text) {
   std::ifstream in(path);
@@ -56,6 +86,7 @@ YAML::Node load_yaml(const std::string& path, std::string& text) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(path + ":1: (document): the config must be a mapping of sections, e.g. experiment: ...");
+  refuse_duplicate_keys(path, root);
   return root;
 }
 

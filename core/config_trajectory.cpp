@@ -97,6 +97,17 @@ void read_trajectory(Section& top, ExperimentConfig& c) {
   if (t.type == TrajectoryType::kStep && t.step_time_s >= t.duration_s) s.fail("step_time_s", "must lie within the trial");
   if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
   if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");
+  // A trial is a whole number of samples: a period between two would be rounded silently.
+  const double samples = c.period_s() / c.sample_time_s;
+  if (std::abs(samples - std::round(samples)) > 1e-6 * std::max(1.0, samples)) {
+    const double scale = jerk && t.return_to_start ? 2.0 : 1.0;  // the key's value is the period / scale
+    std::ostringstream os;
+    os.precision(12);
+    os << "the trial (" << c.period_s() << " s) is not a whole number of samples of " << c.sample_time_s
+       << " s: the nearest valid values are " << std::floor(samples) * c.sample_time_s / scale << " and "
+       << std::ceil(samples) * c.sample_time_s / scale;
+    s.fail(period_key, os.str());
+  }
   s.done();
 }
 

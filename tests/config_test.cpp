@@ -191,3 +191,27 @@ TEST(Config, BadDdsAndThesisSectionsNameTheKey) {
   EXPECT_PRED_FORMAT2(testing::IsSubstring, "thesis.figures[1].check: 'exact' is not one of",
                       error_of("thesis: +# what iterum reproduce and report.md compare\n", "thesis:\n  chapter: 3\n  figures:\n    - {label: x, value: 1, ours: e_max@1, check: exact}\nxthesis:\n"));
 }
+
+// Issue "config input accepted or misreported": two equal keys are refused with both
+// lines named; a trial between two sample counts is refused with the nearest valid values.
+TEST(Config, DuplicatedKeysAndPeriodsBetweenSamplesAreRefused) {
+  const std::string dir = scratch_dir("config-dup");
+  std::filesystem::create_directories(dir);
+  const std::string dup = write_text(dir + "/dup.yaml", shipped_config_with(
+      "  kp_V_per_um: 0.15 ", "  kp_V_per_um: 0.15\n  kp_V_per_um: 99 #"));
+  try {
+    load_config(dup);
+    FAIL() << "a duplicated key was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.kp_V_per_um: duplicated key (first at line"), std::string::npos)
+        << e.what();
+  }
+  try {
+    load_config(source_dir() + "/configs/ch5_rc_delay.yaml",
+                        iterum::config::parse_overrides({"trajectory.period_s=4.0037"}));
+    FAIL() << "a period between two sample counts was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("nearest valid values are 4 and 4.01"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -27,6 +27,10 @@ check_case wrong_type 's/^  gain: 0.15 /  gain: high /' "learning.gain: expected
 check_case missing_value 's/^  kp_V_per_um: 0.15 .*$//' "controller.kp_V_per_um: required value is missing" "^controller:"
 check_case nonpositive_sample_time 's/sample_time_s: 0.0005/sample_time_s: 0/' "experiment.sample_time_s: must be positive" "sample_time_s: 0 "
 check_case zero_trials 's/trials: 20 /trials: 0 /' "experiment.trials: must be between" "trials: 0 "
+# The second of two equal keys is refused (yaml-cpp would keep the first silently).
+check_case duplicate_key 's/^  kp_V_per_um: 0.15 .*$/&\n  kp_V_per_um: 99/' "controller.kp_V_per_um: duplicated key (first at line" "kp_V_per_um: 99"
+# A trial that is not a whole number of samples (6.0003 s at 0.5 ms) is refused, not rounded.
+check_case period_between_samples 's/move_time_s: 3 /move_time_s: 3.00015 /' "trajectory.move_time_s: the trial (6.0003 s) is not a whole number of samples of 0.0005 s: the nearest valid values are 3 and 3.00025" "move_time_s: 3.00015"
 check_case trajectory_beyond_travel 's/distance_m: 0.3 /distance_m: 2.5 /' "trajectory.distance_m: the move" "distance_m: 2.5"
 
 # A node refuses a bad config the same way.
