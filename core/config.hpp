@@ -119,7 +119,7 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc };
 
 // Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
 struct PredictiveConfig {
@@ -164,6 +164,12 @@ struct FilteredIlcConfig {
   double q_cutoff_hz = 0.0;
 };
 
+// Gradient ILC u_{i+1} = u_i + beta G^T e_i on a nominal LTI model (learning/gradient_ilc.hpp).
+struct GradientIlcConfig {
+  double beta = 0.0;  // step size; monotonic for 0 < beta < 2 / sigma_max(G)^2
+  LtiConfig nominal;  // the model G^T is taken of (default: the plant's own)
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -177,6 +183,7 @@ struct LearningConfig {
   RepetitiveConfig rc;
   PredictiveConfig predictive;
   FilteredIlcConfig filtered;
+  GradientIlcConfig gradient;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

@@ -112,6 +112,32 @@ void read_filtered(Section& s, ExperimentConfig& c) {
   r.done();
 }
 
+const SectionSpec& gradient_spec() {
+  static const SectionSpec spec{
+      "gradient ILC u_{i+1} = u_i + beta G^T e_i (G^T by the adjoint model run backwards, O(N))",
+      {
+          number("beta", std::nullopt, "", "step size; monotonic below 2 / sigma_max(G)^2 (iterum check)", positive()),
+          section("nominal_model", nominal_model_spec(), "the model G is taken of").if_absent("the plant's own (exact)"),
+      }};
+  return spec;
+}
+
+void read_gradient(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = LearningTarget::kFeedforward;
+  if (c.plant.type != PlantType::kLti) s.fail("law", "gradient ILC needs an LTI plant (plant.type: lti)");
+  Section r = s.child("gradient");
+  l.gradient.beta = r.number("beta");
+  if (r.has_child("nominal_model")) {
+    Section m = r.child("nominal_model");
+    read_lti(m, l.gradient.nominal, c.sample_time_s);
+    m.done();
+  } else {
+    l.gradient.nominal = c.plant.lti;  // the exact model
+  }
+  r.done();
+}
+
 void read_ilc(Section& s, LearningConfig& l) {
   l.gain = s.number("gain");
   l.shift_steps = s.whole("shift_steps");
@@ -186,6 +212,7 @@ const LawSection kLawSections[] = {
     {"repetitive_control", LearningLaw::kRepetitiveControl, read_repetitive},
     {"predictive_ilc", LearningLaw::kPredictiveIlc, read_predictive},
     {"filtered_ilc", LearningLaw::kFilteredIlc, read_filtered},
+    {"gradient_ilc", LearningLaw::kGradientIlc, read_gradient},
 };
 
 std::vector<std::string> law_names() {
@@ -203,7 +230,7 @@ const SectionSpec& learning_spec() {
           section("guard", guard_spec(), "the supervisor's guard on learning"),
           choice("law", law_names(), std::nullopt,
                  "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
-                 "the filtered ILC Q (u + L e); task tune_pid needs p_type_ilc on the reference"),
+                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; task tune_pid needs p_type_ilc on the reference"),
           choice("accept", {"monotonic", "asymptotic"}, "monotonic",
                  "which convergence a run needs (iterum check's verdict): asymptotic also runs a law whose error "
                  "may grow first, when the predicted growth over the run stays within guard.max_error_growth"),
@@ -224,6 +251,9 @@ const SectionSpec& learning_spec() {
           section("filtered", filtered_spec(), "the filtered ILC")
               .if_absent("required with law: filtered_ilc")
               .only_when("learning.law: filtered_ilc"),
+          section("gradient", gradient_spec(), "the gradient ILC")
+              .if_absent("required with law: gradient_ilc")
+              .only_when("learning.law: gradient_ilc"),
       }};
   return spec;
 }

@@ -41,6 +41,7 @@ add_executable(unit_tests
   plants_test.cpp
   zero_phase_filter_test.cpp
   filtered_ilc_test.cpp
+  gradient_ilc_test.cpp
   journal_test.cpp
   node_support_test.cpp
   child_process_test.cpp

@@ -14,6 +14,8 @@ std::unique_ptr<LearningLaw> make_repetitive_control(const config::ExperimentCon
 std::unique_ptr<LearningLaw> make_predictive_ilc(const config::ExperimentConfig& cfg);
 std::unique_ptr<LearningLaw> make_filtered_ilc(const config::ExperimentConfig& cfg);
 ConvergenceReport check_filtered_ilc(const config::ExperimentConfig& cfg);
+std::unique_ptr<LearningLaw> make_gradient_ilc(const config::ExperimentConfig& cfg);
+ConvergenceReport check_gradient_ilc(const config::ExperimentConfig& cfg);
 // Chapter 4's three phases around the configured law (`inner`, learning in phase 1).
 std::unique_ptr<LearningLaw> make_pid_tuner(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> inner);
 

@@ -21,6 +21,7 @@ const LawEntry kLaws[] = {
     {config::LearningLaw::kRepetitiveControl, laws::make_repetitive_control, check_repetitive},
     {config::LearningLaw::kPredictiveIlc, laws::make_predictive_ilc, check_predictive},
     {config::LearningLaw::kFilteredIlc, laws::make_filtered_ilc, laws::check_filtered_ilc},
+    {config::LearningLaw::kGradientIlc, laws::make_gradient_ilc, laws::check_gradient_ilc},
 };
 
 const LawEntry& entry(const config::ExperimentConfig& cfg) {

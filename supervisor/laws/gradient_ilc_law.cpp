@@ -1,0 +1,101 @@
+// Gradient ILC u_{i+1} = u_i + beta G^T e_i (learning/gradient_ilc.hpp) through the
+// LearningLaw interface, on the learned feedforward of an LTI plant, with the lifted window
+// of the predictive ILC (u(0..N-1) -> y(r..r+N-1)); and its check.
+#include <cmath>
+#include <optional>
+
+#include "learning/gradient_ilc.hpp"
+#include "plant/lti_plant.hpp"
+#include "supervisor/laws/laws.hpp"
+
+namespace iterum::supervisor::laws {
+namespace {
+
+// The nominal model's discrete realisation, its Markov parameters and relative degree.
+struct Nominal {
+  plant::StateSpace d;
+  Eigen::VectorXd g;
+  int relative_degree = 0;
+};
+
+Nominal nominal_of(const config::ExperimentConfig& cfg) {
+  const auto& m = cfg.learning.gradient.nominal;
+  plant::LtiPlantOptions o;
+  o.input_delay_s = m.input_delay_s;
+  const plant::LtiPlant p(m.model, cfg.sample_time_s, o);
+  Nominal n;
+  n.d = p.delay_free_realisation();
+  n.g.resize(cfg.samples_per_trial());
+  p.markov_parameters(n.g);
+  while (n.relative_degree < n.g.size() && std::abs(n.g[n.relative_degree]) <= 1e-12 * n.g.cwiseAbs().maxCoeff()) {
+    ++n.relative_degree;
+  }
+  if (n.relative_degree == 0 || n.relative_degree >= cfg.samples_per_trial()) {
+    throw std::invalid_argument("gradient ILC: the nominal model's relative degree does not fit the trial");
+  }
+  return n;
+}
+
+class GradientIlcLaw final : public LearningLaw {
+ public:
+  explicit GradientIlcLaw(const config::ExperimentConfig& cfg) {
+    const Nominal n = nominal_of(cfg);
+    r_ = n.relative_degree;
+    ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, cfg.learning.gradient.beta,
+                 cfg.samples_per_trial() - r_);
+  }
+
+  Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) override {
+    const Eigen::Index n = in.data.samples();
+    const Eigen::Index len = n - r_;
+    const Eigen::VectorXd u_i = in.applied_feedforward.head(len);
+    const Eigen::VectorXd e_i = in.data.error_m().segment(r_, len);
+    Eigen::VectorXd u_next(len);
+    const auto status = ilc_->update(u_i, e_i, u_next);
+    if (status == learning::UpdateStatus::kOk) {  // samples past the window keep the last input
+      next.feedforward_V = Eigen::VectorXd::Constant(n, u_next[len - 1]);
+      next.feedforward_V.head(len) = u_next;
+    }
+    return outcome(status, why);
+  }
+
+ private:
+  int r_ = 1;
+  std::optional<learning::GradientIlc> ilc_;
+};
+
+}  // namespace
+
+std::unique_ptr<LearningLaw> make_gradient_ilc(const config::ExperimentConfig& cfg) {
+  return std::make_unique<GradientIlcLaw>(cfg);
+}
+
+// The error map I - beta G_plant G_nominal^T: its symbol 1 - beta G_plant conj(G_nominal)
+// against frequency. With the exact model it is symmetric, its spectral radius is its norm,
+// and the finite window's singular values lie below sup |G|: sup < 1 is monotonic; above 1
+// it is counted divergent (no triangular structure gives a smaller spectral radius).
+ConvergenceReport check_gradient_ilc(const config::ExperimentConfig& cfg) {
+  ConvergenceReport r;
+  r.applies = true;
+  Eigen::VectorXd g;
+  if (!learned_response(cfg, g)) {
+    r.applies = false;
+    return r;
+  }
+  const Nominal n = nominal_of(cfg);
+  const double h = cfg.sample_time_s, beta = cfg.learning.gradient.beta;
+  const Response l = [&](double w) { return beta * std::conj(impulse_response_symbol(n.g, h, w)); };
+  const FrequencyCondition fc = frequency_condition(g, h, l, {});
+  classify_learning(r, g, fc.sup, cfg, l, {}, 2);
+  r.figures.push_back({"sup |1 - beta G conj(G_nominal)|", r.monotonic_factor, "< 1: monotonic convergence"});
+  double peak = 0.0;
+  for (const auto& p : fc.curve) peak = std::max(peak, std::abs(impulse_response_symbol(n.g, h, p.w_rad_s)));
+  if (peak > 0.0) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "monotonic with beta below %.4g (2 / sup|G|^2 of the nominal model)", 2.0 / (peak * peak));
+    r.suggestion = r.verdict != Verdict::kMonotonic ? buf : "";  // (a Q-filter cutoff is no remedy here)
+  }
+  return r;
+}
+
+}  // namespace iterum::supervisor::laws
