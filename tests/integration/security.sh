@@ -127,11 +127,14 @@ pass "control: without security the probe receives everything and its actuations
 
 # --- (b) no credentials: nothing in. Control: the monitor identity does receive. ---------
 # (At most two probes per secured run: with four at once, some failing authentication,
-# Fast DDS 2.9 sometimes failed to match or repair the nodes' own traffic: SECURITY.md.)
+# Fast DDS 2.9 sometimes failed to match or repair the nodes' own traffic: SECURITY.md.
+# The probed runs are --verbose, so the launcher adds no participant of its own that
+# follows the run: with it, a loaded machine once saw the monitor probe never match the
+# controller's actuation writer (1 run in 4). The secured run of (a) keeps the follower.)
 probe unauth-listen --listen 120
 probe monitor-listen --listen 120 --pki-dir "$PKI" --role monitor
 sleep 1
-experiment secure-listened "${SECURE[@]}"
+experiment secure-listened "${SECURE[@]}" --verbose
 stop_probes
 [ "$(val unauth-listen measurements)" -eq 0 ] || fail "(b) an unauthenticated probe received measurements"
 [ "$(val unauth-listen actuations)" -eq 0 ] || fail "(b) an unauthenticated probe received actuations"
@@ -146,7 +149,7 @@ pass "(b) without credentials: 0 measurements, 0 actuations, 0 writers matched; 
 probe foreign-listen --listen 120 --pki-dir "$WORK/foreign-pki" --role monitor
 probe intruder-publish --publish-actuations 120 --pki-dir "$PKI" --role intruder
 sleep 1
-experiment secure-intruded "${SECURE[@]}"
+experiment secure-intruded "${SECURE[@]}" --verbose
 stop_probes
 [ "$(val foreign-listen measurements)" -eq 0 ] || fail "(b) a certificate of another CA received measurements"
 [ "$(val foreign-listen actuations)" -eq 0 ] || fail "(b) a certificate of another CA received actuations"
@@ -167,7 +170,7 @@ pass "(c) an authenticated identity without actuation rights cannot actuate; res
 # --- (b) forged actuations without credentials reach no reader ---------------------------
 probe unauth-publish --publish-actuations 120
 sleep 1
-experiment secure-forged "${SECURE[@]}"
+experiment secure-forged "${SECURE[@]}" --verbose
 stop_probes
 [ "$(val unauth-publish matched_readers)" -eq 0 ] || fail "(b) unauthenticated actuations matched a reader"
 [ "$(val unauth-publish written)" -gt 0 ] || fail "(b) the unauthenticated probe did not even try to write"
