@@ -171,11 +171,7 @@ class ControllerNode {
         rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
-  void leave_failure_status(const std::string& why) {
-    if (run_ == 0) return;  // not joined: no run to fail
-    d_.status.publish(run_, msg::NODE_FAILED, d_.status.trial(), why);
-    d_.status.flush();
-  }
+  void leave_failure_status(const std::string& why) { d_.status.publish_failure(run_, why); }
 
  private:
   Outcome join_and_match();

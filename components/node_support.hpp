@@ -69,6 +69,13 @@ class StatusPublisher {
   void tick(int trial, int step, std::uint64_t dropped);
   void watch_loop(components::LoopStats* l) { loop_ = l; }
   void flush() { w_.wait_acked(1.0); }
+  // A servo node's last word when its run failed: NODE_FAILED with why, at its trial,
+  // delivered before it leaves (run 0: not joined, no run to fail).
+  void publish_failure(std::uint64_t run, const std::string& why) {
+    if (run == 0) return;
+    publish(run, msg::NODE_FAILED, trial(), why);
+    flush();
+  }
 
  private:
   void send();

@@ -218,13 +218,9 @@ void classify_p_type(ConvergenceReport& r, const Eigen::VectorXd& g, double rho,
 // (the lifted map is lower-triangular Toeplitz in g), |1 - K g[shift]| (spectral radius) and
 // the long-trial monotonic factor sup_w |1 - K e^{j w shift h} G(e^{j w h})|.
 ConvergenceReport check_p_type_reference(const config::ExperimentConfig& cfg) {
-  ConvergenceReport r;
-  r.applies = true;
   Eigen::VectorXd g;
-  if (!learned_response(cfg, g)) {
-    r.applies = false;
-    return r;
-  }
+  ConvergenceReport r = report_on_learned_response(cfg, g);
+  if (!r.applies) return r;
   const int shift = cfg.learning.shift_steps;
   const double peak = g.cwiseAbs().maxCoeff();
   int first = 0;
@@ -309,6 +305,12 @@ bool learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g) {
   o.input_delay_s = cfg.plant.lti.input_delay_s;
   plant::LtiPlant(cfg.plant.lti.model, h, o).markov_parameters(g);
   return true;
+}
+
+ConvergenceReport report_on_learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g) {
+  ConvergenceReport r;
+  r.applies = learned_response(cfg, g);
+  return r;
 }
 
 void classify_learning(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg,

@@ -63,6 +63,8 @@ void write_convergence_condition(const std::string& dir, const ConvergenceReport
 // under its PID from a reference offset, or an LTI plant's Markov parameters from its input.
 // false when the config has neither (no linear map to check).
 bool learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g);
+// A report that applies with g filled by learned_response, or one that does not apply.
+ConvergenceReport report_on_learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g);
 // Fills verdict, factor, growth, band, curve and (not monotonic) a Q-filter cutoff
 // suggestion from the lifted spectral radius rho and u_{i+1} = Q (u_i + L e_i) on g.
 void classify_learning(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg,

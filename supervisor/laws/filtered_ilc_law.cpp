@@ -44,13 +44,9 @@ std::unique_ptr<LearningLaw> make_filtered_ilc(const config::ExperimentConfig& c
 // diagonal 1 - (gamma_p + gamma_d) g[lead] + gamma_d g[lead - 1]: that is the spectral
 // radius the asymptotic verdict rests on. Q (not causal) is judged in frequency only.
 ConvergenceReport check_filtered_ilc(const config::ExperimentConfig& cfg) {
-  ConvergenceReport r;
-  r.applies = true;
   Eigen::VectorXd g;
-  if (!learned_response(cfg, g)) {
-    r.applies = false;
-    return r;
-  }
+  ConvergenceReport r = report_on_learned_response(cfg, g);
+  if (!r.applies) return r;
   const auto& f = cfg.learning.filtered;
   const learning::FilteredIlc law = make_filter(cfg);
   auto at = [&](int j) { return j >= 0 && j < g.size() ? g[j] : 0.0; };

@@ -75,13 +75,9 @@ std::unique_ptr<LearningLaw> make_gradient_ilc(const config::ExperimentConfig& c
 // and the finite window's singular values lie below sup |G|: sup < 1 is monotonic; above 1
 // it is counted divergent (no triangular structure gives a smaller spectral radius).
 ConvergenceReport check_gradient_ilc(const config::ExperimentConfig& cfg) {
-  ConvergenceReport r;
-  r.applies = true;
   Eigen::VectorXd g;
-  if (!learned_response(cfg, g)) {
-    r.applies = false;
-    return r;
-  }
+  ConvergenceReport r = report_on_learned_response(cfg, g);
+  if (!r.applies) return r;
   const Nominal n = nominal_of(cfg);
   const double h = cfg.sample_time_s, beta = cfg.learning.gradient.beta;
   const Response l = [&](double w) { return beta * std::conj(impulse_response_symbol(n.g, h, w)); };
