@@ -19,6 +19,8 @@
 // (Riccati) form of the predictive ILC works from it.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <cstddef>
 #include <vector>
@@ -94,5 +96,14 @@ class LiftedModel {
   std::vector<Eigen::MatrixXd> A_, B_, Cs_, Ds_;  // one entry (LTI) or N entries (LTV)
   Eigen::MatrixXd G_, G0_, markov_;
 };
+
+// The relative degree of Markov parameters g (g[j]: the output j samples after a unit
+// input): the first j with |g[j]| above 1e-12 of the largest; g.size() when none is.
+inline int relative_degree_of(const Eigen::Ref<const Eigen::VectorXd>& g) {
+  const double peak = g.size() ? g.cwiseAbs().maxCoeff() : 0.0;
+  int r = 0;
+  while (r < g.size() && std::abs(g[r]) <= 1e-12 * peak) ++r;
+  return r;
+}
 
 }  // namespace iterum::learning

@@ -116,8 +116,7 @@ learning::LiftedModel lifted_of(const config::LtiConfig& lti, const config::Expe
   const plant::StateSpace d = p.delay_free_realisation();
   Eigen::VectorXd g(cfg.samples_per_trial());
   p.markov_parameters(g);
-  int rel = 0;
-  while (rel < g.size() && std::abs(g[rel]) <= 1e-12 * g.cwiseAbs().maxCoeff()) ++rel;
+  const int rel = learning::relative_degree_of(g);
   if (r) *r = rel;
   if (first_markov) *first_markov = rel < g.size() ? g[rel] : 0.0;
   learning::LiftedModelOptions lo;

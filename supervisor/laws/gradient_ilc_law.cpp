@@ -11,35 +11,14 @@
 namespace iterum::supervisor::laws {
 namespace {
 
-// The nominal model's discrete realisation, its Markov parameters and relative degree.
-struct Nominal {
-  plant::StateSpace d;
-  Eigen::VectorXd g;
-  int relative_degree = 0;
-};
-
-Nominal nominal_of(const config::ExperimentConfig& cfg) {
-  const auto& m = cfg.learning.gradient.nominal;
-  plant::LtiPlantOptions o;
-  o.input_delay_s = m.input_delay_s;
-  const plant::LtiPlant p(m.model, cfg.sample_time_s, o);
-  Nominal n;
-  n.d = p.delay_free_realisation();
-  n.g.resize(cfg.samples_per_trial());
-  p.markov_parameters(n.g);
-  while (n.relative_degree < n.g.size() && std::abs(n.g[n.relative_degree]) <= 1e-12 * n.g.cwiseAbs().maxCoeff()) {
-    ++n.relative_degree;
-  }
-  if (n.relative_degree == 0 || n.relative_degree >= cfg.samples_per_trial()) {
-    throw std::invalid_argument("gradient ILC: the nominal model's relative degree does not fit the trial");
-  }
-  return n;
+NominalLti nominal_of(const config::ExperimentConfig& cfg) {
+  return nominal_lti(cfg.learning.gradient.nominal, cfg, "gradient ILC");
 }
 
 class GradientIlcLaw final : public LearningLaw {
  public:
   explicit GradientIlcLaw(const config::ExperimentConfig& cfg) {
-    const Nominal n = nominal_of(cfg);
+    const NominalLti n = nominal_of(cfg);
     r_ = n.relative_degree;
     ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, cfg.learning.gradient.beta,
                  cfg.samples_per_trial() - r_);
@@ -78,7 +57,7 @@ ConvergenceReport check_gradient_ilc(const config::ExperimentConfig& cfg) {
   Eigen::VectorXd g;
   ConvergenceReport r = report_on_learned_response(cfg, g);
   if (!r.applies) return r;
-  const Nominal n = nominal_of(cfg);
+  const NominalLti n = nominal_of(cfg);
   const double h = cfg.sample_time_s, beta = cfg.learning.gradient.beta;
   const Response l = [&](double w) { return beta * std::conj(impulse_response_symbol(n.g, h, w)); };
   const FrequencyCondition fc = frequency_condition(g, h, l, {});

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "learning/p_type_ilc.hpp"  // UpdateStatus
+#include "plant/lti_plant.hpp"
 #include "supervisor/learning_law.hpp"
 
 namespace iterum::supervisor::laws {
@@ -25,6 +26,17 @@ inline LearningLaw::Outcome outcome(learning::UpdateStatus status, std::string* 
   if (why) *why = status == learning::UpdateStatus::kNonFinite ? "non-finite samples" : "wrong record length";
   return LearningLaw::Outcome::kRejected;
 }
+
+// A nominal LTI model as the model-based laws use it: its delay-free discrete realisation,
+// its Markov parameters over a trial and its relative degree r (the lifted window maps
+// u(0..N-1) to y(r..r+N-1)). Throws std::invalid_argument, naming `law`, when r does not
+// fit the trial.
+struct NominalLti {
+  plant::StateSpace d;
+  Eigen::VectorXd g;
+  int relative_degree = 0;
+};
+NominalLti nominal_lti(const config::LtiConfig& model, const config::ExperimentConfig& cfg, const char* law);
 
 // State vectors: Eigen vectors appended to and read back from one std::vector<double>.
 void append(std::vector<double>& out, const Eigen::VectorXd& v);

@@ -15,19 +15,9 @@ class PredictiveIlcLaw final : public LearningLaw {
  public:
   explicit PredictiveIlcLaw(const config::ExperimentConfig& cfg) {
     const auto& pr = cfg.learning.predictive;
-    plant::LtiPlantOptions o;
-    o.input_delay_s = pr.nominal.input_delay_s;
-    const plant::LtiPlant nominal(pr.nominal.model, cfg.sample_time_s, o);
-    const plant::StateSpace d = nominal.delay_free_realisation();  // discrete, delay as states
-    Eigen::VectorXd g(cfg.samples_per_trial());
-    nominal.markov_parameters(g);
-    relative_degree_ = 0;
-    while (relative_degree_ < g.size() && std::abs(g[relative_degree_]) <= 1e-12 * g.cwiseAbs().maxCoeff()) {
-      ++relative_degree_;
-    }
-    if (relative_degree_ == 0 || relative_degree_ >= cfg.samples_per_trial()) {
-      throw std::invalid_argument("predictive ILC: the nominal model's relative degree does not fit the trial");
-    }
+    const NominalLti n = nominal_lti(pr.nominal, cfg, "predictive ILC");
+    const plant::StateSpace& d = n.d;
+    relative_degree_ = n.relative_degree;
     // The lifted window maps u(0..N-1) to y(r..r+N-1), r the relative degree.
     learning::LiftedModelOptions lo;
     lo.relative_degree = relative_degree_;

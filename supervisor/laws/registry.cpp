@@ -4,6 +4,8 @@
 
 #include "supervisor/laws/laws.hpp"
 
+#include "learning/lifted_model.hpp"
+
 namespace iterum::supervisor {
 namespace {
 
@@ -46,6 +48,21 @@ ConvergenceReport law_convergence(const config::ExperimentConfig& cfg) {
 }
 
 namespace laws {
+
+NominalLti nominal_lti(const config::LtiConfig& model, const config::ExperimentConfig& cfg, const char* law) {
+  plant::LtiPlantOptions o;
+  o.input_delay_s = model.input_delay_s;
+  const plant::LtiPlant p(model.model, cfg.sample_time_s, o);
+  NominalLti n;
+  n.d = p.delay_free_realisation();  // discrete, delay as states
+  n.g.resize(cfg.samples_per_trial());
+  p.markov_parameters(n.g);
+  n.relative_degree = learning::relative_degree_of(n.g);
+  if (n.relative_degree == 0 || n.relative_degree >= cfg.samples_per_trial()) {
+    throw std::invalid_argument(std::string(law) + ": the nominal model's relative degree does not fit the trial");
+  }
+  return n;
+}
 
 void append(std::vector<double>& out, const Eigen::VectorXd& v) {
   out.push_back(static_cast<double>(v.size()));
