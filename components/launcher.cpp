@@ -140,8 +140,8 @@ class RunFollower {
     msg::RunEvent e;
     while (events_r_.take(e)) {
       if (e.run_id() != run_) continue;
-      if (e.kind() == msg::EVENT_LEARNING_GUARD) {
-        progress.note(e.text());  // safety events reach the terminal, not only the log
+      if (e.kind() == msg::EVENT_LEARNING_GUARD || e.kind() == msg::EVENT_LAW_RESULT) {
+        progress.note(e.text());  // safety events and results reach the terminal, not only the log
       } else {
         summary_.push_back(e.text());
       }

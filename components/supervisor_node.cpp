@@ -87,6 +87,10 @@ class SupervisorObserver final : public supervisor::LogObserver {
     LogObserver::guard_event(e, text);
     if (events_) events_->publish(run_, e.trial, msg::EVENT_LEARNING_GUARD, text);
   }
+  void result(const std::string& text) override {
+    LogObserver::result(text);
+    if (events_) events_->publish(run_, 0, msg::EVENT_LAW_RESULT, text);
+  }
 
  private:
   EventPublisher* events_ = nullptr;

@@ -25,6 +25,10 @@ class InprocessObserver final : public LogObserver {
     LogObserver::guard_event(e, text);
     if (progress_) progress_->note(text);
   }
+  void result(const std::string& text) override {
+    LogObserver::result(text);
+    if (progress_) progress_->note(text);  // the PID tuner's gains: a person running it wants them
+  }
 
  private:
   const config::ExperimentConfig& cfg_;

@@ -18,6 +18,7 @@ add_executable(unit_tests
   thesis_ch2_test.cpp
   thesis_ch3_test.cpp
   thesis_ch4_test.cpp
+  tuning_test.cpp
   thesis_ch5_test.cpp
   thesis_ch6_test.cpp
   results_test.cpp

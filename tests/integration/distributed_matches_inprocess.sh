@@ -25,5 +25,11 @@ for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robus
   if [ -f "$WORK/$name-in/estimates_001.csv" ]; then
     cmp "$WORK/$name-in/estimates_003.csv" "$WORK/$name-dist/estimates_003.csv" || fail "$name: estimates differ"
   fi
+  if [ "$name" = ch4_pid_tune_lpm ]; then  # the tuner's gains and verdict reach the console, both ways
+    for run in in dist; do
+      grep -q 'PID tuner, phase 2: PID2 = .*final PID = .*: usable' "$WORK/$name-$run.log" || fail "$name ($run): no PID2/final PID line"
+      grep -q 'PID tuner, phase 3 (PID1 -> the final PID)' "$WORK/$name-$run.log" || fail "$name ($run): no phase 3 line"
+    done
+  fi
   pass "$name: distributed == inprocess, bit for bit ($(tail -1 "$WORK/$name-dist/trials.csv"))"
 done
