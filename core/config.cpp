@@ -2,9 +2,11 @@
 // declared with its reader), the files the config names, the digest.
 #include "core/config.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -25,6 +27,25 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
+// A copy of n built node by node, so it carries no position: a value from --set has no line
+// in the file, and an error in it is reported as "(--set KEY=VALUE)" (Section::fail_at).
+YAML::Node without_marks(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar: return YAML::Node(n.Scalar());
+    case YAML::NodeType::Sequence: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& e : n) out.push_back(without_marks(e));
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& kv : n) out[kv.first.Scalar()] = without_marks(kv.second);
+      return out;
+    }
+    default: return YAML::Node(YAML::NodeType::Null);
+  }
+}
+
 void apply_override(YAML::Node root, const std::string& path, const std::string& value) {
   std::vector<std::string> parts;
   std::stringstream ss(path);
@@ -40,7 +61,7 @@ void apply_override(YAML::Node root, const std::string& path, const std::string&
     }
     cur.reset(next);
   }
-  cur[parts.back()] = YAML::Load(value);
+  cur[parts.back()] = without_marks(YAML::Load(value));
 }
 
 // yaml-cpp keeps the first of two equal keys and drops the other without a word: a
@@ -74,6 +95,14 @@ void refuse_duplicate_keys(const std::string& path, const YAML::Node& root) {
 
 // The file's text and its YAML mapping; every problem a ConfigError naming file and line.
 YAML::Node load_yaml(const std::string& path, std::string& text) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);  // follows links: a link to a config is a config
+  if (fs::is_directory(status)) throw ConfigError(path + ": is a directory; give a config file (e.g. " + path + "/NAME.yaml)");
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    // A FIFO would block the read, a device never ends: only a regular file is read.
+    throw ConfigError(path + ": not a regular file (a config is a YAML file)");
+  }
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the config file");
   std::stringstream buf;
@@ -82,6 +111,9 @@ YAML::Node load_yaml(const std::string& path, std::string& text) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp's own message says only "bad file"
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": nested " + std::to_string(e.depth()) +
+                      " levels deep, beyond what the YAML reader takes; a config is a few levels deep");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }

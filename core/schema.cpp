@@ -176,10 +176,12 @@ void Section::fail_at(const YAML::Node& n, const std::string& key, const std::st
   const auto mark = n.Mark();
   if (mark.line >= 0) {
     os << ':' << mark.line + 1;
-  } else {
-    os << " (--set)";
+    os << ": " << shown(full(key)) << ": " << what;
+  } else {  // a value given on the command line (core/config.cpp builds it without marks)
+    YAML::Emitter value;
+    value << YAML::Flow << n;
+    os << " (--set " << full(key) << "=" << value.c_str() << "): " << what;
   }
-  os << ": " << shown(full(key)) << ": " << what;
   throw ConfigError(os.str());
 }
 
@@ -287,7 +289,8 @@ Section Section::entry(const std::string& key, const YAML::Node& n, const std::s
 void Section::done() const {
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
-    if (!used_.count(k)) fail_at(kv.first, k, "unknown key");
+    // A key from --set has no line: name it with its value, as given.
+    if (!used_.count(k)) fail_at(kv.first.Mark().line >= 0 ? kv.first : kv.second, k, "unknown key");
   }
 }
 

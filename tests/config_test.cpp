@@ -1,6 +1,9 @@
 #include "core/config.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <functional>
 
 #include <filesystem>
 #include <regex>
@@ -109,7 +112,7 @@ TEST(Config, OverridesApplyAndAreRecorded) {
     load_config(source_dir() + "/configs/ch3_ilc_pmlm.yaml", iterum::config::parse_overrides({"learning.gian=1"}));
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("learning.gian: unknown key"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(--set learning.gian=1): unknown key"), std::string::npos) << e.what();
   }
 }
 
@@ -213,5 +216,39 @@ TEST(Config, DuplicatedKeysAndPeriodsBetweenSamplesAreRefused) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("nearest valid values are 4 and 4.01"), std::string::npos) << e.what();
   }
+  std::filesystem::remove_all(dir);
+}
+
+// Issue "config input": a bad --set value is named as "(--set KEY=VALUE)", not as line 1 of
+// the file; a directory, a non-regular file and a too deeply nested file each say what they are.
+TEST(Config, SetErrorsDirectoriesFifosAndDeepNestingSayWhatTheyAre) {
+  const std::string cfg = source_dir() + "/configs/ch3_ilc_pmlm.yaml";
+  auto message = [](const std::function<void()>& load) {
+    try {
+      load();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  for (const auto& [set, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"experiment.sample_time_s=abc", "ch3_ilc_pmlm.yaml (--set experiment.sample_time_s=abc): expected a number"},
+           {"experiment.trials=-3", "ch3_ilc_pmlm.yaml (--set experiment.trials=-3): must be between"},
+           {"learning.gain=nan", "ch3_ilc_pmlm.yaml (--set learning.gain=nan): expected a number"},
+           {"learning.gian=0.1", "ch3_ilc_pmlm.yaml (--set learning.gian=0.1): unknown key"},
+       }) {
+    const std::string m = message([&] { load_config(cfg, iterum::config::parse_overrides({set})); });
+    EXPECT_NE(m.find(expect), std::string::npos) << set << ": " << m;
+    EXPECT_EQ(m.find(".yaml:1:"), std::string::npos) << set << ": " << m;
+  }
+  const std::string dir = scratch_dir("config-kinds");
+  std::filesystem::create_directories(dir);
+  EXPECT_NE(message([&] { load_config(dir); }).find(dir + ": is a directory"), std::string::npos);
+  const std::string fifo = dir + "/fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(message([&] { load_config(fifo); }).find(fifo + ": not a regular file"), std::string::npos);  // not a hang
+  const std::string deep = write_text(dir + "/deep.yaml", "a: " + std::string(10000, '[') + std::string(10000, ']') + "\n");
+  EXPECT_NE(message([&] { load_config(deep); }).find("deep.yaml:1: nested "), std::string::npos)
+      << message([&] { load_config(deep); });
   std::filesystem::remove_all(dir);
 }

@@ -31,7 +31,8 @@ const std::vector<std::string> kNasty = {"-1", "0", "1e999", "-1e999", ".nan", "
                                          "[]", "''", "\"", "abc", "~", "null", "true", "1e-320", "99999999999999999999",
                                          "[1, 2, 3]", "{a: 1}", "&a", "*a", "!!binary x", "\t", ": :", "- x",
                                          std::string(300, 'x'), "0x10", "1_000", "2018-01-01",
-                                         "2147483647", "4294967298", "-2147483649"};  // int's edges
+                                         "2147483647", "4294967298", "-2147483649",  // int's edges
+                                         std::string(3000, '[') + std::string(3000, ']')};  // beyond yaml-cpp's depth
 
 // Every shipped config, and each a mutant of: a line deleted, duplicated, its value
 // replaced by a nasty one, its indentation changed, or bytes inserted.

@@ -49,6 +49,28 @@ set -e
 [ $rc -eq 2 ] && [ ! -e "$WORK/out-nope" ] || fail "missing file: exit $rc"
 pass "node and missing-file cases"
 
+# A bad --set value is named as given, not as a line of the file; a directory and a FIFO
+# (which would block a read) are named as what they are.
+set +e
+iterum run "$CONFIG" --set experiment.trials=-3 --out "$WORK/out-set" --domain "$ITERUM_DOMAIN" 2> "$WORK/set.err"
+rc=$?
+iterum run "$ITERUM_SOURCE_DIR/configs" --out "$WORK/out-dir" 2> "$WORK/dir.err"
+drc=$?
+mkfifo "$WORK/fifo.yaml"
+iterum run "$WORK/fifo.yaml" --out "$WORK/out-fifo" 2> "$WORK/fifo.err" &
+pid=$!
+( sleep 20; kill "$pid" ) > /dev/null 2>&1 &  # a read of the FIFO would block: the test must not
+watchdog=$!
+wait "$pid"
+frc=$?
+kill "$watchdog" 2> /dev/null
+set -e
+[ $rc -eq 2 ] && [ ! -e "$WORK/out-set" ] && grep -q "(--set experiment.trials=-3): must be between" "$WORK/set.err" ||
+  fail "--set: exit $rc: $(cat "$WORK/set.err")"
+[ $drc -eq 2 ] && grep -q "configs: is a directory" "$WORK/dir.err" || fail "directory: exit $drc: $(cat "$WORK/dir.err")"
+[ $frc -eq 2 ] && grep -q "fifo.yaml: not a regular file" "$WORK/fifo.err" || fail "fifo: exit $frc: $(cat "$WORK/fifo.err")"
+pass "--set, directory and FIFO cases"
+
 # A learning law whose convergence condition fails is refused (exit 2, nothing written),
 # unless --allow-divergent; iterum check prints the figures and exits 1.
 usual="$ITERUM_SOURCE_DIR/configs/ch5_rc_usual_delay.yaml"
