@@ -92,7 +92,16 @@ add_library(iterum_components components/realtime.cpp components/qos.cpp compone
 target_link_libraries(iterum_components PUBLIC iterum_supervisor iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 
+# iterum --version: the project version and the git revision, refreshed at every build.
+set(ITERUM_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/iterum_version.hpp)
+add_custom_target(iterum_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${ITERUM_VERSION_HEADER}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${ITERUM_VERSION_HEADER}
+  COMMENT "iterum version header")
 add_executable(iterum apps/iterum.cpp apps/reproduce.cpp)
+add_dependencies(iterum iterum_version)
+target_include_directories(iterum PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(iterum PRIVATE iterum_components CLI11::CLI11)
 target_compile_options(iterum PRIVATE ${ITERUM_WARNINGS})
 

@@ -1,4 +1,5 @@
 // iterum: the command line. The only code that knows every role.
+#include "iterum_version.hpp"  // generated (cmake/version.cmake)
 #include <signal.h>
 #include <unistd.h>
 
@@ -217,6 +218,7 @@ int monitor_command(const std::string& file, const Common& common, double durati
 
 int main(int argc, char** argv) {
   CLI::App app{"Iterum: learning motion control over DDS (plant, controller and learning supervisor)"};
+  app.set_version_flag("--version", std::string("iterum ") + ITERUM_VERSION + " (git " + ITERUM_GIT_REVISION + ")");
   app.require_subcommand(1);
 
   Common run_common;
@@ -271,17 +273,22 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "rewrite report.md, report.html and the plots of a results directory");
   report->add_option("dir", report_dir, "results directory of a run")->required()->check(CLI::ExistingDirectory);
 
-  std::string repro_configs = "configs", repro_out, repro_file = "REPRODUCTION.md", repro_mode = "inprocess";
+  std::string repro_configs = "configs", repro_out, repro_file, repro_mode = "inprocess";
+  int repro_domain = -1;
   std::string repro_notes = "docs/reproduction-notes.md";
   auto* reproduce = app.add_subcommand(
-      "reproduce", "run every thesis config (those with a thesis: section) and regenerate REPRODUCTION.md");
+      "reproduce", "run every thesis config (those with a thesis: section) and write REPRODUCTION.md beside the results");
   reproduce->add_option("--configs", repro_configs, "directory of the configs")->capture_default_str();
   reproduce->add_option("--out", repro_out, "results root, one directory per experiment (default results/<date>-<time>-reproduce)");
-  reproduce->add_option("--write", repro_file, "the Markdown file to write")->capture_default_str();
+  reproduce->add_option("--write", repro_file,
+                        "the Markdown file to write (default: REPRODUCTION.md in the results root; the project's "
+                        "tracked one: --write REPRODUCTION.md)");
   reproduce->add_option("--notes", repro_notes, "analysis appended to it")->capture_default_str();
   reproduce->add_option("--mode", repro_mode, "inprocess (bit-identical to lockstep over DDS, tested) or distributed")
       ->check(CLI::IsMember({"distributed", "inprocess"}))
       ->capture_default_str();
+  reproduce->add_option("--domain", repro_domain, "DDS domain id of every run (overrides each config's dds.domain_id)")
+      ->check(CLI::Range(0, 232));
 
   Common monitor_common;
   std::string monitor_file;
@@ -317,7 +324,7 @@ int main(int argc, char** argv) {
     if (*report) return report_command(report_dir);
     if (*reproduce) {
       return iterum::apps::reproduce({self_exe(), repro_configs, repro_out.empty() ? default_out_dir("reproduce") : repro_out,
-                                      repro_file, repro_notes, repro_mode},
+                                      repro_file, repro_notes, repro_mode, repro_domain},
                                      g_stop);
     }
     if (*mon) return monitor_command(monitor_file, monitor_common, monitor_duration, monitor_once);

@@ -90,6 +90,9 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     std::fprintf(stderr, "iterum: cannot create %s: %s\n", opt.out_root.c_str(), ec.message().c_str());
     return 1;
   }
+  // Into the results folder unless asked: the tracked REPRODUCTION.md changes only on purpose.
+  const std::string write_file =
+      opt.write_file.empty() ? (fs::path(opt.out_root) / "REPRODUCTION.md").string() : opt.write_file;
   std::printf("iterum reproduce: %zu experiments (%s) -> %s\n", runs.size(), opt.mode.c_str(), opt.out_root.c_str());
   std::fflush(stdout);
 
@@ -104,11 +107,12 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     o.thesis = cfg.thesis;
     o.results_dir = (fs::path(opt.out_root) / cfg.name).string();
     const auto t = Clock::now();
-    const int st = run_logged({opt.executable, "run", file, "--mode", opt.mode, "--out", o.results_dir,
-                               "--allow-divergent"},
-                              o.results_dir + ".log", stop);
+    std::vector<std::string> args{opt.executable, "run", file, "--mode", opt.mode, "--out", o.results_dir,
+                                  "--allow-divergent"};
+    if (opt.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(opt.domain)});
+    const int st = run_logged(args, o.results_dir + ".log", stop);
     if (st < 0) {
-      std::fprintf(stderr, "iterum reproduce: interrupted; %s not written\n", opt.write_file.c_str());
+      std::fprintf(stderr, "iterum reproduce: interrupted; %s not written\n", write_file.c_str());
       return 130;
     }
     o.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
@@ -134,14 +138,14 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     supervisor::write_report(o.results_dir, in);
   }
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
-  const fs::path target = fs::absolute(opt.write_file);
+  const fs::path target = fs::absolute(write_file);
   const std::string link_base =
       fs::relative(fs::absolute(opt.out_root), target.parent_path(), ec).string();
   const std::string md = supervisor::reproduction_markdown(
       outcomes, "iterum reproduce --mode " + opt.mode, supervisor::machine_description(), total,
       opt.notes_file.empty() ? "" : read_file(opt.notes_file), ec ? opt.out_root : link_base);
   supervisor::write_file_atomically(target.string(), md);
-  std::printf("iterum reproduce: %.0f s; wrote %s:", total, opt.write_file.c_str());
+  std::printf("iterum reproduce: %.0f s; wrote %s:", total, write_file.c_str());
   for (const auto& [v, n] : tally) std::printf(" %d %s,", n, v.c_str());
   std::printf(" %d run(s) failed\n", failed);
   return failed ? 1 : 0;

@@ -10,9 +10,10 @@ struct ReproduceOptions {
   std::string executable;   // this binary: each experiment is an `iterum run` of its own
   std::string configs_dir;  // configs with a thesis: section are run
   std::string out_root;     // one results directory per experiment, named after it
-  std::string write_file;   // REPRODUCTION.md
+  std::string write_file;   // the Markdown file ("": out_root/REPRODUCTION.md)
   std::string notes_file;   // appended analysis (optional)
   std::string mode;         // inprocess or distributed
+  int domain = -1;          // distributed: the DDS domain of every run (-1: each config's own)
 };
 
 // 0 when every experiment ran (whatever the verdicts), 1 when one failed, 2 on bad

@@ -4,6 +4,11 @@
 
 namespace iterum::supervisor {
 namespace {
+
+// Said, not left out: a report without the section reads as if the comparison were lost.
+constexpr const char* kNoThesisFigures =
+    "This config's thesis: section gives no figures (it has none, or is a baseline other experiments read): "
+    "nothing is compared here. iterum reproduce compares the thesis configs (REPRODUCTION.md).";
 using text::html;
 using text::md;
 
@@ -67,10 +72,9 @@ std::string render_markdown(const ReportView& v) {
     out += "\n## Convergence check (`iterum check`)\n\n";
     for (const auto& l : v.convergence) out += "- " + md(l) + "\n";
   }
-  if (!v.thesis_rows.empty()) {
-    out += "\n## Thesis vs ours\n\n" + md_table(kThesisHead, v.thesis_rows, true) +
-           "\nDifference: (ours − thesis) / |thesis|.\n";
-  }
+  out += "\n## Thesis vs ours\n\n";
+  out += v.thesis_rows.empty() ? std::string(kNoThesisFigures) + "\n"
+                               : md_table(kThesisHead, v.thesis_rows, true) + "\nDifference: (ours − thesis) / |thesis|.\n";
   out += "\n## Per trial\n\n";
   if (!v.unit_note.empty()) out += v.unit_note + " ";
   out += "lag: trials between the record learned from and the trial, minus one; held: actuations the plant "
@@ -114,10 +118,9 @@ std::string render_html(const ReportView& v) {
     for (const auto& l : v.convergence) hp += "<li>" + html(l) + "</li>\n";
     hp += "</ul>\n";
   }
-  if (!v.thesis_rows.empty()) {
-    hp += "<h2>Thesis vs ours</h2>\n" + html_table(kThesisHead, v.thesis_rows, true) +
-          "<p>Difference: (ours − thesis) / |thesis|.</p>\n";
-  }
+  hp += "<h2>Thesis vs ours</h2>\n";
+  hp += v.thesis_rows.empty() ? "<p>" + html(kNoThesisFigures) + "</p>\n"
+                              : html_table(kThesisHead, v.thesis_rows, true) + "<p>Difference: (ours − thesis) / |thesis|.</p>\n";
   hp += "<h2>Per trial</h2>\n<p>" + html(v.unit_note) + "</p>\n";
   hp += v.trial_rows.empty() ? "<p>No trial finished.</p>\n" : html_table(v.trial_head, v.trial_rows, false);
   if (!v.final_estimates.empty()) {

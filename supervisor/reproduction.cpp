@@ -112,10 +112,11 @@ std::string verdict_of(const ThesisFigure& f, double ours, double* difference) {
   switch (f.check) {
     case ThesisFigure::Check::kCalibrated:
       return "calibrated";
+    // A one-sided claim ("shorter", "diverges") is met or not: a bound, not a value reproduced.
     case ThesisFigure::Check::kAbove:
-      return ours > f.value ? "reproduced" : "not reproduced";
+      return ours > f.value ? "within bound" : "outside bound";
     case ThesisFigure::Check::kBelow:
-      return ours < f.value ? "reproduced" : "not reproduced";
+      return ours < f.value ? "within bound" : "outside bound";
     case ThesisFigure::Check::kValue:
       break;
   }
@@ -180,10 +181,12 @@ std::string reproduction_markdown(const std::vector<ExperimentOutcome>& runs, co
        " s; do not edit by hand: the figures come from each config's `thesis:` section and the runs "
        "below, the analysis at the end from `docs/reproduction-notes.md`.\n\n";
   s += "Verdicts: **reproduced** within the figure's tolerance (default 10 %), **close** within three times it, "
-       "**not reproduced** beyond (the reason is given), **calibrated**: a value a config choice was made to "
-       "match, where the thesis is silent (not evidence).\n\n";
+       "**not reproduced** beyond (the reason is given), **within bound** / **outside bound**: a one-sided "
+       "claim of the thesis (\"shorter\", \"grows\", \"< 0.1\") met or not, **calibrated**: a value a config "
+       "choice was made to match, where the thesis is silent (not evidence).\n\n";
   s += "Tally: " + std::to_string(total) + " figures";
-  for (const char* v : {"reproduced", "close", "not reproduced", "calibrated", "unavailable"}) {
+  for (const char* v : {"reproduced", "close", "not reproduced", "within bound", "outside bound", "calibrated",
+                        "unavailable"}) {
     if (tally.count(v)) s += ", " + std::to_string(tally[v]) + " " + v;
   }
   s += ".\n";

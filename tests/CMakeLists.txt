@@ -89,6 +89,7 @@ iterum_process_test(outputs_unchanged 118)
 iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
+iterum_process_test(reproduce_and_version 125)
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)

@@ -105,7 +105,9 @@ TEST(Report, WritesTablesAndPlots) {
   EXPECT_TRUE(contains(md, "| 2 | 0.5 | 0.25 | 0 | 3 | 0.110 |"));
   EXPECT_TRUE(contains(md, "| 3 | 0.0625 | 0.03125 | 1 | 0 | 0.120 |"));
   EXPECT_TRUE(contains(md, "a = 176 1/s"));
-  EXPECT_FALSE(contains(md, "Thesis vs ours"));  // none given
+  // None given: said so, not left out (the section used to vanish silently).
+  EXPECT_TRUE(contains(md, "## Thesis vs ours\n\nThis config's thesis: section gives no figures"));
+  EXPECT_FALSE(contains(md, "Difference: (ours"));
   EXPECT_TRUE(fs::exists(dir + "/report.html"));
   EXPECT_TRUE(fs::exists(dir + "/report.gp"));
   if (!gnuplot_on_path()) GTEST_SKIP() << "gnuplot not on PATH: plots not checked";

@@ -32,9 +32,9 @@ TEST(Reproduction, VerdictBands) {
   // A zero thesis value: the tolerance is absolute.
   EXPECT_EQ(supervisor::verdict_of(figure(0.0, ThesisFigure::Check::kValue, 0.01), 0.005, &d), "reproduced");
   EXPECT_EQ(supervisor::verdict_of(figure(0.0, ThesisFigure::Check::kValue, 0.01), 0.05, &d), "not reproduced");
-  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kBelow), 0.99, &d), "reproduced");
-  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kBelow), 1.0, &d), "not reproduced");
-  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kAbove), 1.5, &d), "reproduced");
+  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kBelow), 0.99, &d), "within bound");
+  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kBelow), 1.0, &d), "outside bound");
+  EXPECT_EQ(supervisor::verdict_of(figure(1.0, ThesisFigure::Check::kAbove), 1.5, &d), "within bound");
   EXPECT_EQ(supervisor::verdict_of(figure(12.9, ThesisFigure::Check::kCalibrated), 12.89, &d), "calibrated");
   EXPECT_EQ(supervisor::verdict_of(figure(1.0), std::nan(""), &d), "not reproduced");
 }
