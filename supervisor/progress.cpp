@@ -40,14 +40,13 @@ void ProgressLine::trial_done(int trial, double e_max, double e_rms, const std::
   e_max_ = e_max;
   e_rms_ = e_rms;
   unit_ = unit;
-  if (interactive_) {
-    draw(true);
-  } else if (out_) {
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    std::fprintf(out_, "trial %d/%d  e_max = %.6g %s  e_rms = %.6g %s  elapsed %s\n", trial, trials_, e_max,
-                 pretty(unit).c_str(), e_rms, pretty(unit).c_str(), clock_text(el).c_str());
-    std::fflush(out_);
-  }
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  char b[256];
+  std::snprintf(b, sizeof b, "trial %d/%d  e_max = %.6g %s  e_rms = %.6g %s  elapsed %s", trial, trials_, e_max,
+                pretty(unit).c_str(), e_rms, pretty(unit).c_str(), clock_text(el).c_str());
+  // On a terminal too, one line per finished trial stays above the live line: the history.
+  note(b);
+  if (interactive_ && !drawn_) draw(true);
 }
 
 void ProgressLine::note(const std::string& line) {

@@ -42,6 +42,9 @@ TEST(Progress, OneLineRedrawnInPlaceOnATerminal) {
   });
   EXPECT_NE(s.find("\rexp  trial 2/4   0%  e_max 2 µm  e_rms 1 µm  elapsed 0:00  ETA "), std::string::npos) << s;
   EXPECT_NE(s.find("\rexp  trial 3/4   0%  e_max 1 µm  e_rms 0.5 µm"), std::string::npos) << s;
-  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 2) << s;  // the progress line, then "done"
+  // Each finished trial keeps a line of its own above the live one (the history stays).
+  EXPECT_NE(s.find("trial 1/4  e_max = 2 µm  e_rms = 1 µm  elapsed 0:00\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("trial 2/4  e_max = 1 µm  e_rms = 0.5 µm  elapsed 0:00\n"), std::string::npos) << s;
+  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 4) << s;  // two trials, the progress line, "done"
   EXPECT_NE(s.find("\ndone\n"), std::string::npos);
 }
