@@ -1,5 +1,6 @@
 #include "components/monitor.hpp"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -65,35 +66,60 @@ const std::map<std::string, NodeView>& StatusWatcher::poll() {
   return nodes_;
 }
 
-std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::time_point now) {
+namespace {
+// A cell of at most `width` characters: longer text ends in "~", so no row ever wraps.
+std::string cell(const std::string& text, std::size_t width) {
+  if (text.size() <= width) return text;
+  return text.substr(0, width - 1) + "~";
+}
+}  // namespace
+
+std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::time_point now, std::size_t width) {
   std::string out;
   char b[512];
-  std::snprintf(b, sizeof b, "%-11s %-16s %7s %-17s %-8s %-11s %-21s %-22s %8s %6s  %s\n", "ROLE", "HOST", "PID", "RUN",
-                "STATE", "TRIAL", "e_max / e_rms", "loop p50/p99/max (us)", "DROPPED", "SEEN", "MESSAGE");
-  out += b;
+  // One trial progress per run, from the node that drives the loop (the controller; the
+  // plant when there is none): in lockstep every node is in the same trial, and their
+  // status samples are published at different moments, so per-node percentages disagree.
+  std::map<std::uint64_t, const NodeView*> driver;
+  for (const auto& [key, v] : nodes) {
+    const NodeView*& d = driver[v.run_id];
+    const bool drives = v.samples_per_trial && (v.role == "controller" || v.role == "plant");
+    if (drives && (!d || d->role != "controller")) d = &v;
+  }
+  for (const auto& [run, v] : driver) {
+    if (!v || v->state != "running") continue;
+    std::snprintf(b, sizeof b, "run %llu: trial %u/%u, %.0f %% of it (%s)\n", static_cast<unsigned long long>(run),
+                  v->trial, v->trials, 100.0 * v->step / v->samples_per_trial, v->role.c_str());
+    out += b;
+  }
+  const char* row = "%-10s %-16s %7s %-20s %-8s %-9s %-24s %-22s %8s %8s %5s  %s\n";
+  std::snprintf(b, sizeof b, row, "ROLE", "HOST", "PID", "RUN", "STATE", "TRIAL", "e_max / e_rms",
+                "loop p50/p99/max (us)", "DROPPED", "HELD", "SEEN", "MESSAGE");
+  // Every row cut to the width (the message takes what is left): a row that wraps breaks the
+  // table for every row below it.
+  auto fit = [width](const char* line) {
+    std::string l(line);
+    if (!l.empty() && l.back() == '\n') l.pop_back();
+    return cell(l, std::max<std::size_t>(width, 2)) + "\n";
+  };
+  out += fit(b);
   for (const auto& [key, v] : nodes) {
     char run[32], trial[32], err[64] = "-", loop[64] = "-";
-    std::snprintf(run, sizeof run, "%016llx", static_cast<unsigned long long>(v.run_id));
-    if (v.samples_per_trial && (v.role == "plant" || v.role == "controller") && v.state == "running") {
-      std::snprintf(trial, sizeof trial, "%u/%u %2.0f%%", v.trial, v.trials, 100.0 * v.step / v.samples_per_trial);
-    } else {
-      std::snprintf(trial, sizeof trial, "%u/%u", v.trial, v.trials);
-    }
-    if (std::isfinite(v.e_max)) {
-      std::snprintf(err, sizeof err, "%.4g / %.4g %s", v.e_max, v.e_rms, v.unit.c_str());
-    }
+    std::snprintf(run, sizeof run, "%llu", static_cast<unsigned long long>(v.run_id));  // as the logs print it
+    std::snprintf(trial, sizeof trial, "%u/%u", v.trial, v.trials);
+    if (std::isfinite(v.e_max)) std::snprintf(err, sizeof err, "%.4g / %.4g %s", v.e_max, v.e_rms, v.unit.c_str());
     if (v.role == "plant" && (v.loop_max_us > 0)) {
       std::snprintf(loop, sizeof loop, "%.0f / %.0f / %.0f", v.loop_p50_us, v.loop_p99_us, v.loop_max_us);
     }
     const double age = std::chrono::duration<double>(now - v.seen).count();
     char seen[16];
     std::snprintf(seen, sizeof seen, "%.0fs", age);
-    std::string dropped = std::to_string(v.dropped);
-    if (v.role == "plant") dropped += " h" + std::to_string(v.held_actuations);
-    std::snprintf(b, sizeof b, "%-11s %-16s %7u %-17s %-8s %-11s %-21s %-22s %8s %6s  %s\n", v.role.c_str(),
-                  v.host.c_str(), v.pid, run, (age > 3.0 && v.state == "running" ? "silent" : v.state.c_str()), trial,
-                  err, loop, dropped.c_str(), seen, v.message.c_str());
-    out += b;
+    const std::string held = v.role == "plant" ? std::to_string(v.held_actuations) : "-";
+    std::snprintf(b, sizeof b, row, cell(v.role, 10).c_str(), cell(v.host, 16).c_str(), std::to_string(v.pid).c_str(),
+                  run, (age > 3.0 && v.state == "running" ? "silent" : v.state.c_str()), cell(trial, 9).c_str(),
+                  cell(err, 24).c_str(), cell(loop, 22).c_str(), std::to_string(v.dropped).c_str(), held.c_str(), seen,
+                  v.message.c_str());
+    out += fit(b);
   }
   if (nodes.empty()) out += "(no node seen on this domain yet)\n";
   return out;
@@ -112,7 +138,9 @@ int run_monitor(const config::DdsConfig& dds, const MonitorOptions& opt, const s
     const bool over = (duration > 0 && now - t0 >= std::chrono::duration<double>(duration)) || stop.load();
     if ((!opt.once && now >= next) || over) {
       next += std::chrono::seconds(1);
-      std::string t = format_table(nodes, now);
+      std::size_t width = 160;  // a terminal's own width, else wide enough for every column
+      if (winsize ws{}; tty && ::ioctl(::fileno(opt.out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) width = ws.ws_col;
+      std::string t = format_table(nodes, now, width);
       if (tty && !opt.once) std::fputs("\033[H\033[2J", opt.out);  // redraw in place
       std::fprintf(opt.out, "iterum monitor: domain %d, %zu node(s)\n%s", dds.domain_id, nodes.size(), t.c_str());
       if (!tty) std::fputc('\n', opt.out);

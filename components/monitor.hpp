@@ -51,7 +51,10 @@ struct MonitorOptions {
 // terminal (a new table per second otherwise). Returns 0, or 1 when no node was seen.
 int run_monitor(const config::DdsConfig& dds, const MonitorOptions& opt, const std::atomic<bool>& stop);
 
-// The table itself (tests, the launcher's failure report).
-std::string format_table(const std::map<std::string, NodeView>& nodes, std::chrono::steady_clock::time_point now);
+// The table itself (tests, the launcher's failure report): a line of trial progress per
+// running run, then a row per node, fixed-width columns, every row at most `width` wide
+// (longer cells end in "~"; the message takes what is left).
+std::string format_table(const std::map<std::string, NodeView>& nodes, std::chrono::steady_clock::time_point now,
+                         std::size_t width = 160);
 
 }  // namespace iterum::monitor

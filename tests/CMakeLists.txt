@@ -45,6 +45,7 @@ add_executable(unit_tests
   gradient_ilc_test.cpp
   journal_test.cpp
   node_support_test.cpp
+  monitor_test.cpp
   child_process_test.cpp
   text_test.cpp
   run_reader_test.cpp)

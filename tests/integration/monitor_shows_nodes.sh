@@ -11,8 +11,11 @@ iterum monitor --once --duration 1.5 --domain "$ITERUM_DOMAIN" > "$WORK/monitor.
 wait $run || fail "run failed: $(tail -5 "$WORK/run.log")"
 cat "$WORK/monitor.txt"
 for role in plant controller supervisor; do
-  grep -Eq "^$role +[^ ]+ +[0-9]+ +[0-9a-f]{16} +running +[0-9]+/20" "$WORK/monitor.txt" || fail "no running $role row"
+  grep -Eq "^$role +[^ ]+ +[0-9]+ +[0-9]+ +running +[0-9]+/20" "$WORK/monitor.txt" || fail "no running $role row"
 done
 grep -Eq "^supervisor .* [0-9.]+ / [0-9.]+ um" "$WORK/monitor.txt" || fail "no e_max / e_rms of the supervisor"
 grep -Eq "^plant .* [0-9]+ / [0-9]+ / [0-9]+ " "$WORK/monitor.txt" || fail "no loop statistics of the plant"
+grep -Eq "^run [0-9]+: trial [0-9]+/20, [0-9]+ % of it \(controller\)$" "$WORK/monitor.txt" || fail "no trial progress line of the run"
+run_id="$(grep -Eo "^run [0-9]+" "$WORK/monitor.txt" | head -1 | cut -d' ' -f2)"
+grep -rq "$run_id" "$WORK/run/logs" || fail "run id $run_id is not the one the logs print"
 pass "monitor showed the three nodes of the run"
