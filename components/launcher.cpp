@@ -22,6 +22,9 @@
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/progress.hpp"
+#include "supervisor/results.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace iterum::launcher {
 namespace {
@@ -96,6 +99,43 @@ void stop_all(std::vector<Child>& children) {
     }
   }
   reap(children, true);
+}
+
+// The run's verdict on the node to blame, in summary.json's words: the OS' evidence (it
+// exited, or a signal killed it), not what the survivors concluded from its silence.
+std::string verdict_of(const Child& c) {
+  if (WIFSIGNALED(c.status)) return "failed: " + c.role + " died (signal " + std::to_string(WTERMSIG(c.status)) + ")";
+  return "failed: " + c.role + " exited with status " + std::to_string(WEXITSTATUS(c.status));
+}
+
+// The verdict where a person looks: summary.json's status (the supervisor, stopped by the
+// launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
+// silence, where the OS knows that peer died) and a closing line in every node's log.
+// The supervisor's own reason, when it had one, is kept beside it.
+void record_verdict(const std::string& out_dir, const Child& blamed, const std::vector<std::string>& logs) {
+  const std::string verdict = verdict_of(blamed);
+  const std::string path = out_dir + "/summary.json";
+  std::ifstream in(path);
+  if (in) {
+    try {
+      auto j = nlohmann::ordered_json::parse(in);
+      const std::string said = j.value("status", "");
+      const bool by_evidence = WIFSIGNALED(blamed.status) || said == "interrupted" || said.rfind("failed", 0) != 0;
+      if (by_evidence && said != verdict) {
+        if (said.rfind("failed: ", 0) == 0) j["supervisor_status"] = said;
+        j["status"] = verdict;
+        supervisor::write_file_atomically(path, j.dump(2) + "\n");
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iterum: cannot record the verdict in %s: %s\n", path.c_str(), e.what());
+    }
+  }
+  for (const auto& log : logs) {
+    if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
+      std::fprintf(f, "iterum: --- the launcher's verdict: %s ---\n", verdict.c_str());
+      std::fclose(f);
+    }
+  }
 }
 
 }  // namespace
@@ -281,6 +321,10 @@ int launch_local(const LaunchOptions& opt) {
         progress->finish("");
       }
       stop_all(children);
+      if (!interrupted) {
+        record_verdict(opt.out_dir, *failed, {log_of("supervisor"), log_of("controller"), log_of("plant")});
+        std::fprintf(stderr, "iterum: %s\n", verdict_of(*failed).c_str());
+      }
       return interrupted ? 130 : 1;
     }
     if (!any_running(children)) {

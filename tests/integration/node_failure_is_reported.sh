@@ -15,7 +15,15 @@ set +e; wait "$pid"; rc=$?; set -e
 [ $rc -eq 1 ] || fail "exit status $rc after the plant died: $(cat "$WORK/dead.log")"
 grep -q "node plant failed (killed by signal" "$WORK/dead.log" || fail "plant not named: $(cat "$WORK/dead.log")"
 [ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
-pass "dead plant named"
+# A crash is not a stop: the status says which node died and how, not "interrupted" (the
+# supervisor was stopped by the launcher), on the terminal, in summary.json and every log.
+grep -q "^iterum: failed: plant died (signal 9)$" "$WORK/dead.log" || fail "no verdict on the terminal: $(cat "$WORK/dead.log")"
+grep -q '"status": "failed: plant died (signal 9)"' "$WORK/dead/summary.json" ||
+  fail "summary.json: $(grep status "$WORK/dead/summary.json")"
+for role in plant controller supervisor; do
+  grep -q "the launcher's verdict: failed: plant died (signal 9)" "$WORK/dead/logs/$role.log" || fail "$role.log has no verdict"
+done
+pass "dead plant named: failed: plant died (signal 9)"
 
 # 2. The plant hangs (SIGSTOP): the controller notices within its stall timeout.
 "$ITERUM_BIN" run "$CONFIG" --out "$WORK/hung" "${args[@]}" > "$WORK/hung.log" 2>&1 &
