@@ -161,8 +161,9 @@ std::string tail(const std::string& path, std::size_t n) {
 // at the end). A participant of the run's domain and transport, as the "monitor" identity.
 class RunFollower {
  public:
-  RunFollower(const config::DdsConfig& dds, std::uint64_t run)
-      : part_(dds, "monitor"),
+  RunFollower(const config::DdsConfig& dds, std::uint64_t run, bool realtime)
+      : realtime_(realtime),
+        part_(dds, "monitor"),
         status_r_(part_.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kFollowed)),
         events_r_(part_.reader<msg::RunEventPubSubType>(dds::kRunEventTopic, dds::TopicKind::kEvents)),
         run_(run) {}
@@ -171,7 +172,7 @@ class RunFollower {
     while (status_r_.take(s)) {
       if (const auto f = nodes::finished_trial(s, run_, shown_)) {
         shown_ = f->trial;
-        progress.trial_done(f->trial, f->e_max, f->e_rms, f->unit);
+        progress.trial_done(f->trial, f->e_max, f->e_rms, f->unit, realtime_ ? f->held_actuations : -1);
       } else if (s.role() == "controller" && s.run_id() == run_ && s.samples_per_trial() > 0 &&
                  s.state() == msg::NODE_RUNNING) {
         progress.running(static_cast<int>(s.trial()), static_cast<double>(s.step()) / s.samples_per_trial());
@@ -191,6 +192,7 @@ class RunFollower {
   const std::vector<std::string>& summary() const { return summary_; }
 
  private:
+  bool realtime_;  // the held actuations are shown (none are held in lockstep)
   dds::Participant part_;
   dds::Reader<msg::NodeStatus> status_r_;
   dds::Reader<msg::RunEvent> events_r_;
@@ -241,7 +243,7 @@ int launch_local(const LaunchOptions& opt) {
   if (!opt.verbose && opt.config) {
     progress.emplace(stdout, opt.config->name, opt.config->trials);
     try {
-      follower.emplace(opt.config->dds, opt.run_id);
+      follower.emplace(opt.config->dds, opt.run_id, opt.config->timing == config::TimingMode::kRealtime);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "iterum: cannot follow the run on DDS (%s): no progress shown\n", e.what());
     }

@@ -104,7 +104,7 @@ std::optional<TrialFigures> finished_trial(const msg::NodeStatus& s, std::uint64
   // A supervisor that (re)started has no figures yet: NaN.
   if (static_cast<int>(s.trial()) <= shown || !std::isfinite(s.e_max()) || !std::isfinite(s.e_rms())) return std::nullopt;
   return TrialFigures{static_cast<int>(s.trial()), as_printed(s.e_max()), as_printed(s.e_rms()),
-                      s.unit() == "1" ? "" : s.unit()};
+                      s.unit() == "1" ? "" : s.unit(), static_cast<long long>(s.held_actuations())};
 }
 
 std::string presumed_dead_text(const std::string& role, double silent_s, unsigned trial, unsigned step) {

@@ -34,6 +34,7 @@ struct TrialFigures {
   int trial = 0;
   double e_max = 0.0, e_rms = 0.0;  // rounded to the trial line's 4 decimals
   std::string unit;                 // "" for the plant's own unit ("1")
+  long long held_actuations = 0;    // actuations the plant held in the trial (real time)
 };
 // The figures of a trial of `run` newer than `shown`, if the status carries one.
 std::optional<TrialFigures> finished_trial(const msg::NodeStatus& s, std::uint64_t run, int shown);

@@ -226,6 +226,7 @@ Outcome SupervisorNode::record_trials() {
       d_.status.update([&](msg::NodeStatus& st) {
         st.e_max(fig.metrics.e_max);
         st.e_rms(fig.metrics.e_rms);
+        st.held_actuations(static_cast<unsigned long long>(fig.held_actuations));  // the trial's (real time)
         st.dropped(dropped_);
       });
       d_.status.publish(run_, msg::NODE_RUNNING, last_recorded, "");

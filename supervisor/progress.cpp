@@ -33,7 +33,7 @@ void ProgressLine::running(int trial, double fraction) {
   draw(false);
 }
 
-void ProgressLine::trial_done(int trial, double e_max, double e_rms, const std::string& unit) {
+void ProgressLine::trial_done(int trial, double e_max, double e_rms, const std::string& unit, long long held) {
   done_ = std::max(done_, trial);
   trial_ = std::min(trial + 1, trials_);
   fraction_ = trial >= trials_ ? 1.0 : 0.0;
@@ -44,8 +44,10 @@ void ProgressLine::trial_done(int trial, double e_max, double e_rms, const std::
   char b[256];
   std::snprintf(b, sizeof b, "trial %d/%d  e_max = %.6g %s  e_rms = %.6g %s  elapsed %s", trial, trials_, e_max,
                 pretty(unit).c_str(), e_rms, pretty(unit).c_str(), clock_text(el).c_str());
+  std::string line = b;
+  if (held >= 0) line += "  held " + std::to_string(held);
   // On a terminal too, one line per finished trial stays above the live line: the history.
-  note(b);
+  note(line);
   if (interactive_ && !drawn_) draw(true);
 }
 

@@ -15,8 +15,9 @@ class ProgressLine {
   ProgressLine(std::FILE* out, std::string name, int trials, int interactive = -1);
   // The trial in progress is `trial` (1-based), `fraction` of it done.
   void running(int trial, double fraction);
-  // A trial finished with these figures (unit as in the config, e.g. "um").
-  void trial_done(int trial, double e_max, double e_rms, const std::string& unit);
+  // A trial finished with these figures (unit as in the config, e.g. "um"); held >= 0: the
+  // actuations the plant held in it (real time), shown with them.
+  void trial_done(int trial, double e_max, double e_rms, const std::string& unit, long long held = -1);
   // A line of its own (e.g. a safety event), above the progress line on a terminal.
   void note(const std::string& line);
   // Ends the line on a terminal; `outcome` (e.g. "done", "failed") is printed after it.

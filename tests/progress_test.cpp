@@ -26,11 +26,13 @@ TEST(Progress, PlainLinePerTrialWhenNotATerminal) {
     p.running(1, 0.5);  // nothing: plain output reports finished trials only
     p.trial_done(1, 17.5, 10.8, "um");
     p.trial_done(2, 14.9, 9.18, "um");
+    p.trial_done(3, 14.0, 9.0, "um", 712);  // real time: the actuations the plant held
     p.finish("");
   });
   EXPECT_EQ(s.find('\r'), std::string::npos);
   EXPECT_EQ(s.rfind("trial 1/3  e_max = 17.5 µm  e_rms = 10.8 µm  elapsed 0:00\n", 0), 0u) << s;
   EXPECT_NE(s.find("\ntrial 2/3  e_max = 14.9 µm  e_rms = 9.18 µm  elapsed "), std::string::npos) << s;
+  EXPECT_NE(s.find("\ntrial 3/3  e_max = 14 µm  e_rms = 9 µm  elapsed 0:00  held 712\n"), std::string::npos) << s;
 }
 
 TEST(Progress, OneLineRedrawnInPlaceOnATerminal) {
