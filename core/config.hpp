@@ -119,7 +119,8 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc,
+                         kNormOptimalIlc };
 
 // Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
 struct PredictiveConfig {
@@ -170,6 +171,15 @@ struct GradientIlcConfig {
   LtiConfig nominal;  // the model G^T is taken of (default: the plant's own)
 };
 
+// Norm-optimal ILC: u_{i+1} minimises q |e_{i+1}|^2 + r |u_{i+1} - u_i|^2 + s |u_{i+1}|^2 on a
+// nominal LTI model (learning/norm_optimal_ilc.hpp).
+struct NormOptimalIlcConfig {
+  double q_weight = 1.0;  // error weight q > 0
+  double r_weight = 0.0;  // input-change weight r > 0: smaller learns faster, larger is more robust
+  double s_weight = 0.0;  // input weight s >= 0: > 0 biases the fixed point (e does not vanish)
+  LtiConfig nominal;      // the model the law is designed on (default: the plant's own)
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -184,6 +194,7 @@ struct LearningConfig {
   PredictiveConfig predictive;
   FilteredIlcConfig filtered;
   GradientIlcConfig gradient;
+  NormOptimalIlcConfig norm_optimal;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

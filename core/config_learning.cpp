@@ -138,6 +138,43 @@ void read_gradient(Section& s, ExperimentConfig& c) {
   r.done();
 }
 
+const SectionSpec& norm_optimal_spec() {
+  static const NormOptimalIlcConfig d{};
+  static const SectionSpec spec{
+      "norm-optimal ILC (Amann, Owens, Rogers 1996): u_{i+1} minimises q |e_{i+1}|^2 + r |u_{i+1} - u_i|^2 + "
+      "s |u_{i+1}|^2 on the model (a Riccati feedback and a costate pass, O(N))",
+      {
+          number("q_weight", d.q_weight, "", "q: the weight of the predicted error", positive()),
+          number("r_weight", std::nullopt, "", "r: the weight of the input change; monotonic for any r > 0 "
+                 "on the exact model (s = 0), smaller learns faster", positive()),
+          number("s_weight", d.s_weight, "", "s: the weight of the input; > 0 leaves a biased error", non_negative()),
+          section("nominal_model", nominal_model_spec(), "the design model").if_absent("the plant's own (exact)"),
+      }};
+  return spec;
+}
+
+void read_norm_optimal(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = LearningTarget::kFeedforward;
+  if (c.plant.type != PlantType::kLti) {
+    s.fail("law", "norm-optimal ILC needs an LTI plant (plant.type: lti); the motor loops' linear part is not "
+                  "realised as a state-space model yet");
+  }
+  Section r = s.child("norm_optimal");
+  auto& no = l.norm_optimal;
+  no.q_weight = r.number("q_weight");
+  no.r_weight = r.number("r_weight");
+  no.s_weight = r.number("s_weight");
+  if (r.has_child("nominal_model")) {
+    Section m = r.child("nominal_model");
+    read_lti(m, no.nominal, c.sample_time_s);
+    m.done();
+  } else {
+    no.nominal = c.plant.lti;  // the exact model
+  }
+  r.done();
+}
+
 void read_ilc(Section& s, LearningConfig& l) {
   l.gain = s.number("gain");
   l.shift_steps = s.whole("shift_steps");
@@ -213,6 +250,7 @@ const LawSection kLawSections[] = {
     {"predictive_ilc", LearningLaw::kPredictiveIlc, read_predictive},
     {"filtered_ilc", LearningLaw::kFilteredIlc, read_filtered},
     {"gradient_ilc", LearningLaw::kGradientIlc, read_gradient},
+    {"norm_optimal_ilc", LearningLaw::kNormOptimalIlc, read_norm_optimal},
 };
 
 std::vector<std::string> law_names() {
@@ -230,7 +268,7 @@ const SectionSpec& learning_spec() {
           section("guard", guard_spec(), "the supervisor's guard on learning"),
           choice("law", law_names(), std::nullopt,
                  "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
-                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; task tune_pid needs p_type_ilc on the reference"),
+                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; the norm-optimal ILC; task tune_pid needs p_type_ilc on the reference"),
           choice("accept", {"monotonic", "asymptotic"}, "monotonic",
                  "which convergence a run needs (iterum check's verdict): asymptotic also runs a law whose error "
                  "may grow first, when the predicted growth over the run stays within guard.max_error_growth"),
@@ -254,6 +292,9 @@ const SectionSpec& learning_spec() {
           section("gradient", gradient_spec(), "the gradient ILC")
               .if_absent("required with law: gradient_ilc")
               .only_when("learning.law: gradient_ilc"),
+          section("norm_optimal", norm_optimal_spec(), "the norm-optimal ILC")
+              .if_absent("required with law: norm_optimal_ilc")
+              .only_when("learning.law: norm_optimal_ilc"),
       }};
   return spec;
 }

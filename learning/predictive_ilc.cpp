@@ -48,48 +48,16 @@ PredictiveIlc::PredictiveIlc(const LiftedModel& model, int horizon, double gamma
   check_weights(horizon, gamma, "PredictiveIlc");
   a_ = predictive_a(horizon);
   b_ = predictive_b(horizon);
-  const Eigen::Index n = model_.states(), p = model_.inputs();
-  x_.setZero(n);
-  xn_.setZero(n);
-  s_.setZero(n);
-  sn_.setZero(n);
-  qu_.setZero(p);
+  x_.setZero(model_.states());
+  xn_.setZero(model_.states());
 
   if (solver_ == PredictiveIlcSolver::kDense) {
     if (!model.has_dense()) fail("PredictiveIlc: kDense needs a LiftedModel built with build_dense = true");
     L_ = dense_learning_matrix(model.G(), a_, b_, gamma_);
     return;
   }
-
-  // kRiccati: du = (b/a) argmin sum_t ||e_t - z_t||^2 + mu ||du_t||^2, mu = gamma / a,
-  // over z_t = Cs(t) x_t + Ds(t) du_t, x_{t+1} = A(t) x_t + B(t) du_t, x_0 = 0 (that is,
-  // ||e - G du||^2 + mu ||du||^2). Cost-to-go x'P_t x - 2 s_t'x + const, P_N = 0:
-  //   R_t = Ds'Ds + mu I + B'P_{t+1}B,  S_t = Ds'Cs + B'P_{t+1}A,  K_t = R_t^-1 S_t,
-  //   P_t = Cs'Cs + A'P_{t+1}A - S_t'K_t.
-  const double mu = gamma_ / a_;
-  const int N = model_.trial_samples();
-  K_.resize(Eigen::Index{N} * p, n);
-  Rinv_.resize(Eigen::Index{N} * p, p);
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  const Eigen::MatrixXd Ip = Eigen::MatrixXd::Identity(p, p);
-  for (int t = N - 1; t >= 0; --t) {
-    const Eigen::MatrixXd& A = model_.A(t);
-    const Eigen::MatrixXd& B = model_.B(t);
-    const Eigen::MatrixXd& Cs = model_.shifted_C(t);
-    const Eigen::MatrixXd& Ds = model_.shifted_D(t);
-    const Eigen::MatrixXd PB = P * B;
-    const Eigen::MatrixXd R = Ds.transpose() * Ds + mu * Ip + B.transpose() * PB;
-    const Eigen::MatrixXd S = Ds.transpose() * Cs + PB.transpose() * A;
-    const Eigen::LLT<Eigen::MatrixXd> llt(R);
-    if (llt.info() != Eigen::Success) fail("PredictiveIlc: Riccati recursion lost positive definiteness");
-    const Eigen::MatrixXd Rinv = llt.solve(Ip);
-    const Eigen::MatrixXd K = Rinv * S;
-    Rinv_.middleRows(Eigen::Index{t} * p, p) = Rinv;
-    K_.middleRows(Eigen::Index{t} * p, p) = K;
-    Eigen::MatrixXd Pn = Cs.transpose() * Cs + A.transpose() * P * A - S.transpose() * K;
-    P = 0.5 * (Pn + Pn.transpose());
-  }
-  if (!K_.allFinite() || !Rinv_.allFinite()) fail("PredictiveIlc: Riccati recursion produced non-finite gains");
+  // kRiccati: du = (b/a) argmin ||e - G du||^2 + mu ||du||^2, mu = gamma / a.
+  riccati_.emplace(model_, gamma_ / a_);
 }
 
 const Eigen::MatrixXd& PredictiveIlc::learning_matrix() const {
@@ -104,7 +72,8 @@ UpdateStatus PredictiveIlc::increment(const Eigen::Ref<const Eigen::VectorXd>& e
   if (solver_ == PredictiveIlcSolver::kDense) {
     du.noalias() = L_ * error;  // (6.20)
   } else {
-    solve_riccati(error, du);
+    riccati_->solve(model_, error, du);
+    du *= b_ / a_;
   }
   return UpdateStatus::kOk;
 }
@@ -118,35 +87,6 @@ UpdateStatus PredictiveIlc::update(const Eigen::Ref<const Eigen::VectorXd>& u,
   if (status != UpdateStatus::kOk) return status;
   next += u;  // (6.20): u_{i+1} = u_i + du
   return UpdateStatus::kOk;
-}
-
-void PredictiveIlc::solve_riccati(const Eigen::Ref<const Eigen::VectorXd>& e, Eigen::Ref<Eigen::VectorXd> du) const {
-  const int N = model_.trial_samples();
-  const Eigen::Index p = model_.inputs(), q = model_.outputs();
-  // Backward sweep: q_t = Ds'e_t + B's_{t+1}; feedforward k_t = R_t^-1 q_t (kept in du);
-  // s_t = Cs'e_t + A's_{t+1} - K_t'q_t, s_N = 0.
-  sn_.setZero();
-  for (int t = N - 1; t >= 0; --t) {
-    const auto et = e.segment(Eigen::Index{t} * q, q);
-    const auto Kt = K_.middleRows(Eigen::Index{t} * p, p);
-    qu_.noalias() = model_.shifted_D(t).transpose() * et;
-    qu_.noalias() += model_.B(t).transpose() * sn_;
-    du.segment(Eigen::Index{t} * p, p).noalias() = Rinv_.middleRows(Eigen::Index{t} * p, p) * qu_;
-    s_.noalias() = model_.shifted_C(t).transpose() * et;
-    s_.noalias() += model_.A(t).transpose() * sn_;
-    s_.noalias() -= Kt.transpose() * qu_;
-    s_.swap(sn_);
-  }
-  // Forward sweep: du_t = k_t - K_t x_t, x_{t+1} = A x_t + B du_t, x_0 = 0.
-  x_.setZero();
-  for (int t = 0; t < N; ++t) {
-    auto dut = du.segment(Eigen::Index{t} * p, p);
-    dut.noalias() -= K_.middleRows(Eigen::Index{t} * p, p) * x_;
-    xn_.noalias() = model_.A(t) * x_;
-    xn_.noalias() += model_.B(t) * dut;
-    x_.swap(xn_);
-  }
-  du *= b_ / a_;
 }
 
 UpdateStatus PredictiveIlc::apply_model(const Eigen::Ref<const Eigen::VectorXd>& du,

@@ -13,14 +13,17 @@
 // Two equivalent solvers:
 //   kDense   - the gain matrix is formed once (O(N^3) constructor, O(N^2) update);
 //   kRiccati - the same minimiser as a finite-horizon LQ tracking problem on the
-//              per-sample system: a backward Riccati recursion in the constructor
-//              (O(N n^3)), one backward and one forward sweep per update (O(N n^2)).
+//              per-sample system (learning/lq_tracking.hpp, shared with the norm-optimal
+//              ILC): a backward Riccati recursion in the constructor (O(N n^3)), one
+//              backward and one forward sweep per update (O(N n^2)).
 //              Never forms G, works for LTI and time-varying models, any N.
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "learning/lifted_model.hpp"
+#include "learning/lq_tracking.hpp"
 #include "learning/p_type_ilc.hpp"  // UpdateStatus
 
 namespace iterum::learning {
@@ -60,16 +63,13 @@ class PredictiveIlc {
   // Update methods write into preallocated scratch: one object must not run two updates
   // at the same time from different threads.
  private:
-  void solve_riccati(const Eigen::Ref<const Eigen::VectorXd>& error, Eigen::Ref<Eigen::VectorXd> du) const;
-
   LiftedModel model_;  // structure only
   int horizon_;
   double gamma_, a_, b_;
   PredictiveIlcSolver solver_;
   Eigen::MatrixXd L_;        // kDense: b (a G'G + gamma I)^-1 G'
-  Eigen::MatrixXd K_;        // kRiccati: feedback gains K_t (N p x n), stacked
-  Eigen::MatrixXd Rinv_;     // kRiccati: (Ds'Ds + mu I + B'P B)^-1 per t (N p x p), stacked
-  mutable Eigen::VectorXd x_, xn_, s_, sn_, qu_;  // scratch
+  std::optional<LqTracking> riccati_;  // kRiccati: mu = gamma / a
+  mutable Eigen::VectorXd x_, xn_;     // scratch of apply_model
 };
 
 // Observer variant of Remark 6.2 (6.21)-(6.23). Stateful: keeps the estimate e_{i-1/i-1}

@@ -42,6 +42,8 @@ add_executable(unit_tests
   zero_phase_filter_test.cpp
   filtered_ilc_test.cpp
   gradient_ilc_test.cpp
+  norm_optimal_ilc_test.cpp
+  lq_tracking_test.cpp
   journal_test.cpp
   node_support_test.cpp
   child_process_test.cpp

@@ -113,6 +113,7 @@ YAML::Node example(const schema::Key& k) {
   if (k.type.find("[low, high]") != std::string::npos) return YAML::Load("[-10, 10]");
   if (k.type.find("[a b A1 A2]") != std::string::npos) return YAML::Load("[0, 1, 0, 0]");
   if (k.type == "list of lists") return YAML::Load("[[-1]]");
+  if (k.name == "denominator") return YAML::Load("[1, 1]");  // 1 / (s + 1): a dynamic model, not a static gain
   if (k.type.rfind("list", 0) == 0) return YAML::Load("[1]");
   if (k.type == "text") return YAML::Node("x");
   return YAML::Node(2);

@@ -24,6 +24,7 @@ const LawEntry kLaws[] = {
     {config::LearningLaw::kPredictiveIlc, laws::make_predictive_ilc, check_predictive},
     {config::LearningLaw::kFilteredIlc, laws::make_filtered_ilc, laws::check_filtered_ilc},
     {config::LearningLaw::kGradientIlc, laws::make_gradient_ilc, laws::check_gradient_ilc},
+    {config::LearningLaw::kNormOptimalIlc, laws::make_norm_optimal_ilc, laws::check_norm_optimal_ilc},
 };
 
 const LawEntry& entry(const config::ExperimentConfig& cfg) {
