@@ -12,6 +12,9 @@
 //   PILC_riccati/update      PredictiveIlc::update (6.20), h = 4, gamma = 0.05, ram (6.45)
 //   PILC_dense/construct     LiftedModel with dense G + PredictiveIlc(kDense); N <= 2000 only
 //   PILC_dense/update        the same law's update (an N x N matrix-vector product)
+//   Gradient/update          GradientIlc::update, beta = 1.5 (ch6_gradient_ilc_none), ram (6.45)
+//   NormOptimal/construct    NormOptimalIlc (lifted model, Riccati gains): once per run
+//   NormOptimal/update       NormOptimalIlc::update, q = 1, r = 0.01 (ch6_norm_optimal_ilc_none)
 //
 // Memory. Before the benchmarks run, every law's objects are built once on their own and
 // the growth of the process' resident set is read from /proc/self/status:
@@ -53,7 +56,9 @@
 #include <utility>
 #include <vector>
 
+#include "learning/gradient_ilc.hpp"
 #include "learning/lifted_model.hpp"
+#include "learning/norm_optimal_ilc.hpp"
 #include "learning/p_type_ilc.hpp"
 #include "learning/predictive_ilc.hpp"
 #include "learning/rbf_network.hpp"
@@ -217,6 +222,29 @@ struct PilcObjects {
   VectorXd u, e, next;
 };
 
+// The gradient and norm-optimal ILC on the ram's window u(0..N-1) -> y(1..N) (ZOH: r = 1).
+struct GradientObjects {
+  explicit GradientObjects(int n)
+      : ilc(ram_discrete().A, VectorXd(ram_discrete().B), Eigen::RowVectorXd(ram_discrete().C), 1, 1.5, n),
+        u(VectorXd::Zero(n)), e(error_record(n, 1e-2)), next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(ilc.update(u, e, next)); }
+  learning::GradientIlc ilc;
+  VectorXd u, e, next;
+};
+
+learning::NormOptimalIlc build_norm_optimal(int n) {
+  const plant::StateSpace& d = ram_discrete();
+  return learning::NormOptimalIlc(d.A, VectorXd(d.B), Eigen::RowVectorXd(d.C), 1, 1.0, 0.01, 0.0, n);
+}
+
+struct NormOptimalObjects {
+  explicit NormOptimalObjects(int n)
+      : ilc(build_norm_optimal(n)), u(VectorXd::Zero(n)), e(error_record(n, 1e-2)), next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(ilc.update(u, e, next)); }
+  learning::NormOptimalIlc ilc;
+  VectorXd u, e, next;
+};
+
 // Built once (in the memory pass) and reused by the update benchmarks and the check.
 std::map<std::pair<int, int>, std::unique_ptr<PilcObjects>> g_pilc;  // (solver, N)
 
@@ -290,6 +318,35 @@ void bm_pilc_update(benchmark::State& state, learning::PredictiveIlcSolver solve
   set_memory_counters(state, key(solver_name(solver), n));
 }
 
+void bm_gradient(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  GradientObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("Gradient", n));
+}
+
+void bm_norm_optimal_construct(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    learning::NormOptimalIlc ilc = build_norm_optimal(n);
+    benchmark::DoNotOptimize(ilc);
+  }
+  set_memory_counters(state, key("NormOptimal", n));
+}
+
+void bm_norm_optimal_update(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  NormOptimalObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("NormOptimal", n));
+}
+
 // ---- memory pass and check ---------------------------------------------------------------
 
 void memory_pass() {
@@ -302,6 +359,8 @@ void memory_pass() {
     measure("warm-up", [] { return std::make_unique<RcObjects>(200); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kRiccati); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kDense); });
+    measure("warm-up", [] { return std::make_unique<GradientObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<NormOptimalObjects>(200); });
   }
   g_memory.erase("warm-up");
   for (int n : kLengths) {
@@ -310,6 +369,8 @@ void memory_pass() {
     measure(key("RC", n), [n] { return std::make_unique<RcObjects>(n); });
     g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kRiccati), n}] = measure(
         key("PILC_riccati", n), [n] { return std::make_unique<PilcObjects>(n, learning::PredictiveIlcSolver::kRiccati); });
+    measure(key("Gradient", n), [n] { return std::make_unique<GradientObjects>(n); });
+    measure(key("NormOptimal", n), [n] { return std::make_unique<NormOptimalObjects>(n); });
   }
   for (int n : kDenseLengths) {
     g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kDense), n}] = measure(
@@ -444,6 +505,9 @@ void print_table(const TableReporter& rep) {
       {"PILC_riccati/construct", "PILC_riccati", "predictive ILC construct, Riccati", false},
       {"PILC_dense/update", "PILC_dense", "predictive ILC update, dense", true},
       {"PILC_dense/construct", "PILC_dense", "predictive ILC construct, dense", false},
+      {"Gradient/update", "Gradient", "gradient ILC update", true},
+      {"NormOptimal/update", "NormOptimal", "norm-optimal ILC update", true},
+      {"NormOptimal/construct", "NormOptimal", "norm-optimal ILC construct", false},
   };
   const double target_bytes = 100e6;
   std::printf("\n## Medians of %zu repetitions; trial duration = N x 0.4 ms (2.5 kHz)\n\n", rep.repetitions());
@@ -563,6 +627,11 @@ int main(int argc, char** argv) {
   lengths(
       benchmark::RegisterBenchmark("PILC_dense/construct", bm_pilc_construct, S::kDense)->Unit(benchmark::kMillisecond),
       kDenseLengths);
+  lengths(benchmark::RegisterBenchmark("Gradient/update", bm_gradient)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("NormOptimal/update", bm_norm_optimal_update)->Unit(benchmark::kMicrosecond),
+          kLengths);
+  lengths(benchmark::RegisterBenchmark("NormOptimal/construct", bm_norm_optimal_construct)->Unit(benchmark::kMillisecond),
+          kLengths);
 
   // The library picks colour for its own reporter only; do the same for ours.
   TableReporter reporter(isatty(fileno(stdout)) ? benchmark::ConsoleReporter::OO_ColorTabular

@@ -58,7 +58,7 @@ void expect_same(const roles::LearningUpdate& a, const roles::LearningUpdate& b)
 
 TEST(LearningLawRegistry, BuildsTheLawOfEveryShippedConfig) {
   for (const char* name : {"ch3_ilc_pmlm", "ch3_rbf_ilc_pmlm", "ch4_pid_tune_lpm", "ch5_rc_delay", "ch6_pilc_none",
-                           "ch3_filtered_ilc_pmlm", "ch6_gradient_ilc_none"}) {
+                           "ch3_filtered_ilc_pmlm", "ch6_gradient_ilc_none", "ch6_norm_optimal_ilc_none"}) {
     EXPECT_NE(supervisor::make_learning_law(shipped(name)), nullptr) << name;
     EXPECT_TRUE(supervisor::law_convergence(shipped(name)).applies) << name;
   }
@@ -175,4 +175,24 @@ TEST(LearningLawState, AStatelessLawRefusesAState) {
   auto law = supervisor::make_learning_law(shipped("ch3_ilc_pmlm"));
   EXPECT_TRUE(law->save_state().empty());
   EXPECT_THROW(law->restore_state({1.0}), std::invalid_argument);
+}
+
+TEST(LearningLawRegistry, NormOptimalIlcIsMonotonicOnTheExactModelAndRefusedOnAMotorLoop) {
+  const auto cfg = shipped("ch6_norm_optimal_ilc_none");
+  const auto r = supervisor::law_convergence(cfg);
+  EXPECT_EQ(r.verdict, supervisor::Verdict::kMonotonic);
+  EXPECT_LT(r.monotonic_factor, 1.0);
+  // s > 0: still monotonic on the exact model (r / (q|G|^2 + r + s)), with the bias warned of.
+  const auto biased = supervisor::law_convergence(shipped("ch6_norm_optimal_ilc_none", {"learning.norm_optimal.s_weight=0.1"}));
+  EXPECT_EQ(biased.verdict, supervisor::Verdict::kMonotonic);
+  EXPECT_LT(biased.monotonic_factor, r.monotonic_factor);
+  EXPECT_FALSE(biased.warnings.empty());
+  try {
+    shipped("ch3_ilc_pmlm", {"learning.law=norm_optimal_ilc", "learning.norm_optimal.r_weight=0.1"});
+    ADD_FAILURE() << "a motor loop was accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ch3_ilc_pmlm.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("learning.law"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("norm-optimal ILC needs an LTI plant"), std::string::npos) << e.what();
+  }
 }
