@@ -42,7 +42,8 @@ target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
 add_library(iterum_learning learning/gradient_ilc.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp
-                           learning/pid_autotuner.cpp)
+                           learning/pid_autotuner.cpp
+                           learning/model_free_ilc.cpp)
 target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_learning PUBLIC Eigen3::Eigen PRIVATE PkgConfig::FFTW3)
 target_compile_options(iterum_learning PRIVATE ${ITERUM_WARNINGS})
@@ -78,7 +79,8 @@ add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp s
                               supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp
-                              supervisor/laws/gradient_ilc_law.cpp)
+                              supervisor/laws/gradient_ilc_law.cpp
+                              supervisor/laws/model_free_ilc_law.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})

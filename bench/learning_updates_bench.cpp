@@ -12,6 +12,9 @@
 //   PILC_riccati/update      PredictiveIlc::update (6.20), h = 4, gamma = 0.05, ram (6.45)
 //   PILC_dense/construct     LiftedModel with dense G + PredictiveIlc(kDense); N <= 2000 only
 //   PILC_dense/update        the same law's update (an N x N matrix-vector product)
+//   ModelFree/update         ModelFreeIlc::update: a_{k+1} from the two probes' outputs (the
+//                            iteration's third trial; the two probe signals are cheaper still)
+//   Filtered/update          FilteredIlc::update, L = 0.5 e(t + 1), order-2 zero-phase Q at 200 Hz
 //
 // Memory. Before the benchmarks run, every law's objects are built once on their own and
 // the growth of the process' resident set is read from /proc/self/status:
@@ -53,7 +56,9 @@
 #include <utility>
 #include <vector>
 
+#include "learning/filtered_ilc.hpp"
 #include "learning/lifted_model.hpp"
+#include "learning/model_free_ilc.hpp"
 #include "learning/p_type_ilc.hpp"
 #include "learning/predictive_ilc.hpp"
 #include "learning/rbf_network.hpp"
@@ -190,6 +195,27 @@ struct RcObjects {
   VectorXd u_two_back, e_two_back, e_last, next;
 };
 
+struct ModelFreeObjects {
+  explicit ModelFreeObjects(int n)
+      : ilc(1.0, 0.5, n),
+        a(VectorXd::Zero(n)),
+        y_mean(error_record(n, 1e-3)),
+        y_perturbed(error_record(n, 2e-3)),
+        next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(ilc.update(a, y_mean, y_perturbed, next)); }
+  learning::ModelFreeIlc ilc;
+  VectorXd a, y_mean, y_perturbed, next;
+};
+
+struct FilteredObjects {
+  explicit FilteredObjects(int n)
+      : ilc({0.5, 0.0, 1}, {2, 200.0}, kSamplePeriodS), u(VectorXd::Zero(n)), e(error_record(n, 1e-6)),
+        next(VectorXd::Zero(n)) {}
+  void run() { benchmark::DoNotOptimize(ilc.update(u, e, next)); }
+  learning::FilteredIlc ilc;
+  VectorXd u, e, next;
+};
+
 // The ram (6.45) as the project builds it for ch6 (supervisor/experiment.cpp): exact ZOH,
 // delay-free discrete realisation, lifted over N samples.
 const plant::StateSpace& ram_discrete() {
@@ -271,6 +297,26 @@ void bm_rc(benchmark::State& state) {
   set_memory_counters(state, key("RC", n));
 }
 
+void bm_model_free(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  ModelFreeObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("ModelFree", n));
+}
+
+void bm_filtered(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  FilteredObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("Filtered", n));
+}
+
 void bm_pilc_construct(benchmark::State& state, learning::PredictiveIlcSolver solver) {
   const int n = static_cast<int>(state.range(0));
   for (auto _ : state) {
@@ -300,6 +346,8 @@ void memory_pass() {
     measure("warm-up", [] { return std::make_unique<PTypeObjects>(200); });
     measure("warm-up", [] { return std::make_unique<RbfObjects>(200); });
     measure("warm-up", [] { return std::make_unique<RcObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<ModelFreeObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<FilteredObjects>(200); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kRiccati); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kDense); });
   }
@@ -308,6 +356,8 @@ void memory_pass() {
     measure(key("PType", n), [n] { return std::make_unique<PTypeObjects>(n); });
     measure(key("RBF", n), [n] { return std::make_unique<RbfObjects>(n); });
     measure(key("RC", n), [n] { return std::make_unique<RcObjects>(n); });
+    measure(key("ModelFree", n), [n] { return std::make_unique<ModelFreeObjects>(n); });
+    measure(key("Filtered", n), [n] { return std::make_unique<FilteredObjects>(n); });
     g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kRiccati), n}] = measure(
         key("PILC_riccati", n), [n] { return std::make_unique<PilcObjects>(n, learning::PredictiveIlcSolver::kRiccati); });
   }
@@ -440,6 +490,8 @@ void print_table(const TableReporter& rep) {
       {"RBF/adapt_trial", "RBF", "RBF L=101 adapt_trial (batch)", true},
       {"RBF/online_trial", "RBF", "RBF L=101 online, N samples", true},
       {"RC/update", "RC", "repetitive control update (5.3)", true},
+      {"ModelFree/update", "ModelFree", "model-free gradient ILC update", true},
+      {"Filtered/update", "Filtered", "filtered ILC update, Q order 2", true},
       {"PILC_riccati/update", "PILC_riccati", "predictive ILC update, Riccati", true},
       {"PILC_riccati/construct", "PILC_riccati", "predictive ILC construct, Riccati", false},
       {"PILC_dense/update", "PILC_dense", "predictive ILC update, dense", true},
@@ -553,6 +605,8 @@ int main(int argc, char** argv) {
   lengths(benchmark::RegisterBenchmark("RBF/adapt_trial", bm_rbf_trial)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("RBF/online_trial", bm_rbf_online)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("RC/update", bm_rc)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("ModelFree/update", bm_model_free)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("Filtered/update", bm_filtered)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("PILC_riccati/update", bm_pilc_update, S::kRiccati)->Unit(benchmark::kMicrosecond),
           kLengths);
   lengths(benchmark::RegisterBenchmark("PILC_riccati/construct", bm_pilc_construct, S::kRiccati)

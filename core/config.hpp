@@ -119,7 +119,8 @@ struct IdentificationConfig {
 };
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
-enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc };
+enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc,
+                         kModelFreeIlc };
 
 // Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
 struct PredictiveConfig {
@@ -170,6 +171,13 @@ struct GradientIlcConfig {
   LtiConfig nominal;  // the model G^T is taken of (default: the plant's own)
 };
 
+// Model-free gradient ILC a_{k+1} = a_k + (beta/alpha) T (y(a_hat + alpha T e_k) - y(a_hat))
+// (learning/model_free_ilc.hpp): three trials per iteration, no model.
+struct ModelFreeIlcConfig {
+  double alpha = 0.0;  // probe scale: signal units per error unit
+  double beta = 0.0;   // step size, as the gradient ILC's
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -184,6 +192,7 @@ struct LearningConfig {
   PredictiveConfig predictive;
   FilteredIlcConfig filtered;
   GradientIlcConfig gradient;
+  ModelFreeIlcConfig model_free;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

@@ -1,6 +1,8 @@
 // learning: the trial-to-trial law (section 3.4's ILC, RBF and RBF-ILC; chapter 5's RC;
 // chapter 6's predictive ILC) and the supervisor's guard on its updates. The law-specific
 // subsections are read here too.
+#include <cmath>
+
 #include "core/config_sections.hpp"
 
 namespace iterum::config::sections {
@@ -138,6 +140,38 @@ void read_gradient(Section& s, ExperimentConfig& c) {
   r.done();
 }
 
+const SectionSpec& model_free_spec() {
+  static const SectionSpec spec{
+      "model-free gradient ILC (Huo et al., IFAC 2019): per iteration a learning trial with a_k, a probe with its mean "
+      "a_hat, a probe with a_hat + alpha T e_k (T: time reversal); a_{k+1} = a_k + (beta / alpha) T (y_2 - y_1)",
+      {
+          number("alpha", std::nullopt, "", "the perturbed probe's scale (signal units per error unit)", positive()),
+          number("beta", std::nullopt, "", "step size, as the gradient ILC's beta: monotonic below 2 / sup|G|^2",
+                 positive()),
+      }};
+  return spec;
+}
+
+// The probes are trials of the run: experiment.trials counts them, 1 + 3 k for k iterations
+// (the last trial a learning one), and each update needs the trial just finished.
+void read_model_free(Section& s, ExperimentConfig& c) {
+  auto& l = c.learning;
+  l.target = s.choice("target") == "reference" ? LearningTarget::kReference : LearningTarget::kFeedforward;
+  Section r = s.child("model_free");
+  l.model_free.alpha = r.number("alpha");
+  l.model_free.beta = r.number("beta");
+  if (!std::isfinite(l.model_free.beta / l.model_free.alpha)) r.fail("beta", "beta / alpha must be finite");
+  r.done();
+  if (c.trials < 4 || (c.trials - 1) % 3 != 0) {
+    s.fail("law", "model-free ILC runs three trials per iteration (a learning trial and two probes): "
+                  "experiment.trials must be 1 + 3 k with k >= 1 (4, 7, 10, ...), not " + std::to_string(c.trials));
+  }
+  if (c.timing != TimingMode::kLockstep) {
+    s.fail("law", "model-free ILC learns each update from the trial just finished (its probes): it needs "
+                  "experiment.timing: lockstep");
+  }
+}
+
 void read_ilc(Section& s, LearningConfig& l) {
   l.gain = s.number("gain");
   l.shift_steps = s.whole("shift_steps");
@@ -213,6 +247,7 @@ const LawSection kLawSections[] = {
     {"predictive_ilc", LearningLaw::kPredictiveIlc, read_predictive},
     {"filtered_ilc", LearningLaw::kFilteredIlc, read_filtered},
     {"gradient_ilc", LearningLaw::kGradientIlc, read_gradient},
+    {"model_free_ilc", LearningLaw::kModelFreeIlc, read_model_free},
 };
 
 std::vector<std::string> law_names() {
@@ -230,7 +265,7 @@ const SectionSpec& learning_spec() {
           section("guard", guard_spec(), "the supervisor's guard on learning"),
           choice("law", law_names(), std::nullopt,
                  "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
-                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; task tune_pid needs p_type_ilc on the reference"),
+                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; the model-free gradient ILC (probe trials); task tune_pid needs p_type_ilc on the reference"),
           choice("accept", {"monotonic", "asymptotic"}, "monotonic",
                  "which convergence a run needs (iterum check's verdict): asymptotic also runs a law whose error "
                  "may grow first, when the predicted growth over the run stays within guard.max_error_growth"),
@@ -238,7 +273,7 @@ const SectionSpec& learning_spec() {
           whole("shift_steps", 1, "samples", "the ILC's time shift", at_least(0)).only_when(kIlc),
           choice("target", {"reference", "feedforward"}, "reference",
                  "what the ILC adjusts: the reference (chapters 3, 4) or the input (5, 6)")
-              .only_when(kIlc + ", filtered_ilc"),
+              .only_when(kIlc + ", filtered_ilc, model_free_ilc"),
           section("predictive", predictive_spec(), "the predictive ILC")
               .if_absent("required with law: predictive_ilc")
               .only_when("learning.law: predictive_ilc"),
@@ -254,6 +289,9 @@ const SectionSpec& learning_spec() {
           section("gradient", gradient_spec(), "the gradient ILC")
               .if_absent("required with law: gradient_ilc")
               .only_when("learning.law: gradient_ilc"),
+          section("model_free", model_free_spec(), "the model-free gradient ILC")
+              .if_absent("required with law: model_free_ilc")
+              .only_when("learning.law: model_free_ilc"),
       }};
   return spec;
 }

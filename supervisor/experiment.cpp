@@ -63,6 +63,10 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
   s.held_actuations = d.held_actuations;
   s.limits = d.limits;
   s.wall_time_s = d.wall_time_s;
+  if (law_ && *law_->rollout(d.trial)) {
+    // A trial run after learning stopped held the last good update, whatever its role was to be.
+    s.rollout = learning_suspended_ ? "held" : law_->rollout(d.trial);
+  }
   if (d.estimates.rows() > 0) s.final_estimates = d.estimates.row(d.estimates.rows() - 1).transpose();
   trials_.push_back(s);
   if (writer_) writer_->write_trial(d, s);
@@ -111,6 +115,17 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
     switch (law_->update({d, applied}, u, why)) {
       case LearningLaw::Outcome::kRejected: return std::nullopt;
       case LearningLaw::Outcome::kValidation: issued_[d.trial] = u; return u;  // prescribed, not learned
+      case LearningLaw::Outcome::kProbe:  // prescribed too, but the plant's limits still hold
+        if (const std::string g = guard(d, u); !g.empty()) {
+          learning_suspended_ = true;
+          guard_event(d.trial, "probe rollout refused: " + g + ": learning stops",
+                      "learning guard: trial " + std::to_string(d.trial) + "'s probe rollout not applied (" + g +
+                          "): learning stops; the last good update stays");
+          if (why) *why = "learning guard: " + g;
+          return std::nullopt;
+        }
+        issued_[d.trial] = u;
+        return u;
       case LearningLaw::Outcome::kLearned: break;
     }
   }

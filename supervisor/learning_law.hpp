@@ -36,6 +36,9 @@ class LearningLaw {
   enum class Outcome {
     kLearned,     // next holds the learned update; the learning guard judges it
     kValidation,  // next is not learned but prescribed (a validation trial): issued as it is
+    kProbe,       // next is a prescribed probe rollout the law measures (model-free ILC): the
+                  // supervisor's limit checks (end stops, input_max, finiteness) still apply;
+                  // a probe they refuse stops learning (the law cannot go on without it)
     kRejected,    // nothing to apply; *why says why, the last good update stays
   };
 
@@ -52,6 +55,10 @@ class LearningLaw {
   // a validation trial (the tuner's phase 3) is not learning, and its error says nothing
   // about the law.
   virtual bool judged_by_guard(int /*trial*/) const { return true; }
+
+  // The role of `trial` in the law's iterations, for trials.csv's rollout column ("" : the
+  // law has no probe rollouts, and trials.csv no such column). Fixed by the trial number.
+  virtual const char* rollout(int /*trial*/) const { return ""; }
 
   // After each trial's figures are known (the tuner measures its phases here). Returns a
   // line for the progress output ("" for none); results_dir "" means no files.

@@ -95,8 +95,19 @@ struct Labels {
   std::string axis_u;      // what an error axis is labelled in
 };
 
+// A law with probe rollouts (trials.csv's rollout column): the probes measure, they do not
+// learn; the plot shows the other trials only, from a data block written into the script.
+std::vector<TrialRow> plotted_trials(const RunData& run) {
+  if (!run.has_rollouts) return run.trials;
+  std::vector<TrialRow> rows;
+  for (const auto& r : run.trials) {
+    if (!text::starts_with(r.rollout, "probe")) rows.push_back(r);
+  }
+  return rows;
+}
+
 void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
-  const auto& trials = run.trials;
+  const std::vector<TrialRow> trials = plotted_trials(run);
   if (trials.empty()) return;
   // Log scale when the errors span a decade or more (and all are positive and finite).
   bool positive = true;
@@ -108,19 +119,30 @@ void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& f
   }
   const bool log_y = positive && hi >= 10 * lo;
   const int n = static_cast<int>(trials.size());
-  Figure f{"convergence", "Convergence: e_max and e_rms per trial", "", 900, 500, ""};
+  Figure f{"convergence", "Convergence: e_max and e_rms per trial", "", 900, 500, "", ""};
   std::string& b = f.body;
-  b += "  set title " + gp(l.title_head + "tracking error per trial") + "\n";
+  std::string data = "'trials.csv' skip 1";
+  if (run.has_rollouts) {
+    f.caption = "Convergence: e_max and e_rms per learning trial (the probe rollouts left out)";
+    f.data = "$learning << EOD\n";
+    for (const auto& r : trials) {
+      f.data += std::to_string(r.trial) + "," + format("%.17g", r.e_max) + "," + format("%.17g", r.e_rms) + "\n";
+    }
+    f.data += "EOD\n";
+    data = "$learning";
+  }
+  b += "  set title " + gp(l.title_head + (run.has_rollouts ? "tracking error per learning trial (probes left out)"
+                                                             : "tracking error per trial")) + "\n";
   b += "  set xlabel 'trial'\n  set ylabel " + gp(with_unit("tracking error", l.axis_u)) + "\n";
   b += "  set xrange [" + std::to_string(trials.front().trial - 0.5) + ":" + std::to_string(trials.back().trial + 0.5) +
        "]\n";
-  if (n <= 30) b += "  set xtics 1\n";
+  if (trials.back().trial - trials.front().trial < 30) b += "  set xtics 1\n";  // (n, without probe rollouts)
   b += "  set format x '%.0f'\n";
   b += log_y ? "  set logscale y\n  set mytics 10\n  set grid mytics\n  set format y '%g'\n" : "  set yrange [0:*]\n";
   b += "  set key top right\n";
   const std::string with = n <= 100 ? "linespoints" : "lines";
-  b += "  plot 'trials.csv' skip 1 using 1:2 with " + with + " ls 1 title 'e_max (maximum |e|)', \\\n" +
-       "       '' skip 1 using 1:3 with " + with + " ls 2 title 'e_rms (RMS of e)'\n";
+  b += "  plot " + data + " using 1:2 with " + with + " ls 1 title 'e_max (maximum |e|)', \\\n" + "       " + data +
+       " using 1:3 with " + with + " ls 2 title 'e_rms (RMS of e)'\n";
   if (!log_y) {
     f.note = positive ? "Linear error scale: the errors span less than a decade."
                       : "Linear error scale: an error is zero or not finite.";
@@ -138,7 +160,7 @@ void add_convergence_condition(const RunData& run, const Labels& l, std::vector<
   bool filtered = false;
   for (const auto& c : shape.columns) filtered = filtered || c == "unfiltered";
   Figure f{"convergence_condition", "Convergence condition: |Q(1 - L G)| against frequency (below 1: the error "
-           "shrinks there every trial)", "", 900, 500, ""};
+           "shrinks there every trial)", "", 900, 500, "", ""};
   std::string& b = f.body;
   b += "  set title " + gp(l.title_head + "trial-to-trial factor of the error, per frequency") + "\n";
   b += "  set xlabel 'frequency (rad/s)'\n  set ylabel 'factor per trial'\n";
@@ -167,7 +189,7 @@ void add_tracking_error(const RunData& run, const Labels& l, std::vector<Figure>
   const int t = sh.index("time_s"), e = sh.index("error_");
   if (t <= 0 || e <= 0) return;
   const int n = static_cast<int>(shown.size());
-  Figure f{"tracking_error", "Tracking error of trials", "", 900, n == 1 ? 450 : 120 + 230 * n, ""};
+  Figure f{"tracking_error", "Tracking error of trials", "", 900, n == 1 ? 450 : 120 + 230 * n, "", ""};
   for (std::size_t i = 0; i < shown.size(); ++i) {
     f.caption += (i ? (i + 1 == shown.size() ? " and " : ", ") : " ") + std::to_string(shown[i]->trial);
   }
@@ -218,7 +240,7 @@ void add_learned_signals(const RunData& run, const Labels& l, std::vector<Figure
   int rows = 1, cols = 1;
   layout(static_cast<int>(drawn.size()), rows, cols);
   Figure f{"learned_signals", "Parts of the control of trial " + std::to_string(last), "", 900,
-           rows == 1 ? 450 : 320 * rows, ""};
+           rows == 1 ? 450 : 320 * rows, "", ""};
   std::string& b = f.body;
   b += "  set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
        gp(l.title_head + "parts of the control, trial " + std::to_string(last)) + "\n";
@@ -260,7 +282,7 @@ void add_estimates(const RunData& run, const Labels& l, FigurePlan& plan) {
   layout(n, rows, cols);
   const std::string trial_no = est_file.substr(10, est_file.size() - 14);
   Figure f{"estimates", "Online estimates over trial " + std::to_string(std::atoi(trial_no.c_str())), "", 900,
-           rows == 1 ? 450 : 320 * rows, ""};
+           rows == 1 ? 450 : 320 * rows, "", ""};
   std::string& b = f.body;
   b += "  set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
        gp(l.title_head + "online estimates, trial " + std::to_string(std::atoi(trial_no.c_str()))) + "\n";
@@ -292,7 +314,7 @@ void add_step_response(const RunData& run, const Labels& l, std::vector<Figure>&
   if (t <= 0 || ref <= 0 || pos <= 0 || !run.has_file(trial_file("trial", tuned))) return;
   const std::string col = a.columns[static_cast<std::size_t>(pos - 1)];
   const std::string pu = pretty_unit(col.substr(std::string("position_").size()));
-  Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, ""};
+  Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, "", ""};
   std::string& b = f.body;
   b += "  set title " + gp(l.title_head + "step response, PID1 (trial " + std::to_string(pid1) + ") and tuned PID (trial " +
                            std::to_string(tuned) + ")") + "\n";
@@ -393,6 +415,7 @@ std::string gnuplot_script(const std::vector<Figure>& figures) {
       "if (!exists('fig')) fig = 'all'\n"
       "if (!exists('prefix')) prefix = ''\n"
       "if (!exists('use_cairo')) use_cairo = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0\n";
+  for (const auto& f : figures) script += f.data;
   for (const auto& f : figures) script += figure_block(f);
   return script;
 }

@@ -21,6 +21,8 @@ struct Figure {
   std::string body;      // gnuplot commands drawing it (terminal and output already set)
   int width = 900, height = 500;
   std::string note;      // shown under the plot in the report
+  std::string data;      // gnuplot data blocks the body reads ($name << EOD ... EOD), put
+                         // at the script's top level (gnuplot refuses them inside a block)
 };
 
 struct FigurePlan {

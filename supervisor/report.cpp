@@ -103,10 +103,12 @@ void trial_table(const RunData& run, const std::string& u, ReportView& v) {
   const bool has_wall = std::any_of(run.trials.begin(), run.trials.end(), [](const TrialRow& r) { return r.wall_s >= 0; });
   v.trial_head = {"trial", "e_max" + eu, "e_rms" + eu, "lag (trials)", "held actuations"};
   if (has_wall) v.trial_head.push_back("wall time (s)");
+  if (run.has_rollouts) v.trial_head.push_back("rollout");  // a law with probe rollouts
   for (const auto& r : run.trials) {
     std::vector<std::string> row{std::to_string(r.trial), format("%.6g", r.e_max), format("%.6g", r.e_rms),
                                  std::to_string(r.lag), std::to_string(r.held)};
     if (has_wall) row.push_back(r.wall_s >= 0 ? format("%.3f", r.wall_s) : "");
+    if (run.has_rollouts) row.push_back(r.rollout);
     v.trial_rows.push_back(row);
   }
 }

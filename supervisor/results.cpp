@@ -91,7 +91,10 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
   // The per-trial table: deterministic figures only (wall time goes to timing.csv).
   // Units in the header (the plant's own unit "1" has no suffix).
   const std::string u = cfg_.output.unit == "1" ? "" : "_" + cfg_.output.unit;
-  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations,saturated,end_stop\n";
+  // A law with probe rollouts adds their role as a last column (every other law's file is as it was).
+  const bool rollouts = !trials_.front().rollout.empty();
+  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations,saturated,end_stop" +
+                      (rollouts ? ",rollout\n" : "\n");
   std::string timing = "trial,wall_time_s\n";
   for (const auto& t : trials_) {
     table += std::to_string(t.trial);
@@ -100,7 +103,8 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
     table += ',';
     append_number(table, "%.17g", t.metrics.e_rms);
     table += ',' + std::to_string(t.lag_trials) + ',' + std::to_string(t.held_actuations) + ',' +
-             std::to_string(t.limits.saturated) + ',' + std::to_string(t.limits.end_stop) + '\n';
+             std::to_string(t.limits.saturated) + ',' + std::to_string(t.limits.end_stop) +
+             (rollouts ? "," + t.rollout + '\n' : "\n");
     timing += std::to_string(t.trial) + ',';
     append_number(timing, "%.6f", t.wall_time_s);
     timing += '\n';
@@ -130,6 +134,7 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
                     {"held_actuations", t.held_actuations},
                     {"saturated", t.limits.saturated},
                     {"end_stop", t.limits.end_stop}});
+    if (!t.rollout.empty()) rows.back()["rollout"] = t.rollout;
   }
   j["per_trial"] = rows;
   if (!trials_.empty()) {

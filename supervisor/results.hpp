@@ -19,6 +19,9 @@ struct TrialSummary {
   roles::LimitCounts limits;          // what the plant's limits did in the trial
   double wall_time_s = 0.0;
   Eigen::VectorXd final_estimates;    // online estimates at the trial's last sample (if any)
+  // The trial's role for a law with probe rollouts (LearningLaw::rollout: learn,
+  // probe_mean, probe_perturbed; held after learning stopped); "" for every other law.
+  std::string rollout;
 };
 
 // An update the learning guard kept from the plant.

@@ -18,6 +18,12 @@ void read_trials(RunData& run) {
   run.has_trials_csv = static_cast<bool>(file);
   std::string line;
   std::getline(file, line);  // header
+  std::size_t rollout = 0;   // its column, 0: none
+  const auto head = text::split(line, ',');
+  for (std::size_t i = 1; i < head.size(); ++i) {
+    if (head[i] == "rollout") rollout = i;
+  }
+  run.has_rollouts = rollout > 0;
   while (std::getline(file, line)) {
     const auto f = text::split(line, ',');
     if (f.size() < 3) continue;
@@ -29,6 +35,7 @@ void read_trials(RunData& run) {
     r.e_rms = std::strtod(f[2].c_str(), nullptr);
     if (f.size() > 3) r.lag = static_cast<int>(std::strtol(f[3].c_str(), nullptr, 10));
     if (f.size() > 4) r.held = static_cast<int>(std::strtol(f[4].c_str(), nullptr, 10));
+    if (rollout > 0 && f.size() > rollout) r.rollout = f[rollout];
     run.trials.push_back(r);
   }
   std::istringstream timing(read_text_file(run.dir + "/timing.csv"));

@@ -15,6 +15,7 @@ struct TrialRow {
   double e_max = 0, e_rms = 0;  // in the run's output unit
   int lag = 0, held = 0;        // lag_trials, held_actuations (0 when the row has none)
   double wall_s = -1;           // from timing.csv; < 0 unknown
+  std::string rollout;          // the rollout column (a law with probe rollouts); "" without
 };
 
 // A per-sample file's header, and for each column whether any sample is non-zero.
@@ -33,6 +34,7 @@ struct RunData {
   std::string summary_error;                           // why summary.json could not be parsed
   bool has_trials_csv = false;
   std::vector<TrialRow> trials;  // in file order
+  bool has_rollouts = false;     // trials.csv has a rollout column (learn, probe_mean, ...)
   // From summary.json ("" / the fallback when absent). unit, failing that, from the last
   // trial's header (error_<unit>); samples_per_trial, failing that, its row count.
   std::string experiment, config_file, mode, timing, status, unit;

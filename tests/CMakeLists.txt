@@ -42,6 +42,7 @@ add_executable(unit_tests
   zero_phase_filter_test.cpp
   filtered_ilc_test.cpp
   gradient_ilc_test.cpp
+  model_free_ilc_test.cpp
   journal_test.cpp
   node_support_test.cpp
   child_process_test.cpp

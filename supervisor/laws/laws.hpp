@@ -17,6 +17,8 @@ std::unique_ptr<LearningLaw> make_filtered_ilc(const config::ExperimentConfig& c
 ConvergenceReport check_filtered_ilc(const config::ExperimentConfig& cfg);
 std::unique_ptr<LearningLaw> make_gradient_ilc(const config::ExperimentConfig& cfg);
 ConvergenceReport check_gradient_ilc(const config::ExperimentConfig& cfg);
+std::unique_ptr<LearningLaw> make_model_free_ilc(const config::ExperimentConfig& cfg);
+ConvergenceReport check_model_free_ilc(const config::ExperimentConfig& cfg);
 // Chapter 4's three phases around the configured law (`inner`, learning in phase 1).
 std::unique_ptr<LearningLaw> make_pid_tuner(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> inner);
 

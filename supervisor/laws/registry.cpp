@@ -24,6 +24,7 @@ const LawEntry kLaws[] = {
     {config::LearningLaw::kPredictiveIlc, laws::make_predictive_ilc, check_predictive},
     {config::LearningLaw::kFilteredIlc, laws::make_filtered_ilc, laws::check_filtered_ilc},
     {config::LearningLaw::kGradientIlc, laws::make_gradient_ilc, laws::check_gradient_ilc},
+    {config::LearningLaw::kModelFreeIlc, laws::make_model_free_ilc, laws::check_model_free_ilc},
 };
 
 const LawEntry& entry(const config::ExperimentConfig& cfg) {
