@@ -43,6 +43,7 @@ add_executable(unit_tests
   filtered_ilc_test.cpp
   gradient_ilc_test.cpp
   model_free_ilc_test.cpp
+  model_free_ilc_law_test.cpp
   journal_test.cpp
   node_support_test.cpp
   child_process_test.cpp

@@ -58,7 +58,7 @@ void expect_same(const roles::LearningUpdate& a, const roles::LearningUpdate& b)
 
 TEST(LearningLawRegistry, BuildsTheLawOfEveryShippedConfig) {
   for (const char* name : {"ch3_ilc_pmlm", "ch3_rbf_ilc_pmlm", "ch4_pid_tune_lpm", "ch5_rc_delay", "ch6_pilc_none",
-                           "ch3_filtered_ilc_pmlm", "ch6_gradient_ilc_none"}) {
+                           "ch3_filtered_ilc_pmlm", "ch6_gradient_ilc_none", "ch3_model_free_ilc_pmlm"}) {
     EXPECT_NE(supervisor::make_learning_law(shipped(name)), nullptr) << name;
     EXPECT_TRUE(supervisor::law_convergence(shipped(name)).applies) << name;
   }
