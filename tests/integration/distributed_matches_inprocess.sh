@@ -2,19 +2,23 @@
 # The project's correctness oracle: lockstep over DDS (three processes) is bit-identical
 # to the in-process run, per-trial figures and per-sample CSVs alike: for learning in the
 # supervisor (ILC), in the controller (online RBF, RLS with a noisy plant), and both; and
-# the laws beyond the thesis (filtered ILC with its Q-filter, gradient ILC).
+# the laws beyond the thesis (filtered ILC with its Q-filter, gradient ILC, model-free ILC
+# with its probe rollouts).
 source "$(dirname "$0")/lib.sh"
 strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
 for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance ch4_pid_tune_lpm \
-  ch3_filtered_ilc_pmlm ch6_gradient_ilc_none; do
+  ch3_filtered_ilc_pmlm ch6_gradient_ilc_none ch3_model_free_ilc_pmlm; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
+  more=()
+  # model-free ILC: one iteration (a learning trial, two probes), then the learned update's trial
+  [ "$name" = ch3_model_free_ilc_pmlm ] && args=(--set experiment.trials=4 --domain "$ITERUM_DOMAIN") && more=(trial_004.csv)
   # chapter 4: gains and a reference sent with the updates (2 ILC trials, then 3 validation)
   [ "$name" = ch4_pid_tune_lpm ] && args=(--set experiment.trials=5 --set tuning.ilc_trials=2
     --set experiment.sample_time_s=0.0002 --set 'tuning.fit_window_s=[0.1, 1.9]' --domain "$ITERUM_DOMAIN")
   iterum run "$cfg" --mode inprocess --out "$WORK/$name-in" "${args[@]}" > "$WORK/$name-in.log"
   iterum run "$cfg" --out "$WORK/$name-dist" "${args[@]}" > "$WORK/$name-dist.log"
-  for f in trials.csv trial_001.csv trial_002.csv trial_003.csv config.yaml $(cd "$WORK/$name-in" && ls pid_tuning.json 2>/dev/null); do
+  for f in trials.csv trial_001.csv trial_002.csv trial_003.csv "${more[@]}" config.yaml $(cd "$WORK/$name-in" && ls pid_tuning.json 2>/dev/null); do
     cmp "$WORK/$name-in/$f" "$WORK/$name-dist/$f" || fail "$name: $f differs between inprocess and distributed"
   done
   # summary.json: identical but for the mode and the wall time
