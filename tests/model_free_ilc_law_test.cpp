@@ -10,6 +10,8 @@
 #include "supervisor/experiment.hpp"
 #include "supervisor/inprocess.hpp"
 #include "supervisor/learning_law.hpp"
+#include "supervisor/plots.hpp"
+#include "supervisor/run_reader.hpp"
 #include "test_util.hpp"
 
 using namespace iterum;
@@ -141,6 +143,21 @@ TEST(ModelFreeIlcLaw, AProbeBeyondTheEndStopsStopsLearningAndTrialsCsvSaysSo) {
   const std::string csv = test::read_text(dir + "/trials.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "trial,e_max_um,e_rms_um,lag_trials,held_actuations,saturated,end_stop,rollout");
   EXPECT_NE(csv.find(",learn\n2,"), std::string::npos);
+  // The report reads the column; its convergence plot leaves the probe rollouts out.
+  const supervisor::RunData run = supervisor::read_run(dir);
+  ASSERT_TRUE(run.has_rollouts);
+  ASSERT_EQ(run.trials.size(), 7u);
+  EXPECT_EQ(run.trials[1].rollout, "probe_mean");
+  EXPECT_EQ(run.trials[6].rollout, "held");
+  const supervisor::FigurePlan plan = supervisor::plan_figures(run);
+  ASSERT_FALSE(plan.figures.empty());
+  const supervisor::Figure& convergence = plan.figures.front();
+  EXPECT_EQ(convergence.name, "convergence");
+  EXPECT_EQ(convergence.data.rfind("$learning << EOD\n1,", 0), 0u) << convergence.data;
+  EXPECT_EQ(convergence.data.find("\n2,"), std::string::npos) << convergence.data;  // trial 2: a probe
+  EXPECT_NE(convergence.data.find("\n3,"), std::string::npos) << convergence.data;  // trial 3: held
+  EXPECT_EQ(supervisor::gnuplot_script(plan.figures).find("$learning << EOD"),
+            supervisor::gnuplot_script(plan.figures).find("$learning"));  // at the top, before any use
   std::filesystem::remove_all(dir);
 }
 
