@@ -120,7 +120,8 @@ struct IdentificationConfig {
 
 // Section 3.4's schemes: ILC-only, RBF-only, RBF-ILC (3.9).
 enum class LearningLaw { kNone, kPTypeIlc, kRbf, kRbfIlc, kRepetitiveControl, kPredictiveIlc, kFilteredIlc, kGradientIlc,
-                         kNormOptimalIlc };
+                         kNormOptimalIlc,
+                         kModelFreeIlc };
 
 // Chapter 6's predictive ILC (6.20), designed on a nominal model of the plant.
 struct PredictiveConfig {
@@ -180,6 +181,13 @@ struct NormOptimalIlcConfig {
   LtiConfig nominal;      // the model the law is designed on (default: the plant's own)
 };
 
+// Model-free gradient ILC a_{k+1} = a_k + (beta/alpha) T (y(a_hat + alpha T e_k) - y(a_hat))
+// (learning/model_free_ilc.hpp): three trials per iteration, no model.
+struct ModelFreeIlcConfig {
+  double alpha = 0.0;  // probe scale: signal units per error unit
+  double beta = 0.0;   // step size, as the gradient ILC's
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -195,6 +203,7 @@ struct LearningConfig {
   FilteredIlcConfig filtered;
   GradientIlcConfig gradient;
   NormOptimalIlcConfig norm_optimal;
+  ModelFreeIlcConfig model_free;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }

@@ -45,6 +45,8 @@ add_executable(unit_tests
   gradient_ilc_test.cpp
   norm_optimal_ilc_test.cpp
   lq_tracking_test.cpp
+  model_free_ilc_test.cpp
+  model_free_ilc_law_test.cpp
   journal_test.cpp
   node_support_test.cpp
   monitor_test.cpp
