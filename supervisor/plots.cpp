@@ -11,18 +11,15 @@
 
 #include "core/child_process.hpp"
 #include "core/text.hpp"
+#include "core/config.hpp"
+#include "supervisor/plots_style.hpp"
 #include "supervisor/results.hpp"
 
 namespace iterum::supervisor {
-namespace {
-namespace fs = std::filesystem;
+namespace plots_detail {
 using text::format;
 using text::pretty_unit;
 
-constexpr const char* kMissingGnuplot = "iterum: gnuplot not found: no plots (apt-get install gnuplot-nox)";
-constexpr int kGnuplotTimeoutS = 60;  // per figure; a hung gnuplot is killed, the report goes on
-
-// A gnuplot single-quoted string: no escapes inside, '' is a quote; no control characters.
 std::string gp(const std::string& s) {
   std::string out = "'";
   for (char c : s) {
@@ -41,8 +38,76 @@ std::string with_unit(const std::string& text, const std::string& unit) {
   return unit.empty() ? text : text + " (" + unit + ")";
 }
 
-// " µm" after a number; nothing for unit "1".
 std::string unit_suffix(const std::string& unit) { return unit.empty() ? "" : " " + unit; }
+
+// (gnuplot's own choice of tics crowds a half-width panel.)
+std::string time_axis(const CsvShape& s, int count) {
+  const double span = s.last - s.first;
+  if (!(span > 0) || !std::isfinite(span)) return {};
+  const double raw = span / count, p = std::pow(10.0, std::floor(std::log10(raw)));
+  const double step = raw <= p ? p : raw <= 2 * p ? 2 * p : raw <= 5 * p ? 5 * p : 10 * p;
+  return "  set xrange [" + format("%.10g", s.first) + ":" + format("%.10g", s.last) + "]\n  set xtics " +
+         format("%.10g", step) + "\n  set mxtics 2\n";
+}
+
+void layout(int n, int& rows, int& cols) {
+  cols = n <= 2 ? 1 : 2;
+  rows = (n + cols - 1) / cols;
+}
+
+long thinning_step(long rows) {
+  return rows < kThinFrom ? 1 : (rows + kThinnedPoints - 1) / kThinnedPoints;
+}
+
+std::string every_clause(long step) { return step <= 1 ? "" : " every " + std::to_string(step); }
+
+std::string thinning_words(long step) {
+  if (step <= 1) return "";
+  const long last = step % 10, tens = step % 100 / 10;
+  const char* th = tens == 1 || last > 3 || last == 0 ? "th" : last == 1 ? "st" : last == 2 ? "nd" : "rd";
+  return " (every " + std::to_string(step) + th + " sample drawn)";
+}
+
+std::vector<const TrialRow*> first_middle_last(const RunData& run, int up_to) {
+  std::vector<const TrialRow*> trials, shown;
+  for (const auto& r : run.trials) {
+    if (r.trial <= up_to) trials.push_back(&r);
+  }
+  if (trials.empty()) return shown;
+  for (const auto* r : {trials.front(), trials[(trials.size() - 1) / 2], trials.back()}) {
+    if (run.has_file(trial_file("trial", r->trial)) && std::find(shown.begin(), shown.end(), r) == shown.end()) {
+      shown.push_back(r);
+    }
+  }
+  return shown;
+}
+
+std::string column_unit(const std::string& column, const std::string& prefix, const Labels& l) {
+  if (!text::starts_with(column, prefix)) return {};
+  const std::string raw = column.substr(prefix.size());
+  if (raw == "1") return "plant output units";
+  if (raw == "V" && l.cfg.lti) return "plant input units";  // an LTI plant's input is unitless
+  return pretty_unit(raw);
+}
+
+int learning_trials_end(const RunData& run, const Labels& l) {
+  if (run.trials.empty()) return 0;
+  const int last = run.trials.back().trial;
+  if (l.cfg.known) return l.cfg.tune_pid ? std::min(l.cfg.learning_trials, last) : last;
+  // Without the config: pid_tuning.json marks a tune_pid run, its validation trials the last ones.
+  return run.has_file("pid_tuning.json") ? std::max(0, last - config::TuningConfig::kValidationTrials) : last;
+}
+
+}  // namespace plots_detail
+
+namespace {
+namespace fs = std::filesystem;
+using namespace plots_detail;
+using text::format;
+using text::pretty_unit;
+
+constexpr const char* kMissingGnuplot = "iterum: gnuplot not found: no plots (apt-get install gnuplot-nox)";
+constexpr int kGnuplotTimeoutS = 60;  // per figure; a hung gnuplot is killed, the report goes on
 
 // Style every figure starts from.
 const char* kStyle =
@@ -71,59 +136,69 @@ std::string figure_block(const Figure& f) {
   return s + "}\n";
 }
 
-// x axis over [first, last] with about `count` labelled tics at 1, 2 or 5 times a power of ten
-// (gnuplot's own choice crowds a half-width panel).
-std::string time_axis(const CsvShape& s, int count) {
-  const double span = s.last - s.first;
-  if (!(span > 0) || !std::isfinite(span)) return {};
-  const double raw = span / count, p = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = raw <= p ? p : raw <= 2 * p ? 2 * p : raw <= 5 * p ? 5 * p : 10 * p;
-  return "  set xrange [" + format("%.10g", s.first) + ":" + format("%.10g", s.last) + "]\n  set xtics " +
-         format("%.10g", step) + "\n  set mxtics 2\n";
-}
-
-// The panels' grid for n plots: one column up to two, then two columns.
-void layout(int n, int& rows, int& cols) {
-  cols = n <= 2 ? 1 : 2;
-  rows = (n + cols - 1) / cols;
-}
-
-// What every figure's text needs to know of the run.
-struct Labels {
-  std::string title_head;  // "EXPERIMENT: " or ""
-  std::string u;           // the output unit as shown
-  std::string axis_u;      // what an error axis is labelled in
-};
-
-void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
-  const auto& trials = run.trials;
-  if (trials.empty()) return;
+// The commands of one convergence panel: e_max and e_rms of the trials numbered from..to
+// (trials.csv's rows outside are not drawn); `scale` says why the error axis is linear.
+std::string convergence_panel(const std::vector<TrialRow>& all, int from, int to, const std::string& title,
+                              const Labels& l, std::string& scale) {
   // Log scale when the errors span a decade or more (and all are positive and finite).
   bool positive = true;
   double lo = HUGE_VAL, hi = 0;
-  for (const auto& r : trials) {
+  int n = 0;
+  for (const auto& r : all) {
+    if (r.trial < from || r.trial > to) continue;
+    ++n;
     positive = positive && r.e_max > 0 && r.e_rms > 0 && std::isfinite(r.e_max) && std::isfinite(r.e_rms);
     lo = std::min({lo, r.e_max, r.e_rms});
     hi = std::max({hi, r.e_max, r.e_rms});
   }
   const bool log_y = positive && hi >= 10 * lo;
-  const int n = static_cast<int>(trials.size());
-  Figure f{"convergence", "Convergence: e_max and e_rms per trial", "", 900, 500, ""};
-  std::string& b = f.body;
-  b += "  set title " + gp(l.title_head + "tracking error per trial") + "\n";
+  const bool whole = from <= all.front().trial && to >= all.back().trial;
+  std::string b = "  set title " + gp(title) + "\n";
   b += "  set xlabel 'trial'\n  set ylabel " + gp(with_unit("tracking error", l.axis_u)) + "\n";
-  b += "  set xrange [" + std::to_string(trials.front().trial - 0.5) + ":" + std::to_string(trials.back().trial + 0.5) +
-       "]\n";
+  b += "  set xrange [" + std::to_string(from - 0.5) + ":" + std::to_string(to + 0.5) + "]\n";
   if (n <= 30) b += "  set xtics 1\n";
   b += "  set format x '%.0f'\n";
-  b += log_y ? "  set logscale y\n  set mytics 10\n  set grid mytics\n  set format y '%g'\n" : "  set yrange [0:*]\n";
+  b += log_y ? "  set logscale y\n  set mytics 10\n  set grid mytics\n  set format y '%g'\n"
+             : "  unset logscale y\n  set yrange [0:*]\n";
   b += "  set key top right\n";
   const std::string with = n <= 100 ? "linespoints" : "lines";
-  b += "  plot 'trials.csv' skip 1 using 1:2 with " + with + " ls 1 title 'e_max (maximum |e|)', \\\n" +
-       "       '' skip 1 using 1:3 with " + with + " ls 2 title 'e_rms (RMS of e)'\n";
-  if (!log_y) {
-    f.note = positive ? "Linear error scale: the errors span less than a decade."
-                      : "Linear error scale: an error is zero or not finite.";
+  // Rows outside the panel's trials are NaN: not drawn, not joined.
+  const std::string pick = "($1 >= " + std::to_string(from) + " && $1 <= " + std::to_string(to) + " ? $";
+  const std::string y2 = whole ? "2" : pick + "2 : NaN)", y3 = whole ? "3" : pick + "3 : NaN)";
+  b += "  plot 'trials.csv' skip 1 using 1:" + y2 + " with " + with + " ls 1 title 'e_max (maximum |e|)', \\\n" +
+       "       '' skip 1 using 1:" + y3 + " with " + with + " ls 2 title 'e_rms (RMS of e)'\n";
+  if (!log_y) scale = positive ? "the errors span less than a decade" : "an error is zero or not finite";
+  return b;
+}
+
+// e_max and e_rms per trial; a tune_pid run's learning trials (1..tuning.ilc_trials) and its
+// validation trials (other references: the step sequence's errors are the steps) apart.
+void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
+  const auto& trials = run.trials;
+  if (trials.empty()) return;
+  const int first = trials.front().trial, last = trials.back().trial;
+  const int learned_to = learning_trials_end(run, l);
+  Figure f{"convergence", "Convergence: e_max and e_rms per trial", "", 900, 500, "", {}};
+  std::string scale;
+  if (learned_to >= first && learned_to < last) {
+    f.caption += ": the learning trials and the validation trials apart";
+    f.height = 760;
+    std::string vscale;
+    f.body += "  set multiplot layout 2,1 title " + gp(l.title_head + "tracking error per trial") + "\n";
+    f.body += convergence_panel(trials, first, learned_to,
+                                "learning trials " + std::to_string(first) + "-" + std::to_string(learned_to), l, scale);
+    f.body += convergence_panel(trials, learned_to + 1, last,
+                                "validation trials " + std::to_string(learned_to + 1) + "-" + std::to_string(last) +
+                                    " (other references)", l, vscale);
+    f.body += "  unset multiplot\n";
+    f.note = "Trials " + std::to_string(learned_to + 1) + "-" + std::to_string(last) +
+             " validate the tuned PID: first on the reference, then PID1 and the tuned PID on the step "
+             "set-points (their errors are the steps themselves; Figure 4.10's plot shows them).";
+    if (!scale.empty()) f.note += " Linear error scale of the learning trials: " + scale + ".";
+    if (!vscale.empty()) f.note += " Linear error scale of the validation trials: " + vscale + ".";
+  } else {
+    f.body = convergence_panel(trials, first, last, l.title_head + "tracking error per trial", l, scale);
+    if (!scale.empty()) f.note = "Linear error scale: " + scale + ".";
   }
   figs.push_back(f);
 }
@@ -138,7 +213,7 @@ void add_convergence_condition(const RunData& run, const Labels& l, std::vector<
   bool filtered = false;
   for (const auto& c : shape.columns) filtered = filtered || c == "unfiltered";
   Figure f{"convergence_condition", "Convergence condition: |Q(1 - L G)| against frequency (below 1: the error "
-           "shrinks there every trial)", "", 900, 500, ""};
+           "shrinks there every trial)", "", 900, 500, "", {}};
   std::string& b = f.body;
   b += "  set title " + gp(l.title_head + "trial-to-trial factor of the error, per frequency") + "\n";
   b += "  set xlabel 'frequency (rad/s)'\n  set ylabel 'factor per trial'\n";
@@ -153,21 +228,13 @@ void add_convergence_condition(const RunData& run, const Labels& l, std::vector<
 
 // The tracking error of the first, middle and last trials (those with a per-sample file).
 void add_tracking_error(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
-  const auto& trials = run.trials;
-  std::vector<const TrialRow*> shown;
-  for (const auto* r : {trials.empty() ? nullptr : &trials.front(),
-                        trials.empty() ? nullptr : &trials[(trials.size() - 1) / 2],
-                        trials.empty() ? nullptr : &trials.back()}) {
-    if (r && run.has_file(trial_file("trial", r->trial)) && std::find(shown.begin(), shown.end(), r) == shown.end()) {
-      shown.push_back(r);
-    }
-  }
+  const std::vector<const TrialRow*> shown = first_middle_last(run);
   if (shown.empty()) return;
   const CsvShape sh = scan_csv(run.dir + "/" + trial_file("trial", shown.front()->trial));
   const int t = sh.index("time_s"), e = sh.index("error_");
   if (t <= 0 || e <= 0) return;
   const int n = static_cast<int>(shown.size());
-  Figure f{"tracking_error", "Tracking error of trials", "", 900, n == 1 ? 450 : 120 + 230 * n, ""};
+  Figure f{"tracking_error", "Tracking error of trials", "", 900, n == 1 ? 450 : 120 + 230 * n, "", {}};
   for (std::size_t i = 0; i < shown.size(); ++i) {
     f.caption += (i ? (i + 1 == shown.size() ? " and " : ", ") : " ") + std::to_string(shown[i]->trial);
   }
@@ -218,7 +285,7 @@ void add_learned_signals(const RunData& run, const Labels& l, std::vector<Figure
   int rows = 1, cols = 1;
   layout(static_cast<int>(drawn.size()), rows, cols);
   Figure f{"learned_signals", "Parts of the control of trial " + std::to_string(last), "", 900,
-           rows == 1 ? 450 : 320 * rows, ""};
+           rows == 1 ? 450 : 320 * rows, "", {}};
   std::string& b = f.body;
   b += "  set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
        gp(l.title_head + "parts of the control, trial " + std::to_string(last)) + "\n";
@@ -260,7 +327,7 @@ void add_estimates(const RunData& run, const Labels& l, FigurePlan& plan) {
   layout(n, rows, cols);
   const std::string trial_no = est_file.substr(10, est_file.size() - 14);
   Figure f{"estimates", "Online estimates over trial " + std::to_string(std::atoi(trial_no.c_str())), "", 900,
-           rows == 1 ? 450 : 320 * rows, ""};
+           rows == 1 ? 450 : 320 * rows, "", {}};
   std::string& b = f.body;
   b += "  set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
        gp(l.title_head + "online estimates, trial " + std::to_string(std::atoi(trial_no.c_str()))) + "\n";
@@ -292,7 +359,7 @@ void add_step_response(const RunData& run, const Labels& l, std::vector<Figure>&
   if (t <= 0 || ref <= 0 || pos <= 0 || !run.has_file(trial_file("trial", tuned))) return;
   const std::string col = a.columns[static_cast<std::size_t>(pos - 1)];
   const std::string pu = pretty_unit(col.substr(std::string("position_").size()));
-  Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, ""};
+  Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, "", {}};
   std::string& b = f.body;
   b += "  set title " + gp(l.title_head + "step response, PID1 (trial " + std::to_string(pid1) + ") and tuned PID (trial " +
                            std::to_string(tuned) + ")") + "\n";
@@ -371,16 +438,36 @@ std::pair<std::string, std::string> estimate_name_unit(const std::string& col) {
   return {name, num.empty() && den.empty() ? "" : unit};
 }
 
-FigurePlan plan_figures(const RunData& run) {
+PlotConfig plot_config(const config::ExperimentConfig& cfg) {
+  PlotConfig p;
+  p.known = true;
+  p.learns = cfg.learning.law != config::LearningLaw::kNone;
+  p.lti = cfg.plant.type == config::PlantType::kLti;
+  p.input_max = cfg.plant.limits.input_max < 1e300 ? cfg.plant.limits.input_max : 0;
+  p.force_max_N = cfg.plant.limits.force_N < 1e300 ? cfg.plant.limits.force_N : 0;
+  p.tune_pid = cfg.task == config::Task::kTunePid;
+  p.learning_trials = cfg.tuning.ilc_trials;
+  return p;
+}
+
+FigurePlan plan_figures(const RunData& run, const PlotConfig& cfg) {
   Labels l;
   l.title_head = run.experiment.empty() ? "" : run.experiment + ": ";
   l.u = pretty_unit(run.unit);
   l.axis_u = run.unit == "1" ? "plant output units" : l.u;
+  l.cfg = cfg;
+  l.input_u = cfg.lti || run.unit == "1" ? "plant input units" : "V";
+  l.output = cfg.lti || run.unit == "1" ? "output" : "position";
   FigurePlan plan;
   add_convergence(run, l, plan.figures);
   add_convergence_condition(run, l, plan.figures);
+  add_spectrum(run, l, plan.figures);
   add_tracking_error(run, l, plan.figures);
+  add_error_overlay(run, l, plan.figures);
+  add_tracking(run, l, plan.figures);
+  add_input(run, l, plan.figures);
   add_learned_signals(run, l, plan.figures);
+  add_learned_map(run, l, plan.figures);
   add_estimates(run, l, plan);
   add_step_response(run, l, plan.figures);
   return plan;
@@ -402,6 +489,9 @@ Drawing draw_figures(const std::string& dir, const std::vector<Figure>& figures,
   Drawing d;
   if (figures.empty()) return d;
   write_file_atomically(dir + "/report.gp", gnuplot_script(figures));
+  for (const auto& f : figures) {
+    for (const auto& [name, contents] : f.data_files) write_file_atomically(dir + "/" + name, contents);
+  }
   const std::string exe = child_process::find_executable(gnuplot_executable);
   if (exe.empty()) {
     d.gnuplot_missing = true;

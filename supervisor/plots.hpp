@@ -10,10 +10,20 @@
 
 #include "supervisor/run_reader.hpp"
 
+namespace iterum::config {
+struct ExperimentConfig;
+}
+
 namespace iterum::supervisor {
 
 // The convergence condition's curve a run writes (convergence.hpp: write_convergence_condition).
 inline constexpr const char* kConvergenceConditionCsv = "convergence_condition.csv";
+
+// The ripple spectrum an identify_ripple run writes (identification.cpp), and its peaks.
+inline constexpr const char* kRippleSpectrumCsv = "ripple_spectrum.csv";
+inline constexpr const char* kIdentificationJson = "identification.json";
+// The learned signal over trials, trial x time (thinned), written with the plots for learned_map.
+inline constexpr const char* kLearnedMapCsv = "learned_map.csv";
 
 struct Figure {
   std::string name;      // file stem, and the script's `fig` value
@@ -21,7 +31,24 @@ struct Figure {
   std::string body;      // gnuplot commands drawing it (terminal and output already set)
   int width = 900, height = 500;
   std::string note;      // shown under the plot in the report
+  // Files the commands read that the run did not write (name, contents): written beside
+  // report.gp before gnuplot runs.
+  std::vector<std::pair<std::string, std::string>> data_files;
 };
+
+// What the plots need of the run's config; the report's caller fills it (plot_config) when
+// the config loads. Unknown (known = false): the plots go by the data alone.
+struct PlotConfig {
+  bool known = false;
+  bool learns = true;        // learning.law is not none
+  bool lti = false;          // plant.type lti: the input is in the plant's own unit, not volts
+  double input_max = 0;      // plant.limits.input_max; 0: none configured
+  double force_max_N = 0;    // plant.limits.force_N; 0: none configured
+  bool tune_pid = false;     // task tune_pid
+  int learning_trials = 0;   // tune_pid: tuning.ilc_trials; the trials after them validate
+};
+
+PlotConfig plot_config(const config::ExperimentConfig& cfg);
 
 struct FigurePlan {
   std::vector<Figure> figures;  // in the report's order
@@ -30,11 +57,14 @@ struct FigurePlan {
   std::vector<std::pair<std::string, std::string>> final_estimates;
 };
 
-// The figures `run`'s data allows: convergence, tracking error of the first, middle and
-// last trials, the parts of the last trial's control, the online estimates (Figure 2.11)
-// and the PID tuner's step responses (Figure 4.10). run.experiment titles them and
-// run.unit labels their axes.
-FigurePlan plan_figures(const RunData& run);
+// The figures `run`'s data allows: convergence (learning and validation trials apart for a
+// tune_pid run), tracking error of the first, middle and last trials, each on its own scale
+// and overlaid on one (error_overlay), reference and output (tracking), the control input
+// against the plant's limits (input), the parts of the last trial's control, the learned
+// signal over trials (learned_map), the online estimates (Figure 2.11), the PID tuner's step
+// responses (Figure 4.10) and the ripple spectrum of an identify_ripple run (spectrum).
+// run.experiment titles them and run.unit labels their axes.
+FigurePlan plan_figures(const RunData& run, const PlotConfig& cfg = {});
 
 // report.gp: every figure, one `if (fig eq ...)` block each; `gnuplot report.gp` in the
 // results directory redraws them all.

@@ -174,7 +174,7 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
                                 {&in.mode, &run.mode}, {&in.timing, &run.timing}, {&in.unit, &run.unit}}) {
       if (!given->empty()) *field = *given;
     }
-    const FigurePlan plan = plan_figures(run);
+    const FigurePlan plan = plan_figures(run, in.plots);
     const Drawing drawing = draw_figures(dir, plan.figures, in.gnuplot_executable, warn);
     st.plots = drawing.files;
     st.plotted = drawing.all_drawn;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "supervisor/plots.hpp"
+
 namespace iterum::supervisor {
 
 // One row of the report's thesis-vs-ours table, e.g. {"e_max, trial 20", 1.5, 1.5066, "um"}.
@@ -36,6 +38,7 @@ struct ReportInputs {
   std::string unit;    // "um", "mm", "m" or "1"
   std::vector<ThesisRow> thesis_figures;
   std::vector<std::string> convergence;  // the convergence check's figures and verdict, a line each
+  PlotConfig plots;  // the config's part in the plots (limits, tune_pid's trials); unknown: from the data alone
   // A name looked up on PATH, or a path. Never passed to a shell.
   std::string gnuplot_executable = "gnuplot";
   std::FILE* warnings = stderr;  // one line per warning; nullptr: silent

@@ -149,6 +149,7 @@ ReportInputs report_inputs(const std::string& results_dir, const config::ThesisC
                            const config::ExperimentConfig* cfg) {
   ReportInputs in;
   if (cfg) {
+    in.plots = plot_config(*cfg);
     const auto r = check_convergence(*cfg);
     if (r.applies) {
       for (const auto& f : r.figures) in.convergence.push_back(f.name + ": " + format("%.7g", f.value) + " (" + f.meaning + ")");

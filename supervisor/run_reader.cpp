@@ -1,5 +1,6 @@
 #include "supervisor/run_reader.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,9 @@ void read_trials(RunData& run) {
   run.has_trials_csv = static_cast<bool>(file);
   std::string line;
   std::getline(file, line);  // header
+  // By name: a column may be added before it (e.g. a law's own figure).
+  const auto head = text::split(line, ',');
+  const std::size_t saturated = static_cast<std::size_t>(std::find(head.begin(), head.end(), "saturated") - head.begin());
   while (std::getline(file, line)) {
     const auto f = text::split(line, ',');
     if (f.size() < 3) continue;
@@ -29,6 +33,7 @@ void read_trials(RunData& run) {
     r.e_rms = std::strtod(f[2].c_str(), nullptr);
     if (f.size() > 3) r.lag = static_cast<int>(std::strtol(f[3].c_str(), nullptr, 10));
     if (f.size() > 4) r.held = static_cast<int>(std::strtol(f[4].c_str(), nullptr, 10));
+    if (saturated < f.size()) r.saturated = std::strtol(f[saturated].c_str(), nullptr, 10);
     run.trials.push_back(r);
   }
   std::istringstream timing(read_text_file(run.dir + "/timing.csv"));

@@ -14,6 +14,7 @@ struct TrialRow {
   int trial = 0;
   double e_max = 0, e_rms = 0;  // in the run's output unit
   int lag = 0, held = 0;        // lag_trials, held_actuations (0 when the row has none)
+  long saturated = 0;           // samples the plant saturated the input (0 when the row has none)
   double wall_s = -1;           // from timing.csv; < 0 unknown
 };
 

@@ -23,6 +23,7 @@ add_executable(unit_tests
   thesis_ch6_test.cpp
   results_test.cpp
   report_test.cpp
+  plots_test.cpp
   ripple_spectrum_test.cpp
   measurement_noise_test.cpp
   lti_plant_test.cpp

@@ -114,13 +114,15 @@ TEST(Report, WritesTablesAndPlots) {
 
   EXPECT_TRUE(st.plotted);
   EXPECT_TRUE(st.warnings.empty()) << st.warnings.front();
-  for (const char* plot : {"convergence", "tracking_error", "learned_signals", "estimates"}) {
+  for (const char* plot : {"convergence", "tracking_error", "learned_signals", "estimates", "error_overlay", "tracking",
+                           "input", "learned_map"}) {
     EXPECT_TRUE(contains(md, "](" + std::string(plot) + ".png)")) << plot;
     EXPECT_TRUE(contains(md, "[SVG](" + std::string(plot) + ".svg)")) << plot;
     EXPECT_TRUE(is_png(dir + "/" + plot + ".png")) << plot;
     EXPECT_TRUE(contains(read_text(dir + "/" + plot + ".svg"), "<svg")) << plot;
   }
-  EXPECT_EQ(st.plots.size(), 8u);
+  // error_overlay, tracking, input and learned_map too (plots_test.cpp): 8 figures, PNG and SVG each.
+  EXPECT_EQ(st.plots.size(), 16u);
   EXPECT_TRUE(contains(md, "Tracking error of trials 1, 2 and 3"));
   EXPECT_TRUE(contains(md, "not drawn: x_rbf_um."));  // all zero
   const std::string html = read_text(dir + "/report.html");
@@ -177,7 +179,7 @@ TEST(Report, FailingGnuplotIsAWarningNotAFailure) {
   const ReportStatus st = write_report(dir, in);
   EXPECT_TRUE(st.written);
   EXPECT_FALSE(st.plotted);
-  ASSERT_EQ(st.warnings.size(), 4u);  // one per plot
+  ASSERT_EQ(st.warnings.size(), 8u);  // one per plot
   EXPECT_TRUE(contains(st.warnings.front(), "plot convergence not drawn")) << st.warnings.front();
   EXPECT_FALSE(contains(read_text(dir + "/report.md"), ".png)"));
   EXPECT_FALSE(leftovers(dir));
