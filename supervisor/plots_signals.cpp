@@ -87,7 +87,6 @@ void add_error_overlay(const RunData& run, const Labels& l, std::vector<Figure>&
   b += "  plot ";
   for (std::size_t i = 0; i < shown.size(); ++i) {
     const TrialRow& r = *shown[i];
-    // The first trial drawn last: on top, as the largest it frames the others.
     b += std::string(i ? ", \\\n       " : "") + gp(trial_file("trial", r.trial)) + " skip 1" + every_clause(step) +
          " using " + std::to_string(t) + ":" + std::to_string(e) + " with lines ls " + std::to_string(i % 4 + 1) +
          " title " + gp("trial " + std::to_string(r.trial) + " (e_max " + format("%.3g", r.e_max) + unit_suffix(l.u) + ")");
