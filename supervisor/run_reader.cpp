@@ -1,5 +1,6 @@
 #include "supervisor/run_reader.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,12 +19,14 @@ void read_trials(RunData& run) {
   run.has_trials_csv = static_cast<bool>(file);
   std::string line;
   std::getline(file, line);  // header
-  std::size_t rollout = 0;   // its column, 0: none
+  // By name: a column may be added (a law's rollout, a figure of its own).
   const auto head = text::split(line, ',');
+  std::size_t rollout = 0;  // its column, 0: none
   for (std::size_t i = 1; i < head.size(); ++i) {
     if (head[i] == "rollout") rollout = i;
   }
   run.has_rollouts = rollout > 0;
+  const std::size_t saturated = static_cast<std::size_t>(std::find(head.begin(), head.end(), "saturated") - head.begin());
   while (std::getline(file, line)) {
     const auto f = text::split(line, ',');
     if (f.size() < 3) continue;
@@ -36,6 +39,7 @@ void read_trials(RunData& run) {
     if (f.size() > 3) r.lag = static_cast<int>(std::strtol(f[3].c_str(), nullptr, 10));
     if (f.size() > 4) r.held = static_cast<int>(std::strtol(f[4].c_str(), nullptr, 10));
     if (rollout > 0 && f.size() > rollout) r.rollout = f[rollout];
+    if (saturated < f.size()) r.saturated = std::strtol(f[saturated].c_str(), nullptr, 10);
     run.trials.push_back(r);
   }
   std::istringstream timing(read_text_file(run.dir + "/timing.csv"));
