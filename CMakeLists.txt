@@ -36,12 +36,12 @@ if(ITERUM_SANITIZE)
 endif()
 
 # --- pure libraries: no DDS, no YAML, no I/O ---------------------------------------
-add_library(iterum_plant plant/pmlm_plant.cpp plant/lti_plant.cpp plant/lpm_plant.cpp)
+add_library(iterum_plant plant/pmlm_plant.cpp plant/lti_plant.cpp plant/lpm_plant.cpp plant/two_inertia_plant.cpp)
 target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
-add_library(iterum_learning learning/gradient_ilc.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp
+add_library(iterum_learning learning/gradient_ilc.cpp learning/model_inverse_filter.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp
                            learning/pid_autotuner.cpp)
 target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_learning PUBLIC Eigen3::Eigen PRIVATE PkgConfig::FFTW3)

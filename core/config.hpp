@@ -18,6 +18,7 @@
 #include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
 #include "plant/pmlm_plant.hpp"
+#include "plant/two_inertia_plant.hpp"
 
 namespace iterum::config {
 
@@ -28,7 +29,7 @@ class ConfigError : public std::runtime_error {
 
 enum class TimingMode { kLockstep, kRealtime };
 
-enum class PlantType { kPmlm, kLti, kLpm };
+enum class PlantType { kPmlm, kLti, kLpm, kTwoInertia };
 
 // An LTI plant of chapters 5-6: transfer function or state space, optional input delay.
 struct LtiConfig {
@@ -58,6 +59,7 @@ struct PlantConfig {
   plant::PmlmParameters pmlm;
   LtiConfig lti;
   plant::LpmParameters lpm;  // (4.14); its own noise is unused: measurement_noise below
+  plant::TwoInertiaParameters two_inertia;  // the flexible drive (plant/two_inertia_plant.hpp)
   double travel_m = 0.0;  // usable length of travel
   int substeps = 1;       // RK4 steps per sample period
   plant::PmlmState initial_state;
@@ -162,6 +164,8 @@ struct FilteredIlcConfig {
   int lead = 1;          // L's phase lead, samples
   int q_order = 0;       // Q: zero-phase Butterworth order; 0: no Q-filter
   double q_cutoff_hz = 0.0;
+  bool model_inverse = false;  // L = gamma_p times the inverse (ZPETC) of `nominal` instead
+  LtiConfig nominal;           // model_inverse: the model inverted (default: the plant's own)
 };
 
 // Gradient ILC u_{i+1} = u_i + beta G^T e_i on a nominal LTI model (learning/gradient_ilc.hpp).

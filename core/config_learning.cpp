@@ -81,11 +81,20 @@ const SectionSpec& q_filter_spec() {
 
 const SectionSpec& filtered_spec() {
   static const SectionSpec spec{
-      "the filtered ILC u_{i+1} = Q (u_i + L e_i): L = gamma_p e(t + lead) + gamma_d (e(t + lead) - e(t + lead - 1))",
+      "the filtered ILC u_{i+1} = Q (u_i + L e_i): L = gamma_p e(t + lead) + gamma_d (e(t + lead) - e(t + lead - 1)), "
+      "or gamma_p times a model inverse",
       {
-          number("gamma_p", std::nullopt, "", "L's proportional gain"),
-          number("gamma_d", 0.0, "", "L's derivative gain (PD-type, MATLAB's ILC block); 0: P-type"),
-          whole("lead", 1, "samples", "L's phase lead", at_least(0)),
+          choice("l_filter", {"gain", "pd", "model_inverse"}, std::nullopt,
+                 "gain (P-type) or pd: the gains below; model_inverse: the nominal model's inverse, Tomizuka's ZPETC "
+                 "for zeros outside the unit circle (LTI plants, target feedforward)")
+              .if_absent("gain, or pd when gamma_d is given"),
+          number("gamma_p", std::nullopt, "", "L's proportional gain (model_inverse: the inverse's gain, default 1)"),
+          number("gamma_d", 0.0, "", "L's derivative gain (PD-type, MATLAB's ILC block); 0: P-type")
+              .only_when("learning.filtered.l_filter: gain, pd"),
+          whole("lead", 1, "samples", "L's phase lead", at_least(0)).only_when("learning.filtered.l_filter: gain, pd"),
+          section("nominal_model", nominal_model_spec(), "the model L inverts")
+              .if_absent("the plant's own (exact)")
+              .only_when("learning.filtered.l_filter: model_inverse"),
           section("q_filter", q_filter_spec(), "the robustness filter Q").if_absent("none (Q = 1)"),
       }};
   return spec;
@@ -96,9 +105,35 @@ void read_filtered(Section& s, ExperimentConfig& c) {
   l.target = s.choice("target") == "reference" ? LearningTarget::kReference : LearningTarget::kFeedforward;
   Section r = s.child("filtered");
   auto& f = l.filtered;
-  f.gamma_p = r.number("gamma_p");
-  f.gamma_d = r.number("gamma_d");
-  f.lead = r.whole("lead");
+  const std::string kind = r.has("l_filter") ? r.choice("l_filter") : "gain";
+  r.mark_used("l_filter");
+  f.model_inverse = kind == "model_inverse";
+  if (f.model_inverse) {
+    if (c.plant.type != PlantType::kLti || l.target != LearningTarget::kFeedforward || c.controller.feedback) {
+      r.fail("l_filter", "the model inverse needs an LTI plant learning its input (target: feedforward, no feedback)");
+    }
+    if (r.has("gamma_d") || r.has("lead")) r.fail(r.has("lead") ? "lead" : "gamma_d", "not with l_filter: model_inverse");
+    r.mark_used("gamma_d");
+    r.mark_used("lead");
+    f.gamma_p = r.number_as("gamma_p", 1.0, {});
+    f.lead = 0;
+    if (r.has_child("nominal_model")) {
+      Section m = r.child("nominal_model");
+      read_lti(m, f.nominal, c.sample_time_s);
+      m.done();
+    } else {
+      r.mark_used("nominal_model");
+      f.nominal = c.plant.lti;  // the exact model
+    }
+  } else {
+    f.gamma_p = r.number("gamma_p");
+    f.gamma_d = r.number("gamma_d");
+    f.lead = r.whole("lead");
+    if (kind == "gain" && r.has("l_filter") && f.gamma_d != 0.0) r.fail("gamma_d", "l_filter: gain has no derivative term");
+    if (kind == "pd" && f.gamma_d == 0.0) r.fail("gamma_d", "l_filter: pd needs gamma_d");
+    if (r.has("nominal_model")) r.fail("nominal_model", "only with l_filter: model_inverse");
+    r.mark_used("nominal_model");
+  }
   if (f.gamma_d != 0.0 && f.lead < 1) r.fail("lead", "the derivative term reads e(t + lead - 1): lead must be >= 1");
   if (r.has_child("q_filter")) {
     Section q = r.child("q_filter");
@@ -117,18 +152,25 @@ const SectionSpec& gradient_spec() {
       "gradient ILC u_{i+1} = u_i + beta G^T e_i (G^T by the adjoint model run backwards, O(N))",
       {
           number("beta", std::nullopt, "", "step size; monotonic below 2 / sigma_max(G)^2 (iterum check)", positive()),
-          section("nominal_model", nominal_model_spec(), "the model G is taken of").if_absent("the plant's own (exact)"),
+          section("nominal_model", nominal_model_spec(), "the model G is taken of (LTI plants only)")
+              .if_absent("the plant's own (exact); on a feedback loop's reference, the loop's linear part"),
       }};
   return spec;
 }
 
 void read_gradient(Section& s, ExperimentConfig& c) {
   auto& l = c.learning;
-  l.target = LearningTarget::kFeedforward;
-  if (c.plant.type != PlantType::kLti) s.fail("law", "gradient ILC needs an LTI plant (plant.type: lti)");
+  // On an LTI plant's input, or on the reference of a feedback loop (G: the loop's linear part).
+  const bool loop = c.plant.type != PlantType::kLti;
+  l.target = loop ? LearningTarget::kReference : LearningTarget::kFeedforward;
+  if (loop && !c.controller.feedback) {
+    s.fail("law", "gradient ILC needs an LTI plant (plant.type: lti) or a feedback loop to learn the reference of");
+  }
   Section r = s.child("gradient");
   l.gradient.beta = r.number("beta");
-  if (r.has_child("nominal_model")) {
+  if (loop && r.has_child("nominal_model")) {
+    r.fail("nominal_model", "on a feedback loop G is the loop's own linear part: no nominal model");
+  } else if (r.has_child("nominal_model")) {
     Section m = r.child("nominal_model");
     read_lti(m, l.gradient.nominal, c.sample_time_s);
     m.done();

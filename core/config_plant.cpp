@@ -52,8 +52,29 @@ const SectionSpec& limits_spec() {
   return spec;
 }
 
+// The flexible drive (plant/two_inertia_plant.hpp): two masses, a spring and dampers, in SI.
+const SectionSpec& two_inertia_spec() {
+  static const plant::TwoInertiaParameters d{};
+  static const SectionSpec spec{
+      "m_m x_m'' = k_u u - b_m x_m' - k (x_m - x_l) - c (x_m' - x_l'), m_l x_l'' = -b_l x_l' + k (x_m - x_l) + "
+      "c (x_m' - x_l'); the load position x_l is measured",
+      {
+          number("motor_mass_kg", std::nullopt, "kg", "m_m, the motor side (kg m^2 for a rotary drive)", positive()),
+          number("load_mass_kg", std::nullopt, "kg", "m_l, the load side", positive()),
+          number("stiffness_N_per_m", std::nullopt, "N/m", "k, the belt or coupling", positive()),
+          number("coupling_damping_N_s_per_m", d.coupling_damping_N_s_per_m, "N s/m", "c, across the spring",
+                 non_negative()),
+          number("motor_damping_N_s_per_m", d.motor_damping_N_s_per_m, "N s/m", "b_m, viscous on the motor side",
+                 non_negative()),
+          number("load_damping_N_s_per_m", d.load_damping_N_s_per_m, "N s/m", "b_l, viscous on the load side",
+                 non_negative()),
+          number("force_gain_N_per_V", std::nullopt, "N/V", "k_u, amplifier gain times force constant", positive()),
+      }};
+  return spec;
+}
+
 const SectionSpec& motor_initial_state_spec() {
-  static const SectionSpec spec{"the axis at every reset (pmlm, lpm)",
+  static const SectionSpec spec{"the axis at every reset (pmlm, lpm; two_inertia: both masses, the spring relaxed)",
                                 {
                                     number("position_m", 0.0, "m", "initial position"),
                                     number("velocity_m_s", 0.0, "m/s", "initial velocity"),
@@ -189,6 +210,20 @@ void read_lpm(Section& s, PlantConfig& plant) {
   }
 }
 
+void read_two_inertia(Section& s, PlantConfig& plant) {
+  Section t = s.child("two_inertia");
+  auto& q = plant.two_inertia;
+  q.motor_mass_kg = t.number("motor_mass_kg");
+  q.load_mass_kg = t.number("load_mass_kg");
+  q.stiffness_N_per_m = t.number("stiffness_N_per_m");
+  q.coupling_damping_N_s_per_m = t.number("coupling_damping_N_s_per_m");
+  q.motor_damping_N_s_per_m = t.number("motor_damping_N_s_per_m");
+  q.load_damping_N_s_per_m = t.number("load_damping_N_s_per_m");
+  q.force_gain_N_per_V = t.number("force_gain_N_per_V");
+  t.done();
+  plant.travel_m = s.number("travel_m");
+}
+
 void read_pmlm(Section& s, PlantConfig& plant) {
   auto& p = plant.pmlm;
   p.force_constant_N_per_A = s.number("force_constant_N_per_A");
@@ -225,6 +260,7 @@ void read_limits(Section& s, PlantConfig& plant) {
   }
   l.done();
   plant.pmlm.max_force_N = lim.force_N;
+  plant.two_inertia.max_force_N = lim.force_N;
   if (lim.force_N < 1e300) {
     plant.lpm.limit_output_force = true;
     plant.lpm.max_output_force_N = lim.force_N;
@@ -284,9 +320,10 @@ const SectionSpec& plant_spec() {
     SectionSpec s{
         "the plant the nodes simulate",
         {
-            choice("type", {"pmlm", "lti", "lpm"}, std::nullopt,
+            choice("type", {"pmlm", "lti", "lpm", "two_inertia"}, std::nullopt,
                    "pmlm: permanent-magnet linear motor (2.10); lpm: linear piezoelectric motor (4.14); lti: a "
-                   "transfer function or state space (chapters 5-6)"),
+                   "transfer function or state space (chapters 5-6); two_inertia: a flexible (two-mass) drive, "
+                   "load position measured"),
             number("force_constant_N_per_A", std::nullopt, "N/A", "K_f", positive()).only_when("plant.type: pmlm"),
             number("resistance_ohm", std::nullopt, "ohm", "R", positive()).only_when("plant.type: pmlm"),
             number("back_emf_V_s_per_m", 0.0, "V s/m", "K_e", non_negative()).only_when("plant.type: pmlm"),
@@ -300,6 +337,9 @@ const SectionSpec& plant_spec() {
             number("travel_m", std::nullopt, "m", "usable length of travel (lti: optional, no travel unless given)",
                    positive()),
             section("friction", friction_spec(), "friction (motors)").only_when(kMotors),
+            section("two_inertia", two_inertia_spec(), "the flexible drive's parameters")
+                .if_absent("required with type: two_inertia")
+                .only_when("plant.type: two_inertia"),
             entries("ripple", harmonic_spec(),
                     "force ripple: pmlm a harmonic or a list of them (at most " +
                         std::to_string(plant::PmlmParameters::kMaxRippleHarmonics) + "); lpm one {amplitude_N, period_m}")
@@ -411,8 +451,13 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
 void read_plant(Section& top, ExperimentConfig& c) {
   Section s = top.child("plant");
   const std::string ptype = s.choice("type");
-  c.plant.type = ptype == "pmlm" ? PlantType::kPmlm : ptype == "lti" ? PlantType::kLti : PlantType::kLpm;
-  if (c.plant.type == PlantType::kLpm) {
+  c.plant.type = ptype == "pmlm"          ? PlantType::kPmlm
+                 : ptype == "lti"         ? PlantType::kLti
+                 : ptype == "two_inertia" ? PlantType::kTwoInertia
+                                          : PlantType::kLpm;
+  if (c.plant.type == PlantType::kTwoInertia) {
+    read_two_inertia(s, c.plant);
+  } else if (c.plant.type == PlantType::kLpm) {
     read_lpm(s, c.plant);
   } else if (c.plant.type == PlantType::kPmlm) {
     read_pmlm(s, c.plant);

@@ -6,6 +6,7 @@
 #include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/pmlm_plant.hpp"
+#include "plant/two_inertia_plant.hpp"
 
 namespace iterum::plants {
 namespace {
@@ -133,6 +134,11 @@ const Entry kPlants[] = {
     {config::PlantType::kLti,
      [](const config::ExperimentConfig& c) -> std::unique_ptr<plant::Plant> {
        return std::make_unique<LtiModel>(c.plant.lti, c.sample_time_s);
+     }},
+    {config::PlantType::kTwoInertia,
+     [](const config::ExperimentConfig& c) -> std::unique_ptr<plant::Plant> {
+       return std::make_unique<plant::TwoInertiaPlant>(c.plant.two_inertia, c.sample_time_s,
+                                                       c.plant.initial_state.position_m, c.plant.initial_state.velocity_m_s);
      }},
 };
 

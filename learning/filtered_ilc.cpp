@@ -16,6 +16,11 @@ FilteredIlc::FilteredIlc(const LearningFilter& l, const QFilter& q, double sampl
   if (q.order > 0) q_.emplace(q.order, q.cutoff_hz, sample_time_s);
 }
 
+FilteredIlc::FilteredIlc(const ModelInverseFilter& inverse, double gain, const QFilter& q, double sample_time_s)
+    : FilteredIlc(LearningFilter{gain, 0.0, 0}, q, sample_time_s) {
+  inverse_.emplace(inverse);
+}
+
 UpdateStatus FilteredIlc::update(const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& e,
                                  Eigen::Ref<Eigen::VectorXd> next) {
   const Eigen::Index n = u.size();
@@ -23,7 +28,13 @@ UpdateStatus FilteredIlc::update(const Eigen::Ref<const Eigen::VectorXd>& u, con
   if (!u.allFinite() || !e.allFinite()) return UpdateStatus::kNonFinite;
   auto at = [&](Eigen::Index k) { return e[std::min(k, n - 1)]; };  // past the end: the last sample
   if (unfiltered_.size() != n) unfiltered_.resize(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
+  if (inverse_) {
+    if (n <= inverse_->relative_degree()) return UpdateStatus::kSizeMismatch;
+    if (inverse_of_e_.size() != n) inverse_of_e_.resize(n);
+    inverse_->apply(e, inverse_of_e_);
+    unfiltered_ = u + l_.gamma_p * inverse_of_e_;
+  }
+  for (Eigen::Index k = 0; !inverse_ && k < n; ++k) {
     const Eigen::Index ahead = k + l_.lead;
     double le = l_.gamma_p * at(ahead);
     if (l_.gamma_d != 0.0) le += l_.gamma_d * (at(ahead) - at(ahead - 1));
@@ -38,6 +49,7 @@ UpdateStatus FilteredIlc::update(const Eigen::Ref<const Eigen::VectorXd>& u, con
 }
 
 std::complex<double> FilteredIlc::l_response(double w) const {
+  if (inverse_) return l_.gamma_p * inverse_->response(w, h_);
   const std::complex<double> z1 = std::polar(1.0, -w * h_);  // z^-1
   return std::polar(1.0, w * h_ * l_.lead) * (l_.gamma_p + l_.gamma_d * (1.0 - z1));
 }

@@ -1,5 +1,6 @@
 #include "learning/gradient_ilc.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,9 +22,26 @@ GradientIlc::GradientIlc(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, con
   scratch_.setZero(n);
 }
 
+GradientIlc::GradientIlc(const Eigen::VectorXd& markov, int relative_degree, double beta, Eigen::Index n_inputs)
+    : beta_(beta), n_(n_inputs) {
+  if (relative_degree < 1) throw std::invalid_argument("GradientIlc: relative degree must be >= 1");
+  if (!(beta > 0.0) || !std::isfinite(beta)) throw std::invalid_argument("GradientIlc: beta must be > 0");
+  if (n_inputs < 1) throw std::invalid_argument("GradientIlc: the trial window must hold a sample");
+  if (markov.size() <= relative_degree || !markov.allFinite()) {
+    throw std::invalid_argument("GradientIlc: the Markov parameters must be finite and reach the relative degree");
+  }
+  const Eigen::Index have = std::min<Eigen::Index>(n_inputs, markov.size() - relative_degree);
+  markov_ = Eigen::VectorXd::Zero(n_inputs);
+  markov_.head(have) = markov.segment(relative_degree, have);  // markov_[m] = g[m + r]
+}
+
 UpdateStatus GradientIlc::apply_transpose(const Eigen::Ref<const Eigen::VectorXd>& e, Eigen::Ref<Eigen::VectorXd> out) {
   if (e.size() != n_ || out.size() != n_) return UpdateStatus::kSizeMismatch;
   if (!e.allFinite()) return UpdateStatus::kNonFinite;
+  if (markov_.size() > 0) {  // (G^T e)_j = sum_{k >= j} g[k - j + r] e_k
+    for (Eigen::Index j = 0; j < n_; ++j) out[j] = markov_.head(n_ - j).dot(e.tail(n_ - j));
+    return out.allFinite() ? UpdateStatus::kOk : UpdateStatus::kNonFinite;
+  }
   mu_.setZero();
   for (Eigen::Index j = n_; j-- > 0;) {  // the adjoint, backwards in time
     scratch_.noalias() = at_ * mu_;

@@ -22,6 +22,11 @@ class GradientIlc {
   GradientIlc(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& C, int relative_degree,
               double beta, Eigen::Index n_inputs);
 
+  // The same law on a lifted map known only by its Markov parameters g (g[j]: the output
+  // j samples after a unit input; G[k][j] = g[k - j + r], zero past g's end), e.g. a feedback
+  // loop's response to a reference offset: G^T e by correlation, O(N^2) per update.
+  GradientIlc(const Eigen::VectorXd& markov, int relative_degree, double beta, Eigen::Index n_inputs);
+
   double beta() const { return beta_; }
   Eigen::Index size() const { return n_; }
 
@@ -38,6 +43,7 @@ class GradientIlc {
   double beta_;
   Eigen::Index n_;
   Eigen::VectorXd mu_, scratch_;
+  Eigen::VectorXd markov_;  // the Markov form: g[r..] (empty: the adjoint form above)
 };
 
 }  // namespace iterum::learning

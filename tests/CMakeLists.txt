@@ -29,6 +29,7 @@ add_executable(unit_tests
   lifted_model_test.cpp
   predictive_ilc_test.cpp
   lpm_plant_test.cpp
+  two_inertia_plant_test.cpp
   pid_autotuner_test.cpp
   rbf_network_test.cpp
   reproduction_test.cpp
@@ -42,6 +43,7 @@ add_executable(unit_tests
   zero_phase_filter_test.cpp
   filtered_ilc_test.cpp
   gradient_ilc_test.cpp
+  model_inverse_filter_test.cpp
   journal_test.cpp
   node_support_test.cpp
   child_process_test.cpp

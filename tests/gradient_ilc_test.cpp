@@ -89,3 +89,23 @@ TEST(GradientIlc, RefusesWhatDoesNotFit) {
   Eigen::VectorXd e = Eigen::VectorXd::Zero(10), out(9);
   EXPECT_EQ(g.apply_transpose(e, out), UpdateStatus::kSizeMismatch);
 }
+
+TEST(GradientIlc, TheMarkovFormEqualsTheAdjointPass) {
+  // A feedback loop's reference response is known only by its samples: the correlation with
+  // g must give the adjoint's G^T e.
+  Eigen::MatrixXd A;
+  Eigen::VectorXd B;
+  Eigen::RowVectorXd C;
+  model(A, B, C);
+  const int r = 2, n = 200;
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n + r);
+  Eigen::VectorXd x = B;  // g[m] = C A^{m-1} B
+  for (int m = 1; m < g.size(); ++m, x = A * x) g[m] = C.dot(x);
+  GradientIlc adjoint(A, B, C, r, 0.3, n), markov(g, r, 0.3, n);
+  Eigen::VectorXd e(n), a(n), b(n);
+  for (int k = 0; k < n; ++k) e[k] = std::cos(0.11 * k) - 0.2 * std::sin(0.9 * k);
+  ASSERT_EQ(adjoint.apply_transpose(e, a), UpdateStatus::kOk);
+  ASSERT_EQ(markov.apply_transpose(e, b), UpdateStatus::kOk);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12 * a.cwiseAbs().maxCoeff());
+  EXPECT_THROW(GradientIlc(Eigen::VectorXd::Zero(2), 2, 0.3, n), std::invalid_argument);  // g ends before r
+}

@@ -9,6 +9,7 @@
 #include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/pmlm_plant.hpp"
+#include "plant/two_inertia_plant.hpp"
 #include "test_util.hpp"
 
 using namespace iterum;
@@ -119,7 +120,28 @@ TEST(Plants, PlantRoleCopyIsASnapshot) {
 }
 
 TEST(Plants, EveryPlantTypeHasARegistryEntry) {
-  for (const char* name : {"ch3_ilc_pmlm", "ch4_pid_tune_lpm", "ch5_rc_delay"}) {
+  for (const char* name : {"ch3_ilc_pmlm", "ch4_pid_tune_lpm", "ch5_rc_delay", "flex_filtered_ilc"}) {
     EXPECT_NE(plants::make_plant(shipped(name)), nullptr) << name;
   }
+}
+
+TEST(Plants, TwoInertiaThroughTheInterfaceStepsAsTheModelWithItsForceLimit) {
+  const auto cfg = shipped("flex_filtered_ilc");
+  auto p = plants::make_plant(cfg);
+  auto e = no_error();
+  p->reset(e);
+  plant::TwoInertiaPlant direct(cfg.plant.two_inertia, cfg.sample_time_s);
+  EXPECT_EQ(cfg.plant.two_inertia.max_force_N, cfg.plant.limits.force_N);  // limits.force_N is the drive's
+  for (int k = 0; k < 200; ++k) {
+    const double u = 12.0 * std::sin(0.05 * k);  // beyond 500 N / 50 N/V = 10 V at the peaks
+    p->step(u);
+    direct.step(u);
+    ASSERT_EQ(p->output(), direct.output());
+    ASSERT_EQ(p->drive_limited(), std::abs(u) >= 10.0);
+  }
+  auto lin = p->linear_part();  // itself, at rest, without the limit
+  ASSERT_NE(lin, nullptr);
+  EXPECT_EQ(lin->output(), 0.0);
+  lin->step(20.0);
+  EXPECT_FALSE(lin->drive_limited());
 }

@@ -1,44 +1,66 @@
 // Gradient ILC u_{i+1} = u_i + beta G^T e_i (learning/gradient_ilc.hpp) through the
-// LearningLaw interface, on the learned feedforward of an LTI plant, with the lifted window
-// of the predictive ILC (u(0..N-1) -> y(r..r+N-1)); and its check.
+// LearningLaw interface, with the lifted window of the predictive ILC (u(0..N-1) ->
+// y(r..r+N-1)); and its check. Two maps G: the learned feedforward of an LTI plant (its
+// nominal model, G^T by the adjoint), or the reference offset of a feedback loop (the loop's
+// linear part under its PID, learned_response: the exact G, G^T by correlation).
 #include <cmath>
 #include <optional>
 
 #include "learning/gradient_ilc.hpp"
+#include "learning/lifted_model.hpp"
 #include "plant/lti_plant.hpp"
+#include "supervisor/convergence.hpp"
 #include "supervisor/laws/laws.hpp"
 
 namespace iterum::supervisor::laws {
 namespace {
 
+bool on_reference(const config::ExperimentConfig& cfg) {
+  return cfg.learning.target == config::LearningTarget::kReference;
+}
+
+// The Markov parameters and relative degree of the map G the law descends on.
 NominalLti nominal_of(const config::ExperimentConfig& cfg) {
-  return nominal_lti(cfg.learning.gradient.nominal, cfg, "gradient ILC");
+  if (!on_reference(cfg)) return nominal_lti(cfg.learning.gradient.nominal, cfg, "gradient ILC");
+  NominalLti n;
+  if (!learned_response(cfg, n.g)) throw std::invalid_argument("gradient ILC: the plant has no linear part to learn on");
+  n.relative_degree = learning::relative_degree_of(n.g);
+  if (n.relative_degree == 0 || n.relative_degree >= n.g.size()) {
+    throw std::invalid_argument("gradient ILC: the loop's relative degree does not fit the trial");
+  }
+  return n;
 }
 
 class GradientIlcLaw final : public LearningLaw {
  public:
-  explicit GradientIlcLaw(const config::ExperimentConfig& cfg) {
+  explicit GradientIlcLaw(const config::ExperimentConfig& cfg) : on_reference_(on_reference(cfg)) {
     const NominalLti n = nominal_of(cfg);
     r_ = n.relative_degree;
-    ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, cfg.learning.gradient.beta,
-                 cfg.samples_per_trial() - r_);
+    const double beta = cfg.learning.gradient.beta;
+    if (on_reference_) {
+      ilc_.emplace(n.g, r_, beta, cfg.samples_per_trial() - r_);
+    } else {
+      ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, beta, cfg.samples_per_trial() - r_);
+    }
   }
 
   Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) override {
     const Eigen::Index n = in.data.samples();
     const Eigen::Index len = n - r_;
-    const Eigen::VectorXd u_i = in.applied_feedforward.head(len);
+    const Eigen::VectorXd u_i = (on_reference_ ? in.data.reference_offset_m : in.applied_feedforward).head(len);
     const Eigen::VectorXd e_i = in.data.error_m().segment(r_, len);
     Eigen::VectorXd u_next(len);
     const auto status = ilc_->update(u_i, e_i, u_next);
     if (status == learning::UpdateStatus::kOk) {  // samples past the window keep the last input
-      next.feedforward_V = Eigen::VectorXd::Constant(n, u_next[len - 1]);
-      next.feedforward_V.head(len) = u_next;
+      Eigen::VectorXd& out = on_reference_ ? next.reference_offset_m : next.feedforward_V;
+      out = Eigen::VectorXd::Constant(n, u_next[len - 1]);
+      out.head(len) = u_next;
     }
     return outcome(status, why);
   }
 
  private:
+  bool on_reference_;
   int r_ = 1;
   std::optional<learning::GradientIlc> ilc_;
 };
