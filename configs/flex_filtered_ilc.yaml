@@ -49,11 +49,11 @@ learning:
   law: filtered_ilc
   target: reference
   filtered:
-    gamma_p: 1.0
-    lead: 10
+    gamma_p: 1.0             # T(0) = 1: the loop's DC gain from reference to load
+    lead: 10                 # 10 ms: the loop's phase lag between 2 Hz and the resonance
     q_filter:
       order: 2
-      cutoff_hz: 20
+      cutoff_hz: 100         # iterum check: monotonic, 0.894 per trial (20 Hz: 0.842, but e_RMS stalls at 46 um)
 
 dds:
   domain_id: 0

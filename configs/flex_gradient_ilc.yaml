@@ -50,7 +50,7 @@ trajectory:
 learning:
   law: gradient_ilc          # on a feedback loop: the reference offset, G = the loop's linear part
   gradient:
-    beta: 1.0
+    beta: 1.5                # iterum check: monotonic (1 - beta |T|^2 stays in (-1, 1]; 1 where |T| -> 0 above the resonance)
 
 dds:
   domain_id: 0

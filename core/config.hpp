@@ -165,7 +165,7 @@ struct FilteredIlcConfig {
   int q_order = 0;       // Q: zero-phase Butterworth order; 0: no Q-filter
   double q_cutoff_hz = 0.0;
   bool model_inverse = false;  // L = gamma_p times the inverse (ZPETC) of `nominal` instead
-  LtiConfig nominal;           // model_inverse: the model inverted (default: the plant's own)
+  LtiConfig nominal;           // model_inverse: the model inverted (the plant's own)
 };
 
 // Gradient ILC u_{i+1} = u_i + beta G^T e_i on a nominal LTI model (learning/gradient_ilc.hpp).

@@ -85,16 +85,13 @@ const SectionSpec& filtered_spec() {
       "or gamma_p times a model inverse",
       {
           choice("l_filter", {"gain", "pd", "model_inverse"}, std::nullopt,
-                 "gain (P-type) or pd: the gains below; model_inverse: the nominal model's inverse, Tomizuka's ZPETC "
-                 "for zeros outside the unit circle (LTI plants, target feedforward)")
+                 "gain (P-type) or pd: the gains below; model_inverse: the inverse of the plant's own LTI model, "
+                 "Tomizuka's ZPETC for zeros outside the unit circle (target feedforward)")
               .if_absent("gain, or pd when gamma_d is given"),
           number("gamma_p", std::nullopt, "", "L's proportional gain (model_inverse: the inverse's gain, default 1)"),
-          number("gamma_d", 0.0, "", "L's derivative gain (PD-type, MATLAB's ILC block); 0: P-type")
-              .only_when("learning.filtered.l_filter: gain, pd"),
-          whole("lead", 1, "samples", "L's phase lead", at_least(0)).only_when("learning.filtered.l_filter: gain, pd"),
-          section("nominal_model", nominal_model_spec(), "the model L inverts")
-              .if_absent("the plant's own (exact)")
-              .only_when("learning.filtered.l_filter: model_inverse"),
+          number("gamma_d", 0.0, "", "L's derivative gain (PD-type, MATLAB's ILC block); 0: P-type; not with model_inverse"),
+          whole("lead", 1, "samples", "L's phase lead; not with model_inverse (its shift is the relative degree)",
+                at_least(0)),
           section("q_filter", q_filter_spec(), "the robustness filter Q").if_absent("none (Q = 1)"),
       }};
   return spec;
@@ -117,22 +114,13 @@ void read_filtered(Section& s, ExperimentConfig& c) {
     r.mark_used("lead");
     f.gamma_p = r.number_as("gamma_p", 1.0, {});
     f.lead = 0;
-    if (r.has_child("nominal_model")) {
-      Section m = r.child("nominal_model");
-      read_lti(m, f.nominal, c.sample_time_s);
-      m.done();
-    } else {
-      r.mark_used("nominal_model");
-      f.nominal = c.plant.lti;  // the exact model
-    }
+    f.nominal = c.plant.lti;  // the exact model (a nominal_model key: not yet, see the README)
   } else {
     f.gamma_p = r.number("gamma_p");
     f.gamma_d = r.number("gamma_d");
     f.lead = r.whole("lead");
     if (kind == "gain" && r.has("l_filter") && f.gamma_d != 0.0) r.fail("gamma_d", "l_filter: gain has no derivative term");
     if (kind == "pd" && f.gamma_d == 0.0) r.fail("gamma_d", "l_filter: pd needs gamma_d");
-    if (r.has("nominal_model")) r.fail("nominal_model", "only with l_filter: model_inverse");
-    r.mark_used("nominal_model");
   }
   if (f.gamma_d != 0.0 && f.lead < 1) r.fail("lead", "the derivative term reads e(t + lead - 1): lead must be >= 1");
   if (r.has_child("q_filter")) {

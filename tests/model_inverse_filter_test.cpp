@@ -84,7 +84,9 @@ TEST(ModelInverseFilter, ZpetcHasZeroPhaseAndTomizukasGain) {
 }
 
 TEST(ModelInverseFilter, ZpetcOverATrialIsTheZeroPhaseFirInside) {
-  // L (G u) = B_u(z) B_u(z^-1) u / B_u(1)^2 exactly, away from the trial's end (clamped there).
+  // L (G u) = B_u(z) B_u(z^-1) u / B_u(1)^2 away from the trial's ends: at the end e is
+  // clamped; at the start B_u(z) would need the output before t = 0 (1 / B_s from rest then
+  // starts off by a transient that dies with the stable zeros, here -0.27 per sample).
   const plant::TransferFunction tf{{1000.0}, {1.0, 30.0, 300.0, 1000.0}};
   const double h = 0.01;
   const int n = 300;
@@ -98,7 +100,8 @@ TEST(ModelInverseFilter, ZpetcOverATrialIsTheZeroPhaseFirInside) {
   const auto& bu = zpetc.bu();
   const int mu = static_cast<int>(bu.size()) - 1;
   const double scale = 1.0 / (zpetc.bu_at_one() * zpetc.bu_at_one());
-  for (int k = 0; k + m.r + mu < n; ++k) {
+  EXPECT_GT(std::abs(le[0] - scale * u[0] * (bu[0] * bu[0] + bu[1] * bu[1])), 1e-3);  // the start's transient
+  for (int k = 30; k + m.r + mu < n; ++k) {
     double fir = 0.0;
     for (int i = 0; i <= mu; ++i) {
       for (int j = 0; j <= mu; ++j) {

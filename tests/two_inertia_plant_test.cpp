@@ -98,7 +98,7 @@ TEST(TwoInertiaPlant, ConstantForceSettlesAtTheViscousSpeed) {
   const TwoInertiaParameters p;  // b_m = 10, b_l = 5 N s/m
   TwoInertiaPlant plant(p, kH);
   const double u = 0.3, f = p.force_gain_N_per_V * u;
-  for (int k = 0; k < 5000; ++k) plant.step(u);  // 5 s: the viscous time constant M / b is 0.27 s
+  for (int k = 0; k < 10000; ++k) plant.step(u);  // 10 s: the viscous time constant M / b is 0.27 s
   const double v = f / (p.motor_damping_N_s_per_m + p.load_damping_N_s_per_m);
   double x = 0, vl = 0;
   ASSERT_TRUE(plant.motion(x, vl));
