@@ -31,6 +31,7 @@ add_executable(unit_tests
   lifted_model_test.cpp
   predictive_ilc_test.cpp
   lpm_plant_test.cpp
+  two_inertia_plant_test.cpp
   pid_autotuner_test.cpp
   rbf_network_test.cpp
   reproduction_test.cpp
@@ -48,6 +49,7 @@ add_executable(unit_tests
   lq_tracking_test.cpp
   model_free_ilc_test.cpp
   model_free_ilc_law_test.cpp
+  model_inverse_filter_test.cpp
   journal_test.cpp
   node_support_test.cpp
   monitor_test.cpp
