@@ -112,7 +112,7 @@ YAML::Node load_yaml(const std::string& path, std::string& text) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {  // yaml-cpp's own message says only "bad file"
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": nested " + std::to_string(e.depth()) +
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": (document): nested " + std::to_string(e.depth()) +
                       " levels deep, beyond what the YAML reader takes; a config is a few levels deep");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);

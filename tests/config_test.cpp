@@ -248,7 +248,7 @@ TEST(Config, SetErrorsDirectoriesFifosAndDeepNestingSayWhatTheyAre) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_NE(message([&] { load_config(fifo); }).find(fifo + ": not a regular file"), std::string::npos);  // not a hang
   const std::string deep = write_text(dir + "/deep.yaml", "a: " + std::string(10000, '[') + std::string(10000, ']') + "\n");
-  EXPECT_NE(message([&] { load_config(deep); }).find("deep.yaml:1: nested "), std::string::npos)
+  EXPECT_NE(message([&] { load_config(deep); }).find("deep.yaml:1: (document): nested "), std::string::npos)
       << message([&] { load_config(deep); });
   std::filesystem::remove_all(dir);
 }
