@@ -187,17 +187,21 @@ const SectionSpec& norm_optimal_spec() {
 
 void read_norm_optimal(Section& s, ExperimentConfig& c) {
   auto& l = c.learning;
-  l.target = LearningTarget::kFeedforward;
-  if (c.plant.type != PlantType::kLti) {
-    s.fail("law", "norm-optimal ILC needs an LTI plant (plant.type: lti); the motor loops' linear part is not "
-                  "realised as a state-space model yet");
+  // On an LTI plant's input, or on the reference of a feedback loop (the model: a realisation
+  // of the loop's linear part, learning/lifted_model.hpp realise_markov).
+  const bool loop = c.plant.type != PlantType::kLti;
+  l.target = loop ? LearningTarget::kReference : LearningTarget::kFeedforward;
+  if (loop && !c.controller.feedback) {
+    s.fail("law", "norm-optimal ILC needs an LTI plant (plant.type: lti) or a feedback loop to learn the reference of");
   }
   Section r = s.child("norm_optimal");
   auto& no = l.norm_optimal;
   no.q_weight = r.number("q_weight");
   no.r_weight = r.number("r_weight");
   no.s_weight = r.number("s_weight");
-  if (r.has_child("nominal_model")) {
+  if (loop && r.has_child("nominal_model")) {
+    r.fail("nominal_model", "on a feedback loop the model is the loop's own linear part: no nominal model");
+  } else if (r.has_child("nominal_model")) {
     Section m = r.child("nominal_model");
     read_lti(m, no.nominal, c.sample_time_s);
     m.done();

@@ -1,6 +1,9 @@
 #include "learning/lifted_model.hpp"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -201,6 +204,61 @@ Eigen::VectorXd LiftedModel::simulate(const Eigen::Ref<const Eigen::VectorXd>& u
     x = xn;
   }
   return y;
+}
+
+MarkovRealisation realise_markov(const Eigen::Ref<const Eigen::VectorXd>& g, int hankel_size) {
+  MarkovRealisation r;
+  const Eigen::Index len = g.size();
+  const double peak = len ? g.cwiseAbs().maxCoeff() : 0.0;
+  if (!(peak > 0.0) || !g.allFinite()) {
+    r.why = "the response is zero or not finite";
+    return r;
+  }
+  if (std::abs(g[0]) > 1e-12 * peak) {
+    r.why = "the response has a direct term (g[0] != 0)";
+    return r;
+  }
+  const Eigen::Index m = std::min<Eigen::Index>(hankel_size, (len - 1) / 2);
+  if (m < 2) {
+    r.why = "the response is too short to realise";
+    return r;
+  }
+  Eigen::MatrixXd h0(m, m), h1(m, m);  // H0[i][j] = g[i + j + 1], H1 shifted by one sample
+  for (Eigen::Index i = 0; i < m; ++i) {
+    for (Eigen::Index j = 0; j < m; ++j) {
+      h0(i, j) = g[i + j + 1];
+      h1(i, j) = i + j + 2 < len ? g[i + j + 2] : 0.0;
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(h0, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& s = svd.singularValues();
+  Eigen::Index n = 0;
+  while (n < s.size() && s[n] > 1e-10 * s[0]) ++n;
+  if (n == 0 || n >= m) {
+    r.why = "no low-order realisation (the Hankel matrix has full rank " + std::to_string(m) + ")";
+    return r;
+  }
+  const Eigen::VectorXd root = s.head(n).cwiseSqrt(), inv_root = root.cwiseInverse();
+  const Eigen::MatrixXd u1 = svd.matrixU().leftCols(n), v1 = svd.matrixV().leftCols(n);
+  r.A = inv_root.asDiagonal() * (u1.transpose() * h1 * v1) * inv_root.asDiagonal();
+  r.B = (root.asDiagonal() * v1.transpose()).col(0);
+  r.C = (u1 * root.asDiagonal()).row(0);
+  // The realisation's response over the whole trial against g.
+  Eigen::VectorXd x = r.B;
+  double worst = 0.0;
+  for (Eigen::Index k = 1; k < len; ++k) {
+    worst = std::max(worst, std::abs(r.C.dot(x) - g[k]));
+    x = r.A * x;
+  }
+  if (!(worst <= 1e-9 * peak)) {
+    char b[160];
+    std::snprintf(b, sizeof b, "the order-%d realisation misses the response by %.3g of its peak (more than 1e-9)",
+                  static_cast<int>(n), worst / peak);
+    r.why = b;
+    return r;
+  }
+  r.ok = true;
+  return r;
 }
 
 }  // namespace iterum::learning

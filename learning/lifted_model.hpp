@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace iterum::learning {
@@ -105,5 +106,22 @@ inline int relative_degree_of(const Eigen::Ref<const Eigen::VectorXd>& g) {
   while (r < g.size() && std::abs(g[r]) <= 1e-12 * peak) ++r;
   return r;
 }
+
+// A discrete realisation x+ = A x + B u, y = C x of Markov parameters g (g[0] = 0 = D,
+// g[k] = C A^{k-1} B), by Ho and Kalman's method (1966; the eigensystem realisation of Juang
+// and Pappa, 1985): the SVD of the m x m Hankel matrix of g[1..2m-1] gives the order n (the
+// singular values above 1e-10 of the largest) and A, B, C from its shifted twin. Used where
+// only an impulse response is known (a motor loop's linear part under its PID), so that an
+// O(N n^2) law can run on it. ok is false (and why says why) when g[0] is not zero, the
+// response is too short, or the realisation's own Markov parameters miss g anywhere in
+// the trial by more than 1e-9 of its peak: then the loop has no low-order model to use.
+struct MarkovRealisation {
+  bool ok = false;
+  std::string why;
+  Eigen::MatrixXd A;
+  Eigen::VectorXd B;
+  Eigen::RowVectorXd C;
+};
+MarkovRealisation realise_markov(const Eigen::Ref<const Eigen::VectorXd>& g, int hankel_size = 40);
 
 }  // namespace iterum::learning

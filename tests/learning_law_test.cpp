@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "core/config.hpp"
+#include "learning/lifted_model.hpp"
+#include "supervisor/convergence.hpp"
 #include "test_util.hpp"
 
 using namespace iterum;
@@ -178,7 +180,7 @@ TEST(LearningLawState, AStatelessLawRefusesAState) {
   EXPECT_THROW(law->restore_state({1.0}), std::invalid_argument);
 }
 
-TEST(LearningLawRegistry, NormOptimalIlcIsMonotonicOnTheExactModelAndRefusedOnAMotorLoop) {
+TEST(LearningLawRegistry, NormOptimalIlcIsMonotonicOnTheExactModelAndRunsOnAMotorLoop) {
   const auto cfg = shipped("ch6_norm_optimal_ilc_none");
   const auto r = supervisor::law_convergence(cfg);
   EXPECT_EQ(r.verdict, supervisor::Verdict::kMonotonic);
@@ -188,12 +190,35 @@ TEST(LearningLawRegistry, NormOptimalIlcIsMonotonicOnTheExactModelAndRefusedOnAM
   EXPECT_EQ(biased.verdict, supervisor::Verdict::kMonotonic);
   EXPECT_LT(biased.monotonic_factor, r.monotonic_factor);
   EXPECT_FALSE(biased.warnings.empty());
-  try {
-    shipped("ch3_ilc_pmlm", {"learning.law=norm_optimal_ilc", "learning.norm_optimal.r_weight=0.1"});
-    ADD_FAILURE() << "a motor loop was accepted";
-  } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("ch3_ilc_pmlm.yaml"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("learning.law"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("norm-optimal ILC needs an LTI plant"), std::string::npos) << e.what();
+
+  // On a feedback loop's reference (the flexible drive under its PD): the law runs on a
+  // realisation of the loop's linear part, and its first update is the dense lifted solve
+  // (q G'G + r I) du = q G'e with G the loop's own impulse response, to 1e-9.
+  const auto loop = shipped("flex_norm_optimal_ilc");
+  EXPECT_EQ(supervisor::law_convergence(loop).verdict, supervisor::Verdict::kMonotonic);
+  auto law = supervisor::make_learning_law(loop);
+  const roles::TrialData d = record(loop, 1);
+  const auto u = next_of(*law, d, Eigen::VectorXd::Zero(d.samples()));
+  Eigen::VectorXd g;
+  ASSERT_TRUE(supervisor::learned_response(loop, g));
+  const int rd = iterum::learning::relative_degree_of(g);
+  const Eigen::Index len = d.samples() - rd;
+  // The window needs g[rd .. rd + len - 1], one sample past the measured response (it starts
+  // at the offset's sample): that last one from the realisation (itself checked against g).
+  const auto real = iterum::learning::realise_markov(g);
+  ASSERT_TRUE(real.ok) << real.why;
+  Eigen::VectorXd gx(len + rd);
+  Eigen::VectorXd x = real.B;
+  gx[0] = 0.0;
+  for (Eigen::Index k = 1; k < gx.size(); ++k, x = real.A * x) gx[k] = k < g.size() ? g[k] : real.C.dot(x);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(len, len);
+  for (Eigen::Index i = 0; i < len; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j) G(i, j) = gx[i - j + rd];
   }
+  const double q = loop.learning.norm_optimal.q_weight, rw = loop.learning.norm_optimal.r_weight;
+  const Eigen::VectorXd e = d.error_m().segment(rd, len);
+  const Eigen::MatrixXd H = q * G.transpose() * G + rw * Eigen::MatrixXd::Identity(len, len);
+  const Eigen::VectorXd du = H.ldlt().solve(q * G.transpose() * e);
+  ASSERT_EQ(u.reference_offset_m.size(), d.samples());
+  EXPECT_LT((u.reference_offset_m.head(len) - du).norm(), 1e-9 * du.norm());
 }

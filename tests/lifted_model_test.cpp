@@ -222,3 +222,40 @@ TEST(LiftedModel, RejectsBadModelsAndCanSkipTheDenseMatrix) {
   EXPECT_FALSE(full.structure_only().has_dense());
   EXPECT_THROW(m.simulate(Eigen::VectorXd::Zero(5), x0), std::invalid_argument);
 }
+
+// Ho-Kalman: a known fourth-order system's Markov parameters are realised at order 4 and
+// reproduced over the whole response; a direct term or a response of no low order is refused.
+TEST(RealiseMarkov, RecoversALowOrderSystemAndRefusesWhatHasNone) {
+  Eigen::MatrixXd A(4, 4);
+  A << 0.9, 0.2, 0.0, 0.0,  //
+      -0.2, 0.9, 0.0, 0.0,  //
+      0.0, 0.0, 0.5, 0.1,   //
+      0.0, 0.0, 0.0, 0.3;
+  Eigen::VectorXd B(4);
+  B << 1.0, 0.0, 0.5, 1.0;
+  Eigen::RowVectorXd C(4);
+  C << 1.0, 0.3, 1.0, 2.0;
+  const int n = 400;
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd x = B;
+  for (int k = 1; k < n; ++k) {
+    g[k] = C.dot(x);
+    x = A * x;
+  }
+  const auto r = iterum::learning::realise_markov(g);
+  ASSERT_TRUE(r.ok) << r.why;
+  EXPECT_EQ(r.A.rows(), 4);
+  Eigen::VectorXd z = r.B;
+  for (int k = 1; k < n; ++k) {
+    EXPECT_NEAR(r.C.dot(z), g[k], 1e-10) << k;
+    z = r.A * z;
+  }
+  Eigen::VectorXd direct = g;
+  direct[0] = 1.0;
+  EXPECT_FALSE(iterum::learning::realise_markov(direct).ok);
+  Eigen::VectorXd noise = Eigen::VectorXd::Random(n);
+  noise[0] = 0.0;
+  const auto none = iterum::learning::realise_markov(noise);
+  EXPECT_FALSE(none.ok);
+  EXPECT_FALSE(none.why.empty());
+}

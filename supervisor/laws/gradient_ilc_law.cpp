@@ -22,13 +22,7 @@ bool on_reference(const config::ExperimentConfig& cfg) {
 // The Markov parameters and relative degree of the map G the law descends on.
 NominalLti nominal_of(const config::ExperimentConfig& cfg) {
   if (!on_reference(cfg)) return nominal_lti(cfg.learning.gradient.nominal, cfg, "gradient ILC");
-  NominalLti n;
-  if (!learned_response(cfg, n.g)) throw std::invalid_argument("gradient ILC: the plant has no linear part to learn on");
-  n.relative_degree = learning::relative_degree_of(n.g);
-  if (n.relative_degree == 0 || n.relative_degree >= n.g.size()) {
-    throw std::invalid_argument("gradient ILC: the loop's relative degree does not fit the trial");
-  }
-  return n;
+  return loop_nominal(cfg, "gradient ILC");
 }
 
 class GradientIlcLaw final : public LearningLaw {
@@ -37,11 +31,8 @@ class GradientIlcLaw final : public LearningLaw {
     const NominalLti n = nominal_of(cfg);
     r_ = n.relative_degree;
     const double beta = cfg.learning.gradient.beta;
-    if (on_reference_) {
-      ilc_.emplace(n.g, r_, beta, cfg.samples_per_trial() - r_);
-    } else {
-      ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, beta, cfg.samples_per_trial() - r_);
-    }
+    // G^T e by the adjoint pass, O(N n^2): on a loop, of its realised linear part.
+    ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, beta, cfg.samples_per_trial() - r_);
   }
 
   Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) override {

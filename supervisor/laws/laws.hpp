@@ -41,6 +41,11 @@ struct NominalLti {
   int relative_degree = 0;
 };
 NominalLti nominal_lti(const config::LtiConfig& model, const config::ExperimentConfig& cfg, const char* law);
+// The same for the reference offset of a feedback loop: the loop's linear part under its PID
+// (learned_response) and a state-space realisation of it (learning::realise_markov), so
+// that an O(N n^2) law runs on it. Throws std::invalid_argument, naming `law`, when the
+// plant has no linear part, r does not fit, or no low-order realisation matches it.
+NominalLti loop_nominal(const config::ExperimentConfig& cfg, const char* law);
 
 // State vectors: Eigen vectors appended to and read back from one std::vector<double>.
 void append(std::vector<double>& out, const Eigen::VectorXd& v);

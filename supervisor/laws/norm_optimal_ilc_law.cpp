@@ -11,13 +11,18 @@
 namespace iterum::supervisor::laws {
 namespace {
 
+bool on_reference(const config::ExperimentConfig& cfg) {
+  return cfg.learning.target == config::LearningTarget::kReference;
+}
+
 NominalLti nominal_of(const config::ExperimentConfig& cfg) {
+  if (on_reference(cfg)) return loop_nominal(cfg, "norm-optimal ILC");
   return nominal_lti(cfg.learning.norm_optimal.nominal, cfg, "norm-optimal ILC");
 }
 
 class NormOptimalIlcLaw final : public LearningLaw {
  public:
-  explicit NormOptimalIlcLaw(const config::ExperimentConfig& cfg) {
+  explicit NormOptimalIlcLaw(const config::ExperimentConfig& cfg) : on_reference_(on_reference(cfg)) {
     const NominalLti n = nominal_of(cfg);
     const auto& no = cfg.learning.norm_optimal;
     r_ = n.relative_degree;
@@ -28,18 +33,20 @@ class NormOptimalIlcLaw final : public LearningLaw {
   Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) override {
     const Eigen::Index n = in.data.samples();
     const Eigen::Index len = n - r_;
-    const Eigen::VectorXd u_i = in.applied_feedforward.head(len);
+    const Eigen::VectorXd u_i = (on_reference_ ? in.data.reference_offset_m : in.applied_feedforward).head(len);
     const Eigen::VectorXd e_i = in.data.error_m().segment(r_, len);
     Eigen::VectorXd u_next(len);
     const auto status = ilc_->update(u_i, e_i, u_next);
     if (status == learning::UpdateStatus::kOk) {  // samples past the window keep the last input
-      next.feedforward_V = Eigen::VectorXd::Constant(n, u_next[len - 1]);
-      next.feedforward_V.head(len) = u_next;
+      Eigen::VectorXd& out = on_reference_ ? next.reference_offset_m : next.feedforward_V;
+      out = Eigen::VectorXd::Constant(n, u_next[len - 1]);
+      out.head(len) = u_next;
     }
     return outcome(status, why);
   }
 
  private:
+  bool on_reference_;
   int r_ = 1;
   std::optional<learning::NormOptimalIlc> ilc_;
 };

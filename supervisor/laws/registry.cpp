@@ -66,6 +66,21 @@ NominalLti nominal_lti(const config::LtiConfig& model, const config::ExperimentC
   return n;
 }
 
+NominalLti loop_nominal(const config::ExperimentConfig& cfg, const char* law) {
+  NominalLti n;
+  if (!learned_response(cfg, n.g)) throw std::invalid_argument(std::string(law) + ": the plant has no linear part to learn on");
+  n.relative_degree = learning::relative_degree_of(n.g);
+  if (n.relative_degree == 0 || n.relative_degree >= n.g.size()) {
+    throw std::invalid_argument(std::string(law) + ": the loop's relative degree does not fit the trial");
+  }
+  const learning::MarkovRealisation m = learning::realise_markov(n.g);
+  if (!m.ok) throw std::invalid_argument(std::string(law) + ": the loop's linear part: " + m.why);
+  n.d.A = m.A;
+  n.d.B = m.B;
+  n.d.C = m.C;
+  return n;
+}
+
 void append(std::vector<double>& out, const Eigen::VectorXd& v) {
   out.push_back(static_cast<double>(v.size()));
   out.insert(out.end(), v.data(), v.data() + v.size());
