@@ -56,6 +56,8 @@ trajectory:
 
 learning:
   law: model_free_ilc        # a_{k+1} = a_k + (beta / alpha) T (y(a_hat + alpha T e_k) - y(a_hat))
+  accept: asymptotic         # iterum check: asymptotic only: the linear part contracts within 1e-3 of 1 near Nyquist,
+                             # and the probes measure the real motor (friction, ripple), not that model
   target: reference          # as (3.8): the drive's users change the reference
   model_free:
     alpha: 1.0               # the probe a_hat + T e_k: as large as the error (<= 20 um against 0.3 m moves), so

@@ -51,6 +51,9 @@ trajectory:
 
 learning:
   law: model_free_ilc        # on the reference offset, no model
+  accept: asymptotic         # iterum check: asymptotic only: 1 - beta |T|^2 is within 1e-3 of 1 where the loop passes
+                             # little, and the probes measure the real loop (verdicts_hold: e_RMS rose by 6e-5 of itself
+                             # over some 40 of 300 learning iterations, then fell again)
   target: reference
   model_free:
     alpha: 1                 # probes of the error's size (<= 3.5 mm against a 10 mm move): linear drive, exact

@@ -2,6 +2,7 @@
 
 #include "supervisor/convergence.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "supervisor/identification.hpp"
@@ -87,6 +88,17 @@ void Experiment::guard_event(int trial, const std::string& reason, const std::st
 
 std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d, int apply_to_trial,
                                                        std::string* why) {
+  // A real-time trial in which the plant held more than 1 % of its actuations (they came
+  // late: a stalled host or link) measured the transport, not the law: it is neither
+  // learned from nor judged (one such hiccup used to stop learning for the whole run).
+  if (const int late = d.held_actuations; late > std::max<Eigen::Index>(1, d.samples() / 100)) {
+    char b[200];
+    std::snprintf(b, sizeof b, "trial %d: %d of %ld actuations held (late): its error is the transport's, not the "
+                  "law's; not learned from, not judged", d.trial, late, static_cast<long>(d.samples()));
+    if (observer_) observer_->result(b);
+    if (why) *why = b;
+    return std::nullopt;
+  }
   // The guard's bound on the error: a trial beyond it condemns the update applied in it;
   // learning then stops for the rest of the run (a law that diverged once will again).
   if (!trials_.empty() && trials_.front().metrics.e_rms > 0.0 && (!law_ || law_->judged_by_guard(d.trial))) {

@@ -90,7 +90,10 @@ TEST(ChildProcess, TimeoutLeavesItRunningThenKill) {
 }
 
 TEST(ChildProcess, SignalStopsIt) {
-  cp::Child c = cp::spawn({sh(), "-c", "sleep 30"});
+  // exec: no shell left waiting on sleep (a shell waiting for its foreground job defers
+  // SIGINT until the job ends, and the signal to the shell alone never reaches sleep: the
+  // test then failed at random, 1 run in 5 under load).
+  cp::Child c = cp::spawn({sh(), "-c", "exec sleep 30"});
   ASSERT_TRUE(c.started()) << c.error();
   EXPECT_TRUE(c.signal(SIGINT));
   const auto st = c.wait_for(10.0);

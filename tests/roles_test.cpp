@@ -141,6 +141,42 @@ TEST(Roles, LearningGuardStopsADivergingLawAndKeepsTheLastGoodUpdate) {
   EXPECT_TRUE(b.guard_events().empty());
 }
 
+// A real-time trial in which the plant held more than 1 % of its actuations measured the
+// transport (a stalled host or link), not the law: it is not learned from and not judged, so
+// one hiccup no longer stops learning for the rest of the run (multihost_realtime_lossy_learner
+// failed so under load: 104 held actuations, e_RMS 136x trial 1's, learning stopped).
+TEST(Roles, ATrialOfLateActuationsIsNeitherLearnedFromNorJudged) {
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                                       config::parse_overrides({"experiment.sample_time_s=0.002"}));
+  supervisor::Experiment exp(cfg, "", nullptr);
+  roles::PlantRole plant(cfg);
+  roles::ControllerRole ctl(cfg);
+  auto trial = [&](int t, const roles::LearningUpdate& u) {
+    plant.begin_trial(t);
+    ctl.begin_trial(t, u);
+    for (int k = 0; k < ctl.samples_per_trial(); ++k) {
+      const double v = ctl.step(k, plant.measure_m());
+      if (k + 1 < ctl.samples_per_trial()) plant.apply(v);
+    }
+    return ctl.record();
+  };
+  roles::TrialData d1 = trial(1, exp.initial_update());
+  exp.record(d1);
+  const auto u2 = exp.learn(d1, 2, nullptr);
+  ASSERT_TRUE(u2);
+  roles::TrialData d2 = trial(2, *u2);
+  d2.held_actuations = static_cast<int>(d2.samples() / 100) + 1;  // just beyond 1 %
+  d2.position_m.array() += 0.05;                                   // and a wild error with them
+  exp.record(d2);
+  std::string why;
+  EXPECT_FALSE(exp.learn(d2, 3, &why));
+  EXPECT_NE(why.find("actuations held (late): its error is the transport's"), std::string::npos) << why;
+  EXPECT_TRUE(exp.guard_events().empty());  // not judged: learning goes on
+  roles::TrialData d3 = trial(3, exp.last_good_update(3));
+  exp.record(d3);
+  EXPECT_TRUE(exp.learn(d3, 4, nullptr));
+}
+
 TEST(Roles, TakeRecordHandsTheTrialOutWithoutCopyingAndTheNextTrialIsUnchanged) {
   auto cfg = config::load_config(test::source_dir() + "/configs/ch3_rbf_ilc_pmlm.yaml",
                                  config::parse_overrides({"experiment.sample_time_s=0.002"}));

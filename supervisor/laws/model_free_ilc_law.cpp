@@ -124,6 +124,22 @@ ConvergenceReport check_model_free_ilc(const config::ExperimentConfig& cfg) {
                        "probes measure G^T e exactly. Left out: the nonlinear terms (the probes measure the Jacobian "
                        "at the mean a_hat, not at a_k), noise in the probes (amplified by 1/alpha), and that the "
                        "verdict counts ILC iterations of three trials each");
+  // The probes measure the real plant, not this model: a contraction within kTrustedMargin
+  // of 1 (frequencies the loop hardly passes) is not one the law can be held to. Measured
+  // (verdicts_hold): the flexible drive, margin 8e-11, e_RMS rose by 6e-5 of itself over
+  // some 40 of its 300 learning iterations before falling again. Claimed then: asymptotic,
+  // with the guard's bound on the way (learning.accept: asymptotic runs it).
+  constexpr double kTrustedMargin = 1e-3;
+  if (r.verdict == Verdict::kMonotonic && 1.0 - r.monotonic_factor < kTrustedMargin) {
+    r.verdict = Verdict::kAsymptotic;
+    r.converges = true;
+    r.worst_growth = std::max(r.worst_growth, 1.0);
+    char buf[240];
+    std::snprintf(buf, sizeof buf, "model-free: the linear part contracts by %.10g per iteration, within %g of 1 where "
+                  "the loop passes little: on the real plant that is not a monotonic guarantee, so asymptotic only",
+                  r.monotonic_factor, kTrustedMargin);
+    r.warnings.push_back(buf);
+  }
   return r;
 }
 

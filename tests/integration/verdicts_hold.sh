@@ -3,7 +3,7 @@
 # they say"): gain 3 on chapter 3's ILC is refused even where asymptotic convergence is
 # accepted, with a reason and a suggestion; the thesis' unfiltered law runs only because its
 # config accepts asymptotic convergence; the filtered ILC the check calls monotonic never
-# grows e_RMS over 300 trials; the usual RC the check calls divergent grows.
+# grows e_RMS over 300 trials (nor do the flexible-drive laws); the usual RC the check calls divergent grows.
 source "$(dirname "$0")/lib.sh"
 cd "$ITERUM_SOURCE_DIR"
 ch3=configs/ch3_ilc_pmlm.yaml
@@ -51,3 +51,43 @@ iterum run configs/ch5_rc_usual_delay.yaml --mode inprocess --allow-divergent --
 first="$(awk -F, 'NR == 2 { print $3 }' "$WORK/usual/trials.csv")"; last="$(awk -F, 'END { print $3 }' "$WORK/usual/trials.csv")"
 awk -v a="$first" -v b="$last" 'BEGIN { exit !(b > 10 * a) }' || fail "divergent law did not grow: $first -> $last"
 pass "divergent usual RC grows: e_RMS $first -> $last over 300 periods"
+
+# The laws beyond the thesis on the flexible drive, each called monotonic by iterum check,
+# over 300 trials (the model-free law 300 learning trials: 1 + 3 x 299): e_RMS never above the
+# trial before (learning trials only) beyond rounding: no noise, no friction here, and the
+# check is made on the loop's exact linear part (the force limit is never reached).
+monotonic_over() {  # name, trials
+  local cfg="configs/$1.yaml"
+  iterum check "$cfg" --set experiment.trials="$2" > "$WORK/$1.check" || fail "iterum check refused $1"
+  grep -q "verdict: monotonic" "$WORK/$1.check" || fail "$1 not monotonic: $(cat "$WORK/$1.check")"
+  iterum run "$cfg" --set experiment.trials="$2" --mode inprocess --out "$WORK/$1" > "$WORK/$1.log" 2>&1 ||
+    fail "$1 run: $(tail -5 "$WORK/$1.log")"
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "rollout") rc = i; next }
+           rc && $rc != "learn" { next }
+           n++ == 0 { first = $3 }
+           n > 1 && $3 > prev * (1 + 1e-9) + 1e-12 * first { print "trial " $1 ": e_rms " $3 " > " prev; bad = 1 }
+           { prev = $3 } END { exit bad }' "$WORK/$1/trials.csv" >&2 || fail "$1: the monotonic law's e_RMS grew"
+  pass "$1 monotonic over $2 trials: e_RMS $(awk -F, 'NR == 2 { print $3 }' "$WORK/$1/trials.csv") -> $(awk -F, 'END { print $3 }' "$WORK/$1/trials.csv") um"
+}
+monotonic_over flex_filtered_ilc 300
+monotonic_over flex_gradient_ilc 300
+monotonic_over flex_norm_optimal_ilc 300
+
+# The model-free law measures the real loop, not the check's model: within 1e-3 of 1 the
+# check claims asymptotic convergence only (the config accepts it), and over 300 learning
+# trials (1 + 3 x 299) the learning trials' e_RMS stays within the guard's bound and ends
+# below 1 % of trial 1's. (It is not monotonic there: measured, it rose by 6e-5 of itself
+# around iteration 190; the count of rises is printed.)
+mf=(configs/flex_model_free_ilc.yaml --set experiment.trials=898)
+iterum check "${mf[@]}" > "$WORK/mf.check" || fail "iterum check refused the model-free ILC: $(cat "$WORK/mf.check")"
+grep -q "verdict: asymptotic only" "$WORK/mf.check" || fail "model-free verdict: $(cat "$WORK/mf.check")"
+iterum run "${mf[@]}" --mode inprocess --out "$WORK/mf" > "$WORK/mf.log" 2>&1 || fail "model-free run: $(tail -5 "$WORK/mf.log")"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "rollout") rc = i; next }
+         $rc != "learn" { next }
+         n++ == 0 { first = $3 }
+         $3 > 10 * first { print "trial " $1 ": e_rms " $3 " beyond the guard bound"; bad = 1 }
+         n > 1 && $3 > prev { rose++ }
+         { prev = $3 }
+         END { if (n != 300 || prev > 0.01 * first) bad = 1; printf "%d learning trials, %d rises, %g -> %g\n", n, rose, first, prev; exit bad }' \
+  "$WORK/mf/trials.csv" > "$WORK/mf.summary" || fail "model-free: $(cat "$WORK/mf.summary")"
+pass "flex_model_free_ilc asymptotic as claimed: $(cat "$WORK/mf.summary")"
