@@ -42,8 +42,12 @@ bool print_convergence(const iterum::config::ExperimentConfig& cfg, std::FILE* o
                    1.0 - r.monotonic_factor);
       break;
     case Verdict::kAsymptotic:
-      std::fprintf(out, "  verdict: asymptotic only (converges in the end; over %d trials the error may grow by up to %.3g, "
-                   "%.0f-%.0f rad/s)\n", cfg.trials, r.worst_growth, r.growth_band_low_rad_s, r.growth_band_high_rad_s);
+      if (r.growth_band_high_rad_s > 0) {
+        std::fprintf(out, "  verdict: asymptotic only (converges in the end; over %d trials the error may grow by up to %.3g, "
+                     "%.0f-%.0f rad/s)\n", cfg.trials, r.worst_growth, r.growth_band_low_rad_s, r.growth_band_high_rad_s);
+      } else {  // no band predicted to grow (the model-free law: its margin is not trusted)
+        std::fprintf(out, "  verdict: asymptotic only (converges in the end; no growth predicted on the model, none guaranteed)\n");
+      }
       break;
     case Verdict::kDivergent: std::fprintf(out, "  verdict: divergent (does NOT converge)\n"); break;
     case Verdict::kNone: std::fprintf(out, "  verdict: %s\n", r.converges ? "converges" : "does NOT converge"); break;
