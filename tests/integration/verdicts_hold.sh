@@ -72,6 +72,11 @@ monotonic_over() {  # name, trials
 monotonic_over flex_filtered_ilc 300
 monotonic_over flex_gradient_ilc 300
 monotonic_over flex_norm_optimal_ilc 300
+# The ram of chapter 6 (the plant's own or the identified model): every law there called monotonic.
+monotonic_over ch6_gradient_ilc_none 300
+monotonic_over ch6_gradient_ilc_model_error 300
+monotonic_over ch6_norm_optimal_ilc_none 300
+monotonic_over ch6_model_inverse_ilc_none 300
 
 # The model-free law measures the real loop, not the check's model: within 1e-3 of 1 the
 # check claims asymptotic convergence only (the config accepts it), and over 300 learning
