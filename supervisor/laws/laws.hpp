@@ -31,6 +31,29 @@ inline LearningLaw::Outcome outcome(learning::UpdateStatus status, std::string* 
   return LearningLaw::Outcome::kRejected;
 }
 
+// The lifted window u(0..N-r-1) -> y(r..N-1) of the model-based laws (gradient,
+// norm-optimal): the record's learned signal (the reference offset the loop ran, or the
+// feedforward applied) and error in, step(u_i, e_i, u_next) -> UpdateStatus, and the next
+// signal out, the samples past the window keeping its last value.
+struct LiftedWindow {
+  int relative_degree = 1;
+  bool on_reference = false;  // a feedback loop's reference offset, else the learned feedforward
+  template <class Step>
+  LearningLaw::Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why, Step&& step) const {
+    const Eigen::Index n = in.data.samples(), len = n - relative_degree;
+    const Eigen::VectorXd u_i = (on_reference ? in.data.reference_offset_m : in.applied_feedforward).head(len);
+    const Eigen::VectorXd e_i = in.data.error_m().segment(relative_degree, len);
+    Eigen::VectorXd u_next(len);
+    const learning::UpdateStatus status = step(u_i, e_i, u_next);
+    if (status == learning::UpdateStatus::kOk) {
+      Eigen::VectorXd& out = on_reference ? next.reference_offset_m : next.feedforward_V;
+      out = Eigen::VectorXd::Constant(n, u_next[len - 1]);
+      out.head(len) = u_next;
+    }
+    return outcome(status, why);
+  }
+};
+
 // A nominal LTI model as the model-based laws use it: its delay-free discrete realisation,
 // its Markov parameters over a trial and its relative degree r (the lifted window maps
 // u(0..N-1) to y(r..r+N-1)). Throws std::invalid_argument, naming `law`, when r does not

@@ -22,32 +22,20 @@ NominalLti nominal_of(const config::ExperimentConfig& cfg) {
 
 class NormOptimalIlcLaw final : public LearningLaw {
  public:
-  explicit NormOptimalIlcLaw(const config::ExperimentConfig& cfg) : on_reference_(on_reference(cfg)) {
+  explicit NormOptimalIlcLaw(const config::ExperimentConfig& cfg) {
     const NominalLti n = nominal_of(cfg);
     const auto& no = cfg.learning.norm_optimal;
-    r_ = n.relative_degree;
-    ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), r_, no.q_weight, no.r_weight, no.s_weight,
-                 cfg.samples_per_trial() - r_);
+    window_ = {n.relative_degree, on_reference(cfg)};
+    ilc_.emplace(n.d.A, Eigen::VectorXd(n.d.B), Eigen::RowVectorXd(n.d.C), n.relative_degree, no.q_weight, no.r_weight,
+                 no.s_weight, cfg.samples_per_trial() - n.relative_degree);
   }
 
   Outcome update(const TrialInput& in, roles::LearningUpdate& next, std::string* why) override {
-    const Eigen::Index n = in.data.samples();
-    const Eigen::Index len = n - r_;
-    const Eigen::VectorXd u_i = (on_reference_ ? in.data.reference_offset_m : in.applied_feedforward).head(len);
-    const Eigen::VectorXd e_i = in.data.error_m().segment(r_, len);
-    Eigen::VectorXd u_next(len);
-    const auto status = ilc_->update(u_i, e_i, u_next);
-    if (status == learning::UpdateStatus::kOk) {  // samples past the window keep the last input
-      Eigen::VectorXd& out = on_reference_ ? next.reference_offset_m : next.feedforward_V;
-      out = Eigen::VectorXd::Constant(n, u_next[len - 1]);
-      out.head(len) = u_next;
-    }
-    return outcome(status, why);
+    return window_.update(in, next, why, [&](const auto& u, const auto& e, auto& u_next) { return ilc_->update(u, e, u_next); });
   }
 
  private:
-  bool on_reference_;
-  int r_ = 1;
+  LiftedWindow window_;
   std::optional<learning::NormOptimalIlc> ilc_;
 };
 
