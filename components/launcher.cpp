@@ -103,7 +103,15 @@ void stop_all(std::vector<Child>& children) {
 
 // The run's verdict on the node to blame, in summary.json's words: the OS' evidence (it
 // exited, or a signal killed it), not what the survivors concluded from its silence.
+bool frozen(const Child& c) { return c.running && c.proc.stopped(); }
+
 std::string verdict_of(const Child& c) {
+  if (frozen(c)) {
+    char b[160];
+    std::snprintf(b, sizeof b, "failed: %s frozen (stopped by signal %d for %.1f s)", c.role.c_str(), c.proc.stop_signal(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - c.proc.stopped_since()).count());
+    return b;
+  }
   if (WIFSIGNALED(c.status)) return "failed: " + c.role + " died (signal " + std::to_string(WTERMSIG(c.status)) + ")";
   return "failed: " + c.role + " exited with status " + std::to_string(WEXITSTATUS(c.status));
 }
@@ -112,15 +120,15 @@ std::string verdict_of(const Child& c) {
 // launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
 // silence, where the OS knows that peer died) and a closing line in every node's log.
 // The supervisor's own reason, when it had one, is kept beside it.
-void record_verdict(const std::string& out_dir, const Child& blamed, const std::vector<std::string>& logs) {
-  const std::string verdict = verdict_of(blamed);
+void record_verdict(const std::string& out_dir, const std::string& verdict, bool by_os,
+                    const std::vector<std::string>& logs) {
   const std::string path = out_dir + "/summary.json";
   std::ifstream in(path);
   if (in) {
     try {
       auto j = nlohmann::ordered_json::parse(in);
       const std::string said = j.value("status", "");
-      const bool by_evidence = WIFSIGNALED(blamed.status) || said == "interrupted" || said.rfind("failed", 0) != 0;
+      const bool by_evidence = by_os || said == "interrupted" || said.rfind("failed", 0) != 0;
       if (by_evidence && said != verdict) {
         if (said.rfind("failed: ", 0) == 0) j["supervisor_status"] = said;
         j["status"] = verdict;
@@ -255,7 +263,8 @@ int launch_local(const LaunchOptions& opt) {
   auto report_failure = [&](const Child& c) {
     if (progress) progress->finish("");
     std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(),
-                 describe(c.status).c_str());
+                 frozen(c) ? ("frozen: stopped by signal " + std::to_string(c.proc.stop_signal())).c_str()
+                           : describe(c.status).c_str());
     if (!opt.verbose) {
       std::fprintf(stderr, "iterum: the end of %s:\n%s", log_of(c.role).c_str(), tail(log_of(c.role), 8).c_str());
     }
@@ -313,6 +322,11 @@ int launch_local(const LaunchOptions& opt) {
           if (c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
           if (!failed || (WIFSIGNALED(c.status) && !WIFSIGNALED(failed->status))) failed = &c;
         }
+        // A frozen node (stopped by a signal) before the peers that gave up waiting for it:
+        // the OS says who did not move, whoever exited first.
+        for (const auto& c : children) {
+          if (frozen(c)) failed = &c;
+        }
         report_failure(*failed);
         for (const auto& c : children) {
           if (&c == failed || c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
@@ -322,10 +336,12 @@ int launch_local(const LaunchOptions& opt) {
       } else if (progress) {
         progress->finish("");
       }
+      const std::string verdict = verdict_of(*failed);  // before stop_all kills a frozen node
+      const bool by_os = frozen(*failed) || WIFSIGNALED(failed->status);
       stop_all(children);
       if (!interrupted) {
-        record_verdict(opt.out_dir, *failed, {log_of("supervisor"), log_of("controller"), log_of("plant")});
-        std::fprintf(stderr, "iterum: %s\n", verdict_of(*failed).c_str());
+        record_verdict(opt.out_dir, verdict, by_os, {log_of("supervisor"), log_of("controller"), log_of("plant")});
+        std::fprintf(stderr, "iterum: %s\n", verdict.c_str());
       }
       return interrupted ? 130 : 1;
     }

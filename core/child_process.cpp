@@ -91,7 +91,19 @@ std::optional<int> Child::try_wait() {
   drain_capture(0);
   int st = 0;
   pid_t r;
-  while ((r = ::waitpid(pid_, &st, WNOHANG)) < 0 && errno == EINTR) {
+  // WUNTRACED | WCONTINUED: a frozen child is seen as frozen (the launcher blames it, not
+  // the peer that gave up waiting for it).
+  while ((r = ::waitpid(pid_, &st, WNOHANG | WUNTRACED | WCONTINUED)) < 0 && errno == EINTR) {
+  }
+  if (r == pid_ && WIFSTOPPED(st)) {
+    if (!stopped_) stopped_since_ = std::chrono::steady_clock::now();
+    stopped_ = true;
+    stop_signal_ = WSTOPSIG(st);
+    return std::nullopt;
+  }
+  if (r == pid_ && WIFCONTINUED(st)) {
+    stopped_ = false;
+    return std::nullopt;
   }
   if (r == pid_) {
     reaped(st);

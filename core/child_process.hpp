@@ -13,6 +13,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,11 @@ class Child {
   int kill_and_wait();
   // The wait status once exited (-1 before, or when unknown).
   int status() const { return status_; }
+  // Whether try_wait last saw the child stopped (SIGSTOP, SIGTSTP: frozen, not dead), since
+  // when (steady clock) and by which signal; a SIGCONT clears it.
+  bool stopped() const { return stopped_; }
+  std::chrono::steady_clock::time_point stopped_since() const { return stopped_since_; }
+  int stop_signal() const { return stop_signal_; }
 
   // Output::kCapture's bytes read so far (up to capture_limit_bytes).
   const std::string& captured() const { return captured_; }
@@ -81,6 +87,9 @@ class Child {
 
   pid_t pid_ = -1;
   bool exited_ = false;
+  bool stopped_ = false;
+  int stop_signal_ = 0;
+  std::chrono::steady_clock::time_point stopped_since_{};
   int status_ = -1;
   int capture_fd_ = -1;
   std::size_t capture_limit_ = 0;

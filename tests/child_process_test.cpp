@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -185,4 +186,28 @@ TEST(ChildProcess, DieWithParentStillRuns) {
   cp::Child c = cp::spawn({sh(), "-c", "exit 5"}, o);
   ASSERT_TRUE(c.started()) << c.error();
   EXPECT_EQ(cp::exit_code(c.wait()), 5);
+}
+
+// A frozen child is seen as frozen (the launcher blames it, not the peer that gave up
+// waiting): stopped() after SIGSTOP, with the signal and since when; cleared by SIGCONT.
+TEST(ChildProcess, AStoppedChildIsSeenStoppedAndContinued) {
+  cp::Child c = cp::spawn({sh(), "-c", "exec sleep 30"});
+  ASSERT_TRUE(c.started()) << c.error();
+  ASSERT_TRUE(c.signal(SIGSTOP));
+  for (int i = 0; i < 200 && !c.stopped(); ++i) {
+    EXPECT_FALSE(c.try_wait().has_value());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(c.stopped());
+  EXPECT_EQ(c.stop_signal(), SIGSTOP);
+  EXPECT_LE(c.stopped_since(), std::chrono::steady_clock::now());
+  EXPECT_TRUE(c.running());
+  ASSERT_TRUE(c.signal(SIGCONT));
+  for (int i = 0; i < 200 && c.stopped(); ++i) {
+    EXPECT_FALSE(c.try_wait().has_value());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_FALSE(c.stopped());
+  const int st = c.kill_and_wait();
+  EXPECT_TRUE(WIFSIGNALED(st));
 }

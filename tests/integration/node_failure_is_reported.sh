@@ -34,9 +34,14 @@ kill -STOP "$plant"
 set +e; wait "$pid"; rc=$?; set -e
 [ $rc -eq 1 ] || fail "exit status $rc after the plant hung: $(cat "$WORK/hung.log")"
 # Whichever peer notices first names the plant: the controller (no measurement) or the
-# supervisor (no status from the plant); the launcher names the node that gave up.
+# supervisor (no status from the plant).
 grep -Eq "controller: no measurement from the plant|supervisor: the plant has sent no status for" "$WORK/hung.log" ||
   fail "hang not reported: $(cat "$WORK/hung.log")"
-grep -Eq "node (controller|supervisor) failed" "$WORK/hung.log" || fail "the node that gave up is not named"
+# The launcher blames the frozen node (the OS reports it stopped), not the peer that gave up
+# and exited first, on the terminal and in summary.json.
+grep -Eq "node plant failed \(frozen: stopped by signal 19\)" "$WORK/hung.log" || fail "the frozen plant is not named: $(cat "$WORK/hung.log")"
+grep -Eq "^iterum: failed: plant frozen \(stopped by signal 19 for [0-9.]+ s\)$" "$WORK/hung.log" || fail "no frozen verdict"
+grep -q '"status": "failed: plant frozen (stopped by signal 19' "$WORK/hung/summary.json" ||
+  fail "summary.json: $(grep status "$WORK/hung/summary.json")"
 [ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
 pass "hung plant noticed: $(grep -m1 -E 'no measurement|no status' "$WORK/hung.log")"
