@@ -80,7 +80,7 @@ add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp s
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp
                               supervisor/laws/gradient_ilc_law.cpp supervisor/laws/norm_optimal_ilc_law.cpp
-                              supervisor/laws/model_free_ilc_law.cpp)
+                              supervisor/laws/model_free_ilc_law.cpp supervisor/laws/per_axis_law.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})

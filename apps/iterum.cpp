@@ -152,6 +152,11 @@ int run_command(const RunCommand& c, const Common& common) {
     std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", c.file.c_str(), needed);
     return iterum::nodes::kExitUsage;
   }
+  if (cfg.plant.external && c.mode == "inprocess") {
+    std::fprintf(stderr, "iterum: %s: plant.type: external: the plant is a drive node of its own "
+                 "(docs/PLANT-PROTOCOL.md); it runs only distributed\n", c.file.c_str());
+    return iterum::nodes::kExitUsage;
+  }
   if (!c.allow_divergent && !iterum::supervisor::refusal(iterum::supervisor::check_convergence(cfg), cfg).empty()) {
     std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", c.file.c_str());
     print_convergence(cfg, stderr);
@@ -338,6 +343,11 @@ int main(int argc, char** argv) {
       opt.config = &cfg;
       opt.run_id = node_run_id;
       opt.stop = &g_stop;
+      if (node_role == "plant" && cfg.plant.external) {
+        std::fprintf(stderr, "iterum: %s: plant.type: external: the plant is your drive node (docs/PLANT-PROTOCOL.md), "
+                     "not iterum node plant\n", node_file.c_str());
+        return iterum::nodes::kExitUsage;
+      }
       if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
       opt.out_dir = node_out;
       if (node_role == "controller") return iterum::nodes::run_controller_node(opt);

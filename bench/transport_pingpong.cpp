@@ -255,7 +255,7 @@ void fill_reply(const msg::Measurement& m, msg::Actuation& a) {
   a.run_id(m.run_id());
   a.trial(m.trial());
   a.step(m.step());
-  a.control_V(-0.5 * m.position_m());
+  a.input().assign(1, -0.5 * (m.output().empty() ? 0.0 : m.output()[0]));  // one axis; capacity reused
 }
 
 class PongListener : public fdds::DataReaderListener {
@@ -394,7 +394,7 @@ bool ping_waitset(iterum::dds::Writer<msg::Measurement>& w, iterum::dds::Reader<
     for (;;) {
       ++seq;
       m.step(seq);
-      m.position_m(1e-6 * seq);
+      m.output().assign(1, 1e-6 * seq);
       const auto t0 = Clock::now();
       if (!w.write_within(m, kWriteTimeoutS)) {
         out.error = "write blocked for 10 s";
@@ -434,7 +434,7 @@ class PingListener : public fdds::DataReaderListener {
   void send_next_locked() {
     ++seq_;
     m_.step(seq_);
-    m_.position_m(1e-6 * seq_);
+    m_.output().assign(1, 1e-6 * seq_);
     t0_ = Clock::now();
     iterum::dds::Writer<msg::Measurement>(w_).write_within(m_, kWriteTimeoutS);
   }
@@ -604,7 +604,7 @@ class PacedLatch : public fdds::DataReaderListener {
     }
   }
   void offer(const msg::Actuation& a, std::int64_t received_ns) {
-    latch.consider(a.run_id(), a.trial(), a.step(), a.control_V(), received_ns);
+    latch.consider(a.run_id(), a.trial(), a.step(), a.input().data(), a.input().size(), received_ns);
   }
 
  private:
@@ -651,7 +651,7 @@ PacedOutcome run_paced_ping(const std::string& transport, int domain, std::uint6
   msg::Actuation a;
   for (long k = 0; k < warmup + measured; ++k) {
     m.step(++seq);
-    m.position_m(1e-6 * static_cast<double>(k));
+    m.output().assign(1, 1e-6 * static_cast<double>(k));
     tick.advance();
     latch.open(run, 1, seq, tick.deadline_realtime_ns());
     const auto t_sent = Clock::now();

@@ -35,8 +35,10 @@ class ControllerServo {
         meas_r_(meas_r),
         act_w_(act_w),
         n_(ctl.samples_per_trial()),
+        axes_(static_cast<std::size_t>(ctl.axes())),
         publish_every_(cfg.controller.publish_estimates_every),
         answered_(answered) {
+    a_.input().resize(axes_);  // sized once: the servo path assigns in place
     // Online estimates go out as they evolve, decimated, for any DDS tool to watch.
     est_w_ = part.writer<msg::ParameterEstimatesPubSubType>(dds::kParameterEstimatesTopic, TopicKind::kLatched);
     est_.run_id(run);
@@ -93,7 +95,7 @@ class ControllerServo {
     limits_ = {static_cast<int>(s.saturated()), static_cast<int>(s.end_stop())};
     a_.trial(s.trial());
     a_.step(s.step());
-    a_.control_V(ctl_.step(k, s.position_m()));
+    ctl_.step(k, s.output().data(), s.applied_input().data(), a_.input().data());
     if (!act_w_.write_within(a_, cfg_.dds.stall_timeout_s)) {
       failure_ = "cannot publish an actuation: the plant acknowledged nothing for " +
                  std::to_string(cfg_.dds.stall_timeout_s) + " s";
@@ -114,7 +116,8 @@ class ControllerServo {
   }
   bool in_order(const msg::Measurement& s, int trial, std::size_t step) const {
     return s.run_id() == run_ && s.trial() == static_cast<uint32_t>(trial) && s.step() == step &&
-           std::isfinite(s.position_m());
+           s.output().size() == axes_ && s.applied_input().size() == axes_ && checks::all_finite(s.output()) &&
+           checks::all_finite(s.applied_input());
   }
   void on_measurement() {
     std::lock_guard<std::mutex> lock(m_);
@@ -139,6 +142,7 @@ class ControllerServo {
   dds::Writer<msg::ParameterEstimates> est_w_;
   msg::ParameterEstimates est_;
   const int n_;
+  const std::size_t axes_;
   const int publish_every_;
   std::mutex m_;
   TrialWatch watch_;
@@ -194,7 +198,7 @@ class ControllerNode {
   Outcome serve(int trial, ControllerServo& servo, TrialFacts& facts);  // until its last step
   Outcome await_update(int trial);                                      // lockstep's barrier
   bool update_ok(const msg::LearningUpdate& s, uint32_t min_trial) const {
-    return checks::valid_update(s, run_, min_trial, static_cast<std::size_t>(cfg_.samples_per_trial()));
+    return checks::valid_update(s, run_, min_trial, static_cast<std::size_t>(cfg_.samples_per_trial()), cfg_.axes());
   }
 
   const NodeOptions& opt_;
@@ -260,17 +264,25 @@ Outcome ControllerNode::replay_journal(roles::ControllerRole& ctl) {
                            ": no controller journal (give the results directory, --out)");
   }
   const int n = ctl.samples_per_trial();
+  const int axes = ctl.axes();
   roles::LearningUpdate applied;
-  Eigen::VectorXd y;
+  Eigen::VectorXd y;  // the axes one after another, as the record's
+  std::vector<double> yk(static_cast<std::size_t>(axes)), unknown(static_cast<std::size_t>(axes), 0.0), u(yk.size());
   for (int i = 1; i < first_trial_; ++i) {
     try {
       journal_->load(i, applied, y);
     } catch (const supervisor::JournalError& e) {
       return Outcome::failed(std::string("cannot resume the run: ") + e.what());
     }
-    if (y.size() != n) return Outcome::failed("cannot resume the run: " + journal_->dir() + " holds trials of another length");
+    if (y.size() != static_cast<Eigen::Index>(n) * axes || !roles::update_fits(applied, n, axes)) {
+      return Outcome::failed("cannot resume the run: " + journal_->dir() + " holds trials of another length");
+    }
     ctl.begin_trial(i, applied);
-    for (int k = 0; k < n; ++k) ctl.step(k, y[k]);
+    // Only the online learners' state matters here: the replayed records are not published.
+    for (int k = 0; k < n; ++k) {
+      for (int a = 0; a < axes; ++a) yk[static_cast<std::size_t>(a)] = y[static_cast<Eigen::Index>(a) * n + k];
+      ctl.step(k, yk.data(), unknown.data(), u.data());
+    }
   }
   std::fprintf(stderr, "iterum controller: resuming run %llu at trial %d (replayed trials 1-%d from %s)\n",
                static_cast<unsigned long long>(run_), first_trial_, first_trial_ - 1, journal_->dir().c_str());

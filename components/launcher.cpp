@@ -178,6 +178,7 @@ class RunFollower {
   void poll(supervisor::ProgressLine& progress) {
     msg::NodeStatus s;
     while (status_r_.take(s)) {
+      if (s.role() == "plant" && s.run_id() == run_) plant_seen_ = true;
       if (const auto f = nodes::finished_trial(s, run_, shown_)) {
         shown_ = f->trial;
         progress.trial_done(f->trial, f->e_max, f->e_rms, f->unit, realtime_ ? f->held_actuations : -1);
@@ -198,6 +199,7 @@ class RunFollower {
   }
   // The plant's loop summary (the network's cost, as the plant measured it).
   const std::vector<std::string>& summary() const { return summary_; }
+  bool plant_seen() const { return plant_seen_; }  // a plant's status of this run
 
  private:
   bool realtime_;  // the held actuations are shown (none are held in lockstep)
@@ -206,6 +208,7 @@ class RunFollower {
   dds::Reader<msg::RunEvent> events_r_;
   std::uint64_t run_;
   int shown_ = 0;  // the last trial whose figures were shown
+  bool plant_seen_ = false;
   std::vector<std::string> summary_;
 };
 }  // namespace
@@ -233,8 +236,11 @@ int launch_local(const LaunchOptions& opt) {
     }
     return args;
   };
-  // The supervisor first: it owns the run and its results directory.
+  // The supervisor first: it owns the run and its results directory. An external plant is
+  // a drive node of its own (docs/PLANT-PROTOCOL.md): none is started for it.
+  const bool external = opt.config && opt.config->plant.external;
   for (const char* role : {"supervisor", "controller", "plant"}) {
+    if (external && std::string(role) == "plant") continue;
     Child c;
     c.role = role;
     c.proc = spawn(args_of(role), log_of(role));
@@ -260,6 +266,11 @@ int launch_local(const LaunchOptions& opt) {
   auto show_progress = [&] {
     if (progress && follower) follower->poll(*progress);
   };
+  const auto started = std::chrono::steady_clock::now();
+  if (external) {
+    std::fprintf(stderr, "iterum: plant.type external: waiting up to %.0f s for a drive node (docs/PLANT-PROTOCOL.md) "
+                 "on DDS domain %d\n", opt.config->plant.join_timeout_s, opt.config->dds.domain_id);
+  }
   auto report_failure = [&](const Child& c) {
     if (progress) progress->finish("");
     std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(),
@@ -344,6 +355,18 @@ int launch_local(const LaunchOptions& opt) {
         std::fprintf(stderr, "iterum: %s\n", verdict.c_str());
       }
       return interrupted ? 130 : 1;
+    }
+    if (external && follower && !follower->plant_seen() &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >
+            opt.config->plant.join_timeout_s) {
+      if (progress) progress->finish("");
+      char why[200];
+      std::snprintf(why, sizeof why, "failed: no drive node joined within %.0f s (plant.type external, DDS domain %d)",
+                    opt.config->plant.join_timeout_s, opt.config->dds.domain_id);
+      stop_all(children);
+      record_verdict(opt.out_dir, why, false, {log_of("supervisor"), log_of("controller")});
+      std::fprintf(stderr, "iterum: %s\n", why);
+      return 1;
     }
     if (!any_running(children)) {
       show_progress();

@@ -36,6 +36,7 @@ void to_message(const roles::LearningUpdate& u, std::uint64_t run, msg::Learning
 void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& m) {
   m.run_id(run);
   m.trial(static_cast<uint32_t>(d.trial));
+  m.axes(static_cast<uint32_t>(d.axes));
   m.applied_update_trial(static_cast<uint32_t>(d.applied_update_trial));
   m.held_actuations(static_cast<uint32_t>(d.held_actuations));
   m.saturated_samples(static_cast<uint32_t>(d.limits.saturated));
@@ -48,6 +49,7 @@ void to_message(const roles::TrialData& d, std::uint64_t run, msg::TrialRecord& 
   assign(m.feedback_V(), d.feedback_V);
   assign(m.feedforward_V(), d.feedforward_V);
   assign(m.control_V(), d.control_V);
+  assign(m.applied_input(), d.applied_V);
   m.parameter_count(static_cast<uint32_t>(d.estimates.cols()));
   // Row by row (sample by sample), independent of Eigen's storage order.
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = d.estimates;

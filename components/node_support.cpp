@@ -134,11 +134,18 @@ Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeO
                  msg::RunControl& joined) {
   const auto& cfg = *opt.config;
   const std::string digest = std::to_string(cfg.digest);
+  std::string refused;  // a run this node cannot join: said once, and the node stops
   Outcome o = wait_for(
       rc, joined,
       [&](const msg::RunControl& s) {
         if (s.command() != msg::RUN_START) return false;
         if (opt.run_id != 0 && s.run_id() != opt.run_id) return false;
+        if (s.protocol_version() != msg::PROTOCOL_VERSION) {
+          refused = "run " + std::to_string(s.run_id()) + " speaks node protocol version " +
+                    std::to_string(s.protocol_version()) + ", this node version " + std::to_string(msg::PROTOCOL_VERSION) +
+                    " (docs/PLANT-PROTOCOL.md): run nodes of one Iterum version";
+          return false;
+        }
         if (s.config_digest() != digest) {
           std::fprintf(stderr, "iterum: ignoring run %llu: configured differently (digest %s, ours %s)\n",
                        static_cast<unsigned long long>(s.run_id()), s.config_digest().c_str(), digest.c_str());
@@ -146,7 +153,7 @@ Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeO
         }
         return true;
       },
-      cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped);
+      cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped, [&] { return refused; });
   if (!o.ok()) return o;
   std::fprintf(stderr, "iterum %s: joined run %llu on DDS domain %d\n", role,
                static_cast<unsigned long long>(joined.run_id()), cfg.dds.domain_id);

@@ -11,6 +11,7 @@
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
 #include "components/realtime.hpp"
+#include "components/sample_checks.hpp"
 #include "core/roles.hpp"
 
 namespace iterum::nodes {
@@ -40,12 +41,23 @@ struct PlantIo {
   components::LoopStats& loop;  // measurement written -> its actuation taken
   std::uint64_t& dropped;
   msg::Measurement m{};
+  // What the plant applied over the last period, per axis (Measurement.applied_input).
+  std::vector<double> applied;
+  // Sized once: the servo path then assigns in place.
+  void size_buffers() {
+    const auto axes = static_cast<std::size_t>(plant.axes());
+    m.output().assign(axes, 0.0);
+    m.applied_input().assign(axes, 0.0);
+    applied.assign(axes, 0.0);
+  }
   // Step k's measurement into m (the sensor's reading: one noise draw), in both timings.
   void measure(int trial, int k, int held) {
     m.run_id(run);
     m.trial(static_cast<uint32_t>(trial));
     m.step(static_cast<uint32_t>(k));
-    m.position_m(plant.measure_m());
+    plant.measure(m.output().data());
+    if (k == 0) std::fill(applied.begin(), applied.end(), 0.0);  // nothing applied yet in this trial
+    std::copy(applied.begin(), applied.end(), m.applied_input().begin());
     m.held_actuations(static_cast<uint32_t>(held));
     m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
     m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
@@ -127,13 +139,14 @@ class LockstepPlantLoop {
     while (io_.act_r.take(a_)) {
       const auto& s = a_;
       if (!active_ || s.run_id() != io_.run || s.trial() != static_cast<uint32_t>(trial_) ||
-          s.step() != static_cast<uint32_t>(k_) || !std::isfinite(s.control_V())) {
+          s.step() != static_cast<uint32_t>(k_) || s.input().size() != io_.applied.size() ||
+          !checks::all_finite(s.input())) {
         ++dropped_;
         continue;
       }
       io_.loop.record(1e6 * seconds_since(sent_));
       if (k_ + 1 < n_) {
-        io_.plant.apply(s.control_V());
+        io_.plant.apply(s.input().data(), io_.applied.data());
         send_step(k_ + 1);
       } else {
         active_ = false;
@@ -168,7 +181,8 @@ class RealtimePlantLoop {
         n_(io.cfg.samples_per_trial()),
         tick_(io.cfg.sample_time_s),
         // After this many consecutive late actuations the controller is presumed dead.
-        max_consecutive_late_(std::max(1L, std::lround(io.cfg.dds.stall_timeout_s / io.cfg.sample_time_s))) {
+        max_consecutive_late_(std::max(1L, std::lround(io.cfg.dds.stall_timeout_s / io.cfg.sample_time_s))),
+        latch_(static_cast<std::size_t>(io.plant.axes())) {
     heartbeat_.emplace(StatusPublisher::kStatusPeriod / 5, [this, first = true]() mutable {
       if (first) realtime::leave_servo_path(io_.cfg.realtime.fifo_priority);
       first = false;
@@ -184,7 +198,7 @@ class RealtimePlantLoop {
   }
   void start() { tick_.start(); }
   TrialEnd run_trial(int trial);
-  void safe_state() { u_ = 0.0; }  // zero input
+  void safe_state() { u_.fill(0.0); }  // zero input
   void restart() {
     tick_.start();  // a new start
     consecutive_late_ = 0;
@@ -198,7 +212,7 @@ class RealtimePlantLoop {
 
  private:
   void consider(const msg::Actuation& s, std::int64_t received_ns) {
-    latch_.consider(s.run_id(), s.trial(), s.step(), s.control_V(), received_ns);
+    latch_.consider(s.run_id(), s.trial(), s.step(), s.input().data(), s.input().size(), received_ns);
   }
   struct Standing {
     std::atomic<int> trial{0}, step{0};
@@ -210,7 +224,8 @@ class RealtimePlantLoop {
   const int n_;
   realtime::PeriodicClock tick_;
   const long max_consecutive_late_;
-  double u_ = 0.0;
+  components::ActuationLatch latch_;
+  components::ActuationLatch::Values u_{};  // the input held, per axis
   long total_held_ = 0, consecutive_late_ = 0;
   // Misses after the plant's own thread started the step more than half a period late:
   // the simulator's scheduling, not the loop's round trip (BENCHMARKS.md section 7).
@@ -218,7 +233,6 @@ class RealtimePlantLoop {
   double step_budget_s_ = 0.0;  // this step's measurement left this long before its deadline
   double worst_wake_late_s_ = 0.0;
   Standing standing_;
-  components::ActuationLatch latch_;
   msg::Actuation latched_a_;  // the callback's sample (the loop thread takes into a_)
   msg::Actuation a_;
   std::optional<Every> heartbeat_;
@@ -265,7 +279,7 @@ TrialEnd RealtimePlantLoop::run_trial(int trial) {
         return TrialEnd::lost("no actuation for " + std::to_string(io_.cfg.dds.stall_timeout_s) + " s");
       }
     }
-    if (k + 1 < n_) io_.plant.apply(u_);
+    if (k + 1 < n_) io_.plant.apply(u_.data(), io_.applied.data());
   }
   return {};
 }
@@ -356,6 +370,7 @@ Outcome PlantNode::run() {
   if (auto o = join_and_match(); !o.ok()) return o;
   roles::PlantRole plant(cfg_);
   PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_};
+  io.size_buffers();
   d_.status.watch_loop(&loop_);
   const bool realtime = cfg_.timing == config::TimingMode::kRealtime;
   std::optional<realtime::CpuWakeGuard> awake;

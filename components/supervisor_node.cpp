@@ -153,6 +153,9 @@ void SupervisorNode::start_run() {
   rc_.trials(static_cast<uint32_t>(cfg_.trials));
   rc_.samples_per_trial(static_cast<uint32_t>(cfg_.samples_per_trial()));
   rc_.config_digest(std::to_string(cfg_.digest));
+  rc_.protocol_version(msg::PROTOCOL_VERSION);
+  rc_.axes(static_cast<uint32_t>(cfg_.axes()));
+  rc_.sample_time_s(cfg_.sample_time_s);
   rc_w_.write(rc_);
   to_message(replayed_.latest, run_, um_);  // the initial update, or the last one learned before a restart
   upd_w_.write(um_);
@@ -203,7 +206,7 @@ Outcome SupervisorNode::record_trials() {
             [&](const msg::TrialRecord& s) {
               if (already_have(s)) return Sample::kSkip;
               // Malformed (wrong length, non-finite): dropped and counted, never learned from.
-              return record_ok(s) && checks::to_trial(s, n, d) ? Sample::kUse : Sample::kDrop;
+              return record_ok(s) && checks::to_trial(s, n, cfg_.axes(), d) ? Sample::kUse : Sample::kDrop;
             },
             cfg_.dds.trial_timeout_s, stop_, "trial record " + std::to_string(last_recorded + 1) + " from the controller",
             dropped_, watchdog);
@@ -213,7 +216,7 @@ Outcome SupervisorNode::record_trials() {
     bool have_newest = false;
     do {  // real time: drain every record that has queued up, learn from the newest
       if (already_have(rec)) continue;
-      if (!record_ok(rec) || !checks::to_trial(rec, n, d)) {
+      if (!record_ok(rec) || !checks::to_trial(rec, n, cfg_.axes(), d)) {
         ++dropped_;
         continue;
       }

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/config_sections.hpp"
@@ -138,6 +140,23 @@ std::uint64_t experiment_digest(const YAML::Node& root) {
 }  // namespace
 
 namespace sections {
+const SectionSpec& axis_spec() {
+  using namespace schema;
+  static const SectionSpec spec{
+      "one axis: its name and the sections it overrides (merged into the top level's)",
+      {
+          text("name", std::nullopt, "the axis' name (CSV columns NAME_AXIS_UNIT, plots, reports)"),
+          text("plant", std::nullopt, "keys of plant: that differ for this axis").typed("mapping").if_absent("the top level's"),
+          text("controller", std::nullopt, "keys of controller: for this axis").typed("mapping").if_absent("the top level's"),
+          text("trajectory", std::nullopt, "keys of trajectory: for this axis (the trial's length is every axis'"
+               " own)").typed("mapping").if_absent("the top level's"),
+          text("signals", std::nullopt, "keys of signals: for this axis").typed("mapping").if_absent("the top level's"),
+          text("learning", std::nullopt, "keys of learning: for this axis (the law is every axis')")
+              .typed("mapping").if_absent("the top level's"),
+      }};
+  return spec;
+}
+
 const SectionSpec& config_spec() {
   using namespace schema;
   static const SectionSpec spec{
@@ -155,6 +174,9 @@ const SectionSpec& config_spec() {
           section("dds", dds_spec(), "DDS (deployment)").if_absent("the defaults"),
           section("realtime", realtime_spec(), "real-time scheduling (deployment)").if_absent("the defaults"),
           section("thesis", thesis_spec(), "the thesis' figures").if_absent("none"),
+          section("signals", signals_spec(), "names and units of the signals").if_absent("the plant's defaults"),
+          entries("axes", axis_spec(), "several axes: each entry names an axis and overrides sections for it")
+              .if_absent("one axis"),
       }};
   return spec;
 }
@@ -195,6 +217,117 @@ ThesisConfig load_thesis_section(const std::string& path) {
 
 std::string schema_reference() { return schema::reference(sections::config_spec()); }
 
+namespace {
+// One axis' config from a mapping without axes: (the whole config for one axis).
+ExperimentConfig read_sections(const std::string& path, const YAML::Node& root) {
+  ExperimentConfig c;
+  c.source_file = path;
+  Section top(path, root, "", sections::config_spec(), 0);
+  sections::read_experiment(top, c);
+  sections::read_plant(top, c);
+  sections::read_signals(top, c);
+  sections::read_controller(top, c);
+  sections::read_trajectory(top, c);
+  sections::read_tuning(top, c);
+  sections::read_identification(top, c);
+  sections::read_learning(top, c);
+  sections::read_supervisor(top, c);
+  sections::read_dds(top, c);
+  sections::read_realtime(top, c);
+  sections::read_thesis(top, c.thesis);
+  top.done();
+  sections::resolve_files(c, root);
+  if (c.plant.external && !c.plant.has_model) {
+    // Without a model only the laws whose update needs none can run.
+    const auto law = c.learning.law;
+    const bool needs_model = law == LearningLaw::kGradientIlc || law == LearningLaw::kNormOptimalIlc ||
+                             law == LearningLaw::kPredictiveIlc ||
+                             (law == LearningLaw::kFilteredIlc && c.learning.filtered.model_inverse);
+    if (needs_model) {
+      Section l = top.child("learning");
+      l.fail("law", "needs a model of the plant, and plant.type external has no plant.model: give one, or learn with "
+             "p_type_ilc, filtered_ilc (gain or PD L), model_free_ilc or repetitive_control");
+    }
+  }
+  return c;
+}
+
+// `over` merged into `base` as a new mapping (neither is changed; their nodes keep their
+// marks, so an error in an axis' override names the axis entry's line).
+YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
+  if (!base || !base.IsMap() || !over.IsMap()) return over;
+  YAML::Node m(YAML::NodeType::Map);
+  for (const auto& kv : base) m[kv.first.Scalar()] = kv.second;
+  for (const auto& kv : over) {
+    const std::string k = kv.first.Scalar();
+    m[k] = m[k] && m[k].IsMap() && kv.second.IsMap() ? merged(m[k], kv.second) : kv.second;
+  }
+  return m;
+}
+
+constexpr const char* kAxisSections[] = {"plant", "controller", "trajectory", "signals", "learning"};
+
+[[noreturn]] void fail_at(const std::string& path, const YAML::Node& n, const std::string& key, const std::string& what) {
+  throw ConfigError(path + ":" + std::to_string(n.Mark().line + 1) + ": " + key + ": " + what);
+}
+
+// axes: one config per axis, the top level with the axis' sections merged in.
+std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Node& root) {
+  const YAML::Node axes = root["axes"];
+  if (!axes.IsSequence() || axes.size() < 2 || axes.size() > 16) {
+    fail_at(path, axes, "axes", "a list of 2 to 16 axes, each a mapping (leave axes out for one axis)");
+  }
+  YAML::Node base(YAML::NodeType::Map);
+  for (const auto& kv : root) {
+    if (kv.first.Scalar() != "axes") base[kv.first.Scalar()] = kv.second;
+  }
+  std::vector<ExperimentConfig> out;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const YAML::Node e = axes[i];
+    const std::string where = "axes[" + std::to_string(i) + "]";
+    if (!e.IsMap()) fail_at(path, e, where, "each axis is a mapping: name: X, and the sections it overrides");
+    YAML::Node r(YAML::NodeType::Map);
+    for (const auto& kv : base) r[kv.first.Scalar()] = kv.second;
+    std::string name;
+    for (const auto& kv : e) {
+      const std::string k = kv.first.Scalar();
+      if (k == "name") {
+        name = kv.second.IsScalar() ? kv.second.Scalar() : "";
+        if (!sections::valid_signal_name(name)) fail_at(path, kv.first, where + ".name", "letters, digits, '_' (e.g. x)");
+        if (!names.insert(name).second) fail_at(path, kv.first, where + ".name", "'" + name + "' names two axes");
+        continue;
+      }
+      if (std::find(std::begin(kAxisSections), std::end(kAxisSections), k) == std::end(kAxisSections)) {
+        fail_at(path, kv.first, where + "." + k,
+                "not a section an axis overrides (name, plant, controller, trajectory, signals, learning); the "
+                "experiment, DDS and deployment sections are the run's");
+      }
+      if (!kv.second.IsMap()) fail_at(path, kv.second, where + "." + k, "a mapping of the keys this axis changes");
+      r[k] = merged(root[k], kv.second);
+    }
+    if (name.empty()) fail_at(path, e, where + ".name", "required value is missing (each axis is named, e.g. name: x)");
+    out.push_back(read_sections(path, r));
+    out.back().axis_name = name;
+    const auto& a = out.back();
+    const auto& a0 = out.front();
+    if (a.task != Task::kTrack) fail_at(path, e, where, "several axes track trajectories (experiment.task: track)");
+    if (a.samples_per_trial() != a0.samples_per_trial()) {
+      fail_at(path, e, where + ".trajectory",
+              "a trial of " + std::to_string(a.samples_per_trial()) + " samples; axis " + a0.axis_name + "'s has " +
+                  std::to_string(a0.samples_per_trial()) + ": every axis runs the same trial");
+    }
+    if (a.learning.law != a0.learning.law) {
+      fail_at(path, e, where + ".learning.law", "every axis learns with the same law (its gains may differ)");
+    }
+    if (a.learning.law == LearningLaw::kModelFreeIlc) {
+      fail_at(path, e, where + ".learning.law", "the model-free ILC's probe rollouts are of one axis");
+    }
+  }
+  return out;
+}
+}  // namespace
+
 ExperimentConfig load_config(const std::string& path, const Overrides& overrides) {
   std::string original;
   YAML::Node root = load_yaml(path, original);
@@ -207,21 +340,13 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   }
 
   ExperimentConfig c;
-  c.source_file = path;
-  Section top(path, root, "", sections::config_spec(), 0);
-  sections::read_experiment(top, c);
-  sections::read_plant(top, c);
-  sections::read_controller(top, c);
-  sections::read_trajectory(top, c);
-  sections::read_tuning(top, c);
-  sections::read_identification(top, c);
-  sections::read_learning(top, c);
-  sections::read_supervisor(top, c);
-  sections::read_dds(top, c);
-  sections::read_realtime(top, c);
-  sections::read_thesis(top, c.thesis);
-  top.done();
-  sections::resolve_files(c, root);
+  if (root["axes"]) {
+    auto axes = read_axes(path, root);
+    c = axes.front();
+    c.axis_configs = std::move(axes);
+  } else {
+    c = read_sections(path, root);
+  }
 
   if (overrides.empty()) {
     c.as_run_yaml = original;
@@ -231,6 +356,10 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
     c.as_run_yaml = "# " + path + " as run, with command-line overrides applied\n" + std::string(out.c_str()) + "\n";
   }
   c.digest = experiment_digest(root);
+  for (auto& a : c.axis_configs) {
+    a.as_run_yaml = c.as_run_yaml;
+    a.digest = c.digest;
+  }
   return c;
 }
 

@@ -71,6 +71,11 @@ struct PlantConfig {
   // (motors) or on every state (LTI), seeded.
   plant::MeasurementNoiseParameters initial_state_error;
   PlantLimits limits;
+  // plant.type: external: no simulator; a drive node on the domain is the plant
+  // (docs/PLANT-PROTOCOL.md). type is then kLti with the declared model in lti, if any.
+  bool external = false;
+  bool has_model = true;        // false: external without plant.model
+  double join_timeout_s = 60.0;  // how long iterum run waits for the drive node
 };
 
 enum class FeedforwardType {
@@ -310,6 +315,15 @@ struct OutputConfig {
   double scale = 1e6;  // metres -> output unit ("1": an LTI plant's own unit, unscaled)
 };
 
+// What the signals are called in files, plots, reports and the monitor (signals:). The
+// output's unit is OutputConfig's; the input's is only a label (the plant's input is in
+// its own unit: V for the motors' amplifiers).
+struct SignalNames {
+  std::string output = "position";  // the measured output y
+  std::string input = "control";    // the plant's input u (the controller's command)
+  std::string input_unit = "V";
+};
+
 struct ExperimentConfig {
   std::string source_file;
   std::string name;
@@ -318,6 +332,7 @@ struct ExperimentConfig {
   TimingMode timing = TimingMode::kLockstep;
   double sample_time_s = 0.0;
   OutputConfig output;
+  SignalNames signals;
   PlantConfig plant;
   ControllerConfig controller;
   TrajectoryConfig trajectory;
@@ -332,9 +347,17 @@ struct ExperimentConfig {
   std::string as_run_yaml;      // the configuration as run (overrides applied)
   std::uint64_t digest = 0;     // FNV-1a of as_run_yaml; nodes refuse a different one
 
+  // Several axes (axes: in the config): each axis' own config, the top-level sections with
+  // that axis' overrides merged in (plant, controller, trajectory, signals, learning); this
+  // config is then axis 0's. Empty for one axis. axis_name is "" for one axis.
+  std::vector<ExperimentConfig> axis_configs;
+  std::string axis_name;
+
   // Samples per trial, k = 0..N with N = period / h (both ends included).
   int samples_per_trial() const;
   double period_s() const;
+  int axes() const { return axis_configs.empty() ? 1 : static_cast<int>(axis_configs.size()); }
+  const ExperimentConfig& axis(int a) const { return axis_configs.empty() ? *this : axis_configs[static_cast<std::size_t>(a)]; }
 };
 
 // "a.b.c=value" overrides, applied before validation (value parsed as YAML).

@@ -315,15 +315,33 @@ std::vector<Key> lti_keys(const std::string& when) {
   };
 }
 
+const SectionSpec& external_model_spec() {
+  static const SectionSpec spec = [] {
+    SectionSpec s{"an LTI model of the external plant (its own units)", {}};
+    for (auto& k : lti_keys("")) {
+      if (k.name != "initial_state") s.keys.push_back(std::move(k));
+    }
+    return s;
+  }();
+  return spec;
+}
+
 const SectionSpec& plant_spec() {
   static const SectionSpec spec = [] {
     SectionSpec s{
         "the plant the nodes simulate",
         {
-            choice("type", {"pmlm", "lti", "lpm", "two_inertia"}, std::nullopt,
+            choice("type", {"pmlm", "lti", "lpm", "two_inertia", "external"}, std::nullopt,
                    "pmlm: permanent-magnet linear motor (2.10); lpm: linear piezoelectric motor (4.14); lti: a "
                    "transfer function or state space (chapters 5-6); two_inertia: a flexible (two-mass) drive, "
-                   "load position measured"),
+                   "load position measured; external: a drive node of its own is the plant (docs/PLANT-PROTOCOL.md)"),
+            number("join_timeout_s", 60.0, "s", "how long iterum run waits for the external drive node", positive())
+                .only_when("plant.type: external"),
+            section("model", external_model_spec(),
+                    "the external plant's model, for iterum check and the model-based laws (an LTI model)")
+                .if_absent("none: only laws that need no model (p_type_ilc, filtered_ilc with a gain or PD L, "
+                           "model_free_ilc, repetitive_control)")
+                .only_when("plant.type: external"),
             number("force_constant_N_per_A", std::nullopt, "N/A", "K_f", positive()).only_when("plant.type: pmlm"),
             number("resistance_ohm", std::nullopt, "ohm", "R", positive()).only_when("plant.type: pmlm"),
             number("back_emf_V_s_per_m", 0.0, "V s/m", "K_e", non_negative()).only_when("plant.type: pmlm"),
@@ -451,10 +469,25 @@ void read_lti(Section& s, LtiConfig& lti, double sample_time_s) {
 void read_plant(Section& top, ExperimentConfig& c) {
   Section s = top.child("plant");
   const std::string ptype = s.choice("type");
-  c.plant.type = ptype == "pmlm"          ? PlantType::kPmlm
-                 : ptype == "lti"         ? PlantType::kLti
-                 : ptype == "two_inertia" ? PlantType::kTwoInertia
-                                          : PlantType::kLpm;
+  c.plant.type = ptype == "pmlm"                                ? PlantType::kPmlm
+                 : ptype == "lti" || ptype == "external"        ? PlantType::kLti
+                 : ptype == "two_inertia"                       ? PlantType::kTwoInertia
+                                                                : PlantType::kLpm;
+  if (ptype == "external") {
+    // No simulator: the model (if any) is what the checks and the model-based laws use.
+    c.plant.external = true;
+    c.plant.join_timeout_s = s.number("join_timeout_s");
+    c.plant.has_model = s.has_child("model");
+    if (c.plant.has_model) {
+      Section m = s.child("model");
+      read_lti(m, c.plant.lti, c.sample_time_s);
+      m.done();
+    }
+    c.plant.travel_m = 1e300;
+    read_limits(s, c.plant);
+    s.done();
+    return;
+  }
   if (c.plant.type == PlantType::kTwoInertia) {
     read_two_inertia(s, c.plant);
   } else if (c.plant.type == PlantType::kLpm) {

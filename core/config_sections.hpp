@@ -22,6 +22,11 @@ const SectionSpec& experiment_spec();  // config_experiment.cpp
 void read_experiment(Section& top, ExperimentConfig& c);
 const SectionSpec& supervisor_spec();
 void read_supervisor(Section& top, ExperimentConfig& c);
+const SectionSpec& signals_spec();  // signals:, after the plant (its defaults depend on it)
+void read_signals(Section& top, ExperimentConfig& c);
+// A name for a signal, unit or axis in a CSV header: letters, digits and '_', 1 to 32.
+bool valid_signal_name(const std::string& n);
+const SectionSpec& axis_spec();  // one entry of axes: (read in config.cpp)
 
 const SectionSpec& plant_spec();  // config_plant.cpp
 void read_plant(Section& top, ExperimentConfig& c);

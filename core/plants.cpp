@@ -145,6 +145,9 @@ const Entry kPlants[] = {
 }  // namespace
 
 std::unique_ptr<plant::Plant> make_plant(const config::ExperimentConfig& cfg) {
+  if (cfg.plant.external && !cfg.plant.has_model) {
+    throw std::invalid_argument("plant.type external without plant.model: there is no model of the plant");
+  }
   for (const auto& e : kPlants) {
     if (e.type == cfg.plant.type) return e.make(cfg);
   }

@@ -7,8 +7,18 @@
 
 namespace iterum::roles {
 
-PlantRole::PlantRole(const config::ExperimentConfig& cfg)
-    : limits_(cfg.plant.limits),
+namespace {
+const config::ExperimentConfig& simulated(const config::ExperimentConfig& cfg) {
+  if (cfg.plant.external) {
+    throw std::invalid_argument("plant.type external: the plant is a drive node of its own (docs/PLANT-PROTOCOL.md), "
+                                "not simulated here; run it distributed");
+  }
+  return cfg;
+}
+}  // namespace
+
+AxisPlant::AxisPlant(const config::ExperimentConfig& cfg)
+    : limits_(simulated(cfg).plant.limits),
       plant_(plants::make_plant(cfg)),
       noise_(cfg.plant.noise),
       initial_error_(cfg.plant.initial_state_error),
@@ -19,7 +29,7 @@ PlantRole::PlantRole(const config::ExperimentConfig& cfg)
   reset_state();
 }
 
-PlantRole::PlantRole(const PlantRole& o)
+AxisPlant::AxisPlant(const AxisPlant& o)
     : limits_(o.limits_),
       counts_(o.counts_),
       plant_(o.plant_->clone()),
@@ -32,18 +42,18 @@ PlantRole::PlantRole(const PlantRole& o)
       reset_(o.reset_),
       started_(o.started_) {}
 
-PlantRole& PlantRole::operator=(const PlantRole& o) {
-  if (this != &o) *this = PlantRole(o);
+AxisPlant& AxisPlant::operator=(const AxisPlant& o) {
+  if (this != &o) *this = AxisPlant(o);
   return *this;
 }
 
-void PlantRole::reset_state() {
+void AxisPlant::reset_state() {
   // initial_error_.measure(x) is x plus the configured spread (x itself when none).
   plant_->reset(initial_error_);
   sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
 }
 
-void PlantRole::begin_trial(int /*trial*/) {
+void AxisPlant::begin_trial(int /*trial*/) {
   if (reset_ && started_) reset_state();
   started_ = true;
   counts_ = {};
@@ -55,25 +65,29 @@ double sinusoid(const config::Disturbance& d, long sample, double h) {
 }
 }  // namespace
 
-double PlantRole::measure_m() {
+double AxisPlant::measure_m() {
   return noise_.measure(plant_->output() + sinusoid(output_disturbance_, sample_, sample_time_s_));
 }
 
-void PlantRole::apply(double control_V) {
-  double u = control_V + sinusoid(input_disturbance_, sample_, sample_time_s_);
+double AxisPlant::apply(double control_V) {
+  const double d = sinusoid(input_disturbance_, sample_, sample_time_s_);
+  double u = control_V + d;
   bool saturated = false;
+  double applied = control_V;
   if (std::abs(u) > limits_.input_max) {  // the amplifier's rail
     u = std::copysign(limits_.input_max, u);
     saturated = true;
+    applied = u - d;  // the command as clipped (the disturbance is the world's, not the amplifier's)
   }
   plant_->step(u);
   if (saturated || plant_->drive_limited()) ++counts_.saturated;
   if (limits_.end_stops) enforce_end_stops();
   ++sample_;
+  return applied;
 }
 
 // A hard stop: the axis halts where the stop is (no bounce), and pushing on stays there.
-void PlantRole::enforce_end_stops() {
+void AxisPlant::enforce_end_stops() {
   double x = 0.0, v = 0.0;
   if (!plant_->motion(x, v)) return;
   if (x <= limits_.end_stop_low_m && v <= 0.0) {
@@ -86,38 +100,35 @@ void PlantRole::enforce_end_stops() {
   ++counts_.end_stop;
 }
 
-ControllerRole::ControllerRole(const config::ExperimentConfig& cfg)
-    : n_(cfg.samples_per_trial()), pid_(cfg.controller.gains, cfg.sample_time_s) {
-  desired_ = desired_trajectory(cfg);
-  record_.reference_m.resize(n_);
-  model_feedforward_V_.setZero(n_);
-  for (int k = 0; k < n_; ++k) {
-    const auto& p = desired_[static_cast<std::size_t>(k)];
-    record_.reference_m[k] = p.position_m;
-    if (cfg.controller.feedforward == config::FeedforwardType::kInverseModel) {
-      model_feedforward_V_[k] =
-          learning::inverse_model_feedforward_V(cfg.controller.feedforward_model, p.velocity_m_s, p.acceleration_m_s2);
-    }
+namespace {
+std::vector<AxisPlant> axis_plants(const config::ExperimentConfig& cfg) {
+  std::vector<AxisPlant> out;
+  for (int a = 0; a < cfg.axes(); ++a) out.emplace_back(cfg.axis(a));
+  return out;
+}
+}  // namespace
+
+PlantRole::PlantRole(const config::ExperimentConfig& cfg) : axes_(axis_plants(cfg)) {}
+
+void PlantRole::begin_trial(int trial) {
+  for (auto& a : axes_) a.begin_trial(trial);
+}
+
+void PlantRole::measure(double* y_m) {
+  for (std::size_t a = 0; a < axes_.size(); ++a) y_m[a] = axes_[a].measure_m();
+}
+
+void PlantRole::apply(const double* u, double* applied) {
+  for (std::size_t a = 0; a < axes_.size(); ++a) applied[a] = axes_[a].apply(u[a]);
+}
+
+LimitCounts PlantRole::limit_counts() const {
+  LimitCounts c;
+  for (const auto& a : axes_) {
+    c.saturated += a.limit_counts().saturated;
+    c.end_stop += a.limit_counts().end_stop;
   }
-  if (cfg.controller.feedforward == config::FeedforwardType::kAdaptiveRipple) {
-    adaptive_.emplace(cfg.controller.adaptive);
-    record_.estimates.setZero(n_, 4);
-  }
-  if (cfg.learning.has_rbf()) {
-    learning::RbfParameters p;
-    p.centres = cfg.learning.rbf.centres;
-    p.period_s = cfg.period_s();
-    p.spread_s = cfg.learning.rbf.spread_s;
-    p.gain = cfg.learning.rbf.gain;
-    rbf_.emplace(p, cfg.sample_time_s, n_);
-  }
-  learned_feedforward_V_.setZero(n_);
-  record_.reference_offset_m.setZero(n_);
-  record_.rbf_offset_m.setZero(n_);
-  record_.position_m.setZero(n_);
-  record_.feedback_V.setZero(n_);
-  record_.feedforward_V.setZero(n_);
-  record_.control_V.setZero(n_);
+  return c;
 }
 
 std::vector<learning::TrajectoryPoint> desired_trajectory(const config::ExperimentConfig& cfg) {
@@ -148,44 +159,183 @@ std::vector<std::string> estimate_names(const config::ExperimentConfig& cfg) {
   return {"a_per_s", "b_m_per_V_s2", "A1_m_per_s2", "A2_m_per_s2"};  // θ̂ of section 2.4.2
 }
 
-bool update_fits(const LearningUpdate& u, Eigen::Index n) {
-  return (u.reference_offset_m.size() == 0 || u.reference_offset_m.size() == n) &&
-         (u.feedforward_V.size() == 0 || u.feedforward_V.size() == n) &&
-         (u.reference_m.size() == 0 || u.reference_m.size() == n) &&
-         (u.pid_gains.size() == 0 || (u.pid_gains.size() == 3 && (u.pid_gains.array() >= 0).all()));
+bool update_fits(const LearningUpdate& u, Eigen::Index n, int axes) {
+  const Eigen::Index all = n * axes;
+  return (u.reference_offset_m.size() == 0 || u.reference_offset_m.size() == all) &&
+         (u.feedforward_V.size() == 0 || u.feedforward_V.size() == all) &&
+         (u.reference_m.size() == 0 || u.reference_m.size() == all) &&
+         (u.pid_gains.size() == 0 || (u.pid_gains.size() == 3 * axes && (u.pid_gains.array() >= 0).all()));
+}
+
+namespace {
+Eigen::VectorXd part(const Eigen::VectorXd& v, int a, Eigen::Index per_axis) {
+  return v.size() == 0 ? Eigen::VectorXd() : Eigen::VectorXd(v.segment(a * per_axis, per_axis));
+}
+}  // namespace
+
+TrialData axis_slice(const TrialData& d, int a) {
+  const Eigen::Index n = d.samples_per_axis();
+  TrialData s;
+  s.trial = d.trial;
+  s.applied_update_trial = d.applied_update_trial;
+  s.held_actuations = d.held_actuations;
+  s.limits = d.limits;
+  s.wall_time_s = d.wall_time_s;
+  s.reference_m = part(d.reference_m, a, n);
+  s.reference_offset_m = part(d.reference_offset_m, a, n);
+  s.rbf_offset_m = part(d.rbf_offset_m, a, n);
+  s.position_m = part(d.position_m, a, n);
+  s.feedback_V = part(d.feedback_V, a, n);
+  s.feedforward_V = part(d.feedforward_V, a, n);
+  s.control_V = part(d.control_V, a, n);
+  s.applied_V = part(d.applied_V, a, n);
+  if (d.estimates.rows() == d.samples()) s.estimates = d.estimates.middleRows(a * n, n);
+  return s;
+}
+
+LearningUpdate axis_slice(const LearningUpdate& u, int a, int axes) {
+  LearningUpdate s;
+  s.apply_to_trial = u.apply_to_trial;
+  s.based_on_trial = u.based_on_trial;
+  const auto cut = [&](const Eigen::VectorXd& v, Eigen::Index per_axis) { return part(v, a, per_axis); };
+  s.reference_offset_m = cut(u.reference_offset_m, u.reference_offset_m.size() / axes);
+  s.feedforward_V = cut(u.feedforward_V, u.feedforward_V.size() / axes);
+  s.reference_m = cut(u.reference_m, u.reference_m.size() / axes);
+  s.pid_gains = cut(u.pid_gains, 3);
+  return s;
+}
+
+LearningUpdate stacked(const std::vector<LearningUpdate>& per_axis, Eigen::Index n) {
+  LearningUpdate out;
+  if (per_axis.empty()) return out;
+  out.apply_to_trial = per_axis.front().apply_to_trial;
+  out.based_on_trial = per_axis.front().based_on_trial;
+  const auto axes = static_cast<Eigen::Index>(per_axis.size());
+  const auto join = [&](Eigen::VectorXd LearningUpdate::*field, Eigen::Index len) {
+    bool any = false;
+    for (const auto& u : per_axis) any = any || (u.*field).size() > 0;
+    if (!any) return Eigen::VectorXd();
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(len * axes);
+    for (Eigen::Index a = 0; a < axes; ++a) {
+      const auto& x = per_axis[static_cast<std::size_t>(a)].*field;
+      if (x.size() == len) v.segment(a * len, len) = x;
+    }
+    return v;
+  };
+  out.reference_offset_m = join(&LearningUpdate::reference_offset_m, n);
+  out.feedforward_V = join(&LearningUpdate::feedforward_V, n);
+  out.reference_m = join(&LearningUpdate::reference_m, n);
+  out.pid_gains = join(&LearningUpdate::pid_gains, 3);
+  if (out.reference_m.size() > 0) {
+    // An axis that replaced no reference keeps its own x_d: the controller can't tell
+    // zeros from a reference, so every axis must say (the tuner's third phase is of one axis).
+    for (const auto& u : per_axis) {
+      if (u.reference_m.size() != n) throw std::invalid_argument("stacked: a replaced reference must be every axis'");
+    }
+  }
+  if (out.pid_gains.size() > 0) {
+    for (const auto& u : per_axis) {
+      if (u.pid_gains.size() != 3) throw std::invalid_argument("stacked: new gains must be every axis'");
+    }
+  }
+  return out;
+}
+
+AxisController::AxisController(const config::ExperimentConfig& cfg, TrialData& record, Eigen::Index offset)
+    : n_(cfg.samples_per_trial()), o_(offset), pid_(cfg.controller.gains, cfg.sample_time_s), record_(&record) {
+  desired_ = desired_trajectory(cfg);
+  model_feedforward_V_.setZero(n_);
+  desired_position_m_.resize(n_);
+  for (int k = 0; k < n_; ++k) {
+    const auto& p = desired_[static_cast<std::size_t>(k)];
+    desired_position_m_[k] = p.position_m;
+    if (cfg.controller.feedforward == config::FeedforwardType::kInverseModel) {
+      model_feedforward_V_[k] =
+          learning::inverse_model_feedforward_V(cfg.controller.feedforward_model, p.velocity_m_s, p.acceleration_m_s2);
+    }
+  }
+  record_->reference_m.segment(o_, n_) = desired_position_m_;
+  if (cfg.controller.feedforward == config::FeedforwardType::kAdaptiveRipple) adaptive_.emplace(cfg.controller.adaptive);
+  if (cfg.learning.has_rbf()) {
+    learning::RbfParameters p;
+    p.centres = cfg.learning.rbf.centres;
+    p.period_s = cfg.period_s();
+    p.spread_s = cfg.learning.rbf.spread_s;
+    p.gain = cfg.learning.rbf.gain;
+    rbf_.emplace(p, cfg.sample_time_s, n_);
+  }
+  learned_feedforward_V_.setZero(n_);
+}
+
+ControllerRole::ControllerRole(const config::ExperimentConfig& cfg) : n_(cfg.samples_per_trial()) {
+  const Eigen::Index all = static_cast<Eigen::Index>(n_) * cfg.axes();
+  record_.axes = cfg.axes();
+  for (auto* v : {&record_.reference_m, &record_.reference_offset_m, &record_.rbf_offset_m, &record_.position_m,
+                  &record_.feedback_V, &record_.feedforward_V, &record_.control_V, &record_.applied_V}) {
+    v->setZero(all);
+  }
+  bool estimates = false;
+  for (int a = 0; a < cfg.axes(); ++a) {
+    estimates = estimates || cfg.axis(a).controller.feedforward == config::FeedforwardType::kAdaptiveRipple;
+  }
+  if (estimates) record_.estimates.setZero(all, 4);
+  axes_.reserve(static_cast<std::size_t>(cfg.axes()));
+  for (int a = 0; a < cfg.axes(); ++a) axes_.emplace_back(cfg.axis(a), record_, static_cast<Eigen::Index>(a) * n_);
 }
 
 void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
-  if (!update_fits(update, n_)) throw std::invalid_argument("ControllerRole: learning update has the wrong length");
+  if (!update_fits(update, n_, axes())) throw std::invalid_argument("ControllerRole: learning update has the wrong length");
   record_.trial = trial;
   record_.applied_update_trial = update.based_on_trial;
+  record_.held_actuations = 0;
+  record_.wall_time_s = 0.0;
+  record_.applied_V.setZero();
+  if (axes() == 1) {
+    axes_[0].begin_trial(update);
+  } else {
+    for (int a = 0; a < axes(); ++a) axes_[static_cast<std::size_t>(a)].begin_trial(axis_slice(update, a, axes()));
+  }
+}
+
+void ControllerRole::step(int k, const double* y_m, const double* applied_previous, double* u) {
+  for (std::size_t a = 0; a < axes_.size(); ++a) {
+    if (k > 0) record_.applied_V[static_cast<Eigen::Index>(a) * n_ + k - 1] = applied_previous[a];
+    u[a] = axes_[a].step(k, y_m[a]);
+  }
+}
+
+int ControllerRole::feedforward_rejections() const {
+  int r = 0;
+  for (const auto& a : axes_) r += a.feedforward_rejections();
+  return r;
+}
+
+void AxisController::begin_trial(const LearningUpdate& update) {
+  TrialData& r = *record_;
   if (update.pid_gains.size() == 3) {
     pid_ = learning::PidController({update.pid_gains[0], update.pid_gains[1], update.pid_gains[2]},
                                    pid_.sample_time_s());
   }
-  if (desired_position_m_.size() == 0) desired_position_m_ = record_.reference_m;
   if (update.reference_m.size() == n_) {
-    record_.reference_m = update.reference_m;
+    r.reference_m.segment(o_, n_) = update.reference_m;
   } else {
-    record_.reference_m = desired_position_m_;
+    r.reference_m.segment(o_, n_) = desired_position_m_;
   }
-  record_.held_actuations = 0;
-  record_.wall_time_s = 0.0;
   if (update.reference_offset_m.size() == n_) {
-    record_.reference_offset_m = update.reference_offset_m;  // same size: no allocation
+    r.reference_offset_m.segment(o_, n_) = update.reference_offset_m;
   } else {
-    record_.reference_offset_m.setZero();
+    r.reference_offset_m.segment(o_, n_).setZero();
   }
   if (update.feedforward_V.size() == n_) {
     learned_feedforward_V_ = update.feedforward_V;
   } else {
     learned_feedforward_V_.setZero();
   }
-  record_.rbf_offset_m.setZero();
-  record_.position_m.setZero();
-  record_.feedback_V.setZero();
-  record_.feedforward_V.setZero();
-  record_.control_V.setZero();
+  r.rbf_offset_m.segment(o_, n_).setZero();
+  r.position_m.segment(o_, n_).setZero();
+  r.feedback_V.segment(o_, n_).setZero();
+  r.feedforward_V.segment(o_, n_).setZero();
+  r.control_V.segment(o_, n_).setZero();
   pid_.reset();
   if (adaptive_) adaptive_->restart_signals();
   previous_control_V_ = 0.0;  // the plant starts the trial at rest
@@ -193,26 +343,31 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
 
 void ControllerRole::take_record(TrialData& spare) {
   const auto same = [](const auto& a, const auto& b) { return a.rows() == b.rows() && a.cols() == b.cols(); };
-  if (!same(spare.reference_m, record_.reference_m) || !same(spare.reference_offset_m, record_.reference_offset_m) ||
-      !same(spare.rbf_offset_m, record_.rbf_offset_m) || !same(spare.position_m, record_.position_m) ||
-      !same(spare.feedback_V, record_.feedback_V) || !same(spare.feedforward_V, record_.feedforward_V) ||
-      !same(spare.control_V, record_.control_V) || !same(spare.estimates, record_.estimates)) {
+  if (spare.axes != record_.axes || !same(spare.reference_m, record_.reference_m) ||
+      !same(spare.reference_offset_m, record_.reference_offset_m) || !same(spare.rbf_offset_m, record_.rbf_offset_m) ||
+      !same(spare.position_m, record_.position_m) || !same(spare.feedback_V, record_.feedback_V) ||
+      !same(spare.feedforward_V, record_.feedforward_V) || !same(spare.control_V, record_.control_V) ||
+      !same(spare.applied_V, record_.applied_V) || !same(spare.estimates, record_.estimates)) {
     throw std::invalid_argument("ControllerRole::take_record: the spare record has other sizes");
   }
-  std::swap(spare, record_);  // Eigen moves its buffers: pointers change hands
+  // Eigen moves its buffers: pointers change hands; the axes write into record_ by address,
+  // which stays (its contents are swapped).
+  std::swap(spare, record_);
 }
 
-Eigen::VectorXd ControllerRole::current_estimates() const {
+Eigen::VectorXd AxisController::current_estimates() const {
   if (!adaptive_) return {};
   return adaptive_->applied_estimate();
 }
 
-double ControllerRole::step(int k, double position_m) {
+double AxisController::step(int k, double position_m) {
+  TrialData& r = *record_;
+  const Eigen::Index i = o_ + k;
   if (rbf_) {
     // x_RBF(k) from the weights so far, then (3.6) with this sample's tracking error.
-    record_.rbf_offset_m[k] = rbf_->output_at_sample_m(k);
+    r.rbf_offset_m[i] = rbf_->output_at_sample_m(k);
     // Only a non-finite error fails, and the nodes never pass a non-finite measurement.
-    (void)rbf_->adapt_at_sample(k, record_.reference_m[k] - position_m);
+    (void)rbf_->adapt_at_sample(k, r.reference_m[i] - position_m);
   }
   double feedforward_V = model_feedforward_V_[k] + learned_feedforward_V_[k];
   if (adaptive_) {
@@ -220,16 +375,16 @@ double ControllerRole::step(int k, double position_m) {
     const auto out = adaptive_->update(position_m, previous_control_V_, desired_[static_cast<std::size_t>(k)]);
     if (out.status != learning::FeedforwardStatus::kOk) ++feedforward_rejections_;
     feedforward_V += out.total_V();
-    record_.estimates.row(k) = adaptive_->applied_estimate().transpose();
+    r.estimates.row(i) = adaptive_->applied_estimate().transpose();
   }
   // thesis (3.7)/(3.9): the controller tracks x'_d = x_d + x_ILC + x_RBF
-  const double reference = record_.reference_m[k] + record_.reference_offset_m[k] + record_.rbf_offset_m[k];
+  const double reference = r.reference_m[i] + r.reference_offset_m[i] + r.rbf_offset_m[i];
   const double feedback_V = pid_.update(reference, position_m).voltage_V;
   const double u = feedback_V + feedforward_V;
-  record_.position_m[k] = position_m;
-  record_.feedback_V[k] = feedback_V;
-  record_.feedforward_V[k] = feedforward_V;
-  record_.control_V[k] = u;
+  r.position_m[i] = position_m;
+  r.feedback_V[i] = feedback_V;
+  r.feedforward_V[i] = feedforward_V;
+  r.control_V[i] = u;
   previous_control_V_ = u;
   return u;
 }

@@ -59,7 +59,14 @@ Eigen::VectorXd Experiment::applied_feedforward(const roles::TrialData& d) const
 TrialSummary Experiment::record(const roles::TrialData& d) {
   TrialSummary s;
   s.trial = d.trial;
-  s.metrics = learning::tracking_metrics(d.error_m() * cfg_.output.scale);
+  s.metrics = learning::tracking_metrics(d.error_m() * cfg_.output.scale);  // every axis'
+  if (d.axes > 1) {
+    const Eigen::Index n = d.samples_per_axis();
+    for (int a = 0; a < d.axes; ++a) {
+      s.axis_metrics.push_back(learning::tracking_metrics(
+          (d.reference_m.segment(a * n, n) - d.position_m.segment(a * n, n)) * cfg_.output.scale));
+    }
+  }
   s.lag_trials = d.trial - 1 - d.applied_update_trial;  // 0 when learning keeps up
   s.held_actuations = d.held_actuations;
   s.limits = d.limits;
@@ -91,10 +98,10 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
   // A real-time trial in which the plant held more than 1 % of its actuations (they came
   // late: a stalled host or link) measured the transport, not the law: it is neither
   // learned from nor judged (one such hiccup used to stop learning for the whole run).
-  if (const int late = d.held_actuations; late > std::max<Eigen::Index>(1, d.samples() / 100)) {
+  if (const int late = d.held_actuations; late > std::max<Eigen::Index>(1, d.samples_per_axis() / 100)) {
     char b[200];
     std::snprintf(b, sizeof b, "trial %d: %d of %ld actuations held (late): its error is the transport's, not the "
-                  "law's; not learned from, not judged", d.trial, late, static_cast<long>(d.samples()));
+                  "law's; not learned from, not judged", d.trial, late, static_cast<long>(d.samples_per_axis()));
     if (observer_) observer_->result(b);
     if (why) *why = b;
     return std::nullopt;
@@ -154,11 +161,22 @@ std::optional<roles::LearningUpdate> Experiment::learn(const roles::TrialData& d
 }
 
 std::string Experiment::guard(const roles::TrialData& d, const roles::LearningUpdate& u) const {
-  char b[200];
   for (const auto* v : {&u.reference_offset_m, &u.feedforward_V, &u.reference_m, &u.pid_gains}) {
     if (!v->allFinite()) return "non-finite values";
   }
-  const auto& lim = cfg_.plant.limits;
+  if (d.axes == 1) return guard_axis(cfg_, d, u);
+  for (int a = 0; a < d.axes; ++a) {
+    const std::string g = guard_axis(cfg_.axis(a), roles::axis_slice(d, a), roles::axis_slice(u, a, d.axes));
+    if (!g.empty()) return "axis " + cfg_.axis(a).axis_name + ": " + g;
+  }
+  return "";
+}
+
+// One axis against its own limits.
+std::string Experiment::guard_axis(const config::ExperimentConfig& axis, const roles::TrialData& d,
+                                   const roles::LearningUpdate& u) {
+  char b[200];
+  const auto& lim = axis.plant.limits;
   if (lim.end_stops && u.reference_offset_m.size() == d.samples()) {
     const Eigen::VectorXd& base = u.reference_m.size() == d.samples() ? u.reference_m : d.reference_m;
     const Eigen::VectorXd r = base + u.reference_offset_m;

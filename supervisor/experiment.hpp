@@ -87,6 +87,8 @@ class Experiment {
   std::vector<TrialSummary> trials_;
   // The learning guard (config::LearningGuard): why `u` must not be applied ("" : it may).
   std::string guard(const roles::TrialData& d, const roles::LearningUpdate& u) const;
+  static std::string guard_axis(const config::ExperimentConfig& axis, const roles::TrialData& d,
+                                const roles::LearningUpdate& u);
   std::vector<GuardEvent> guard_events_;
   std::optional<roles::LearningUpdate> good_;
   bool learning_suspended_ = false;

@@ -1,6 +1,8 @@
 #include "supervisor/inprocess.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -41,6 +43,10 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
   roles::PlantRole plant(cfg);
   roles::ControllerRole ctl(cfg);
   const int n = ctl.samples_per_trial();
+  const auto axes = static_cast<std::size_t>(cfg.axes());
+  // Per axis: the sensor's reading, the command, and what the plant applied (the nodes'
+  // Measurement and Actuation, without the wire).
+  std::vector<double> y(axes), u(axes), applied(axes);
   roles::LearningUpdate update = exp.initial_update();
   std::string last_why;  // a reason is reported once, not every trial
   for (int trial = 1; trial <= cfg.trials; ++trial) {
@@ -48,9 +54,11 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
     const auto t0 = Clock::now();
     plant.begin_trial(trial);
     ctl.begin_trial(trial, update);
+    std::fill(applied.begin(), applied.end(), 0.0);
     for (int k = 0; k < n; ++k) {
-      const double u = ctl.step(k, plant.measure_m());
-      if (k + 1 < n) plant.apply(u);
+      plant.measure(y.data());
+      ctl.step(k, y.data(), applied.data(), u.data());
+      if (k + 1 < n) plant.apply(u.data(), applied.data());
       if (progress && (k & 1023) == 0) progress->running(trial, static_cast<double>(k) / n);
     }
     auto& d = ctl.record();

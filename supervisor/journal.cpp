@@ -15,7 +15,7 @@ namespace iterum::supervisor {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr char kMagic[8] = {'I', 'T', 'R', 'M', 'R', 'E', 'C', '2'};
+constexpr char kMagic[8] = {'I', 'T', 'R', 'M', 'R', 'E', 'C', '3'};  // 3: axes, applied input
 
 template <class T>
 void put(std::string& out, T v) {
@@ -72,8 +72,9 @@ std::string serialize(const roles::TrialData& d) {
   put<std::int32_t>(out, d.limits.saturated);
   put<std::int32_t>(out, d.limits.end_stop);
   put<double>(out, d.wall_time_s);
+  put<std::int32_t>(out, d.axes);
   for (const auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
-                        &d.feedforward_V, &d.control_V}) {
+                        &d.feedforward_V, &d.control_V, &d.applied_V}) {
     put_vec(out, *v);
   }
   put<std::int64_t>(out, d.estimates.rows());
@@ -95,10 +96,13 @@ roles::TrialData deserialize(const std::string& bytes) {
   d.limits.saturated = r.get<std::int32_t>();
   d.limits.end_stop = r.get<std::int32_t>();
   d.wall_time_s = r.get<double>();
+  d.axes = r.get<std::int32_t>();
+  if (d.axes < 1 || d.axes > 16) throw JournalError("trial record: bad axis count");
   for (auto* v : {&d.reference_m, &d.reference_offset_m, &d.rbf_offset_m, &d.position_m, &d.feedback_V,
-                  &d.feedforward_V, &d.control_V}) {
+                  &d.feedforward_V, &d.control_V, &d.applied_V}) {
     *v = r.vec();
   }
+  if (d.position_m.size() % d.axes != 0) throw JournalError("trial record: samples are not a whole number per axis");
   const auto rows = r.get<std::int64_t>();
   const auto cols = r.get<std::int64_t>();
   if (rows < 0 || cols < 0 || cols > 64 || rows > (1LL << 32)) throw JournalError("trial record: bad estimates shape");

@@ -381,15 +381,14 @@ void add_step_response(const RunData& run, const Labels& l, std::vector<Figure>&
   if (!run.has_file("pid_tuning.json") || run.trials.size() < 2) return;
   const int tuned = run.trials.back().trial, pid1 = tuned - 1;
   const CsvShape a = scan_csv(run.dir + "/" + trial_file("trial", pid1));
-  const int t = a.index("time_s"), ref = a.index("reference_"), pos = a.index("position_");
+  const int t = a.index("time_s"), ref = a.index("reference_"), pos = a.output_column();
   if (t <= 0 || ref <= 0 || pos <= 0 || !run.has_file(trial_file("trial", tuned))) return;
-  const std::string col = a.columns[static_cast<std::size_t>(pos - 1)];
-  const std::string pu = pretty_unit(col.substr(std::string("position_").size()));
+  const std::string pu = pretty_unit(a.columns[static_cast<std::size_t>(ref - 1)].substr(std::string("reference_").size()));
   Figure f{"step_response", "Step changes in set-point: PID1 and the tuned PID (Figure 4.10)", "", 900, 500, "", ""};
   std::string& b = f.body;
   b += "  set title " + gp(l.title_head + "step response, PID1 (trial " + std::to_string(pid1) + ") and tuned PID (trial " +
                            std::to_string(tuned) + ")") + "\n";
-  b += "  set xlabel 'time (s)'\n  set ylabel " + gp(with_unit("position", pu)) + "\n  set key bottom right\n" +
+  b += "  set xlabel 'time (s)'\n  set ylabel " + gp(with_unit(l.output, pu)) + "\n  set key bottom right\n" +
        time_axis(a, 10);
   b += "  plot " + gp(trial_file("trial", pid1)) + " skip 1 using " + std::to_string(t) + ":" + std::to_string(ref) +
        " with lines ls 4 title 'set-point', \\\n       " + gp(trial_file("trial", pid1)) + " skip 1 using " +
@@ -484,6 +483,15 @@ FigurePlan plan_figures(const RunData& run, const PlotConfig& cfg) {
   l.cfg = cfg;
   l.input_u = cfg.lti || run.unit == "1" ? "plant input units" : "V";
   l.output = cfg.lti || run.unit == "1" ? "output" : "position";
+  l.input = "control input";
+  // The names the config gave its signals (summary.json; the first axis').
+  if (const auto it = run.summary.find("signals"); it != run.summary.end() && it->is_array() && !it->empty()) {
+    const auto& sig = it->front();
+    l.output = sig.value("output", l.output);
+    l.input = sig.value("input", std::string("control")) == "control" ? l.input : sig.value("input", l.input);
+    const std::string iu = sig.value("input_unit", std::string());
+    if (!iu.empty()) l.input_u = iu == "1" ? "plant input units" : iu;
+  }
   FigurePlan plan;
   add_convergence(run, l, plan.figures);
   add_convergence_condition(run, l, plan.figures);

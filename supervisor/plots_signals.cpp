@@ -104,7 +104,7 @@ void add_tracking(const RunData& run, const Labels& l, std::vector<Figure>& figs
   std::vector<const TrialRow*> shown{all.front()};
   if (all.back() != all.front()) shown.push_back(all.back());
   const CsvShape sh = scan_csv(run.dir + "/" + trial_file("trial", shown.back()->trial));
-  const int t = sh.index("time_s"), r = sh.index("reference_"), y = sh.index("position_");
+  const int t = sh.index("time_s"), r = sh.index("reference_"), y = sh.output_column();
   const int adj = sh.index("adjusted_reference_");
   if (t <= 0 || r <= 0 || y <= 0) return;
   // The reference the loop was given differs from r where the learning adjusts it.
@@ -142,7 +142,7 @@ void add_input(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
   if (run.trials.empty() || run.last_trial.rows <= 0) return;
   const TrialRow& last = run.trials.back();
   const CsvShape& sh = run.last_trial;
-  const int t = sh.index("time_s"), u = sh.index("control_");
+  const int t = sh.index("time_s"), u = sh.input_column();
   if (t <= 0 || u <= 0) return;
   const long step = thinning_step(sh.rows);
   const double peak = max_abs(read_columns(run.dir + "/" + trial_file("trial", last.trial), {u}, 1)[0]);
@@ -156,9 +156,9 @@ void add_input(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
   std::string& b = f.body;
   const std::string file = gp(trial_file("trial", last.trial));
   const std::string plot_u = "  plot " + file + " skip 1" + every_clause(step) + " using " + std::to_string(t) + ":" +
-                             std::to_string(u) + " with lines ls 1 title 'control input u'";
+                             std::to_string(u) + " with lines ls 1 title " + gp(l.input + " u");
   b += "  set multiplot layout " + std::to_string(n) + ",1 title " +
-       gp(l.title_head + "control input, trial " + std::to_string(last.trial)) + "\n";
+       gp(l.title_head + l.input + ", trial " + std::to_string(last.trial)) + "\n";
   b += "  set lmargin 12\n  set rmargin 3\n  set key top right\n" + time_axis(sh, 10);
   b += "  set ylabel " + gp(with_unit("input u", l.input_u)) + "\n";
   if (limit > 0) {

@@ -44,7 +44,8 @@ struct Labels {
   std::string u;           // the output unit as shown ("" for the plant's own unit)
   std::string axis_u;      // what an output or error axis is labelled in
   std::string input_u;     // what the control input's axis is labelled in
-  std::string output;      // the output's name: "position" (a motor), "output" (an LTI plant)
+  std::string output;      // the output's name: "position" (a motor), "output" (an LTI plant), or the config's
+  std::string input;       // the input's name: "control input", or the config's
   PlotConfig cfg;
 };
 

@@ -45,37 +45,83 @@ ResultsWriter::ResultsWriter(std::string dir, const config::ExperimentConfig& cf
   write_file_atomically(dir_ + "/config.yaml", cfg.as_run_yaml);
 }
 
+namespace {
+// Which of a trial's signals an axis configured so can make other than zero: the others
+// are left out of its CSV (a chapter 5 run has no feedback and no RBF).
+struct Columns {
+  bool x_ilc, x_rbf, feedback, feedforward;
+};
+Columns columns_of(const config::ExperimentConfig& a) {
+  const bool learns = a.learning.law != config::LearningLaw::kNone && a.learning.law != config::LearningLaw::kRbf;
+  return {learns && a.learning.target == config::LearningTarget::kReference, a.learning.has_rbf(), a.controller.feedback,
+          a.controller.feedforward != config::FeedforwardType::kNone ||
+              (learns && a.learning.target == config::LearningTarget::kFeedforward)};
+}
+}  // namespace
+
+std::vector<std::string> trial_columns(const config::ExperimentConfig& cfg) {
+  std::vector<std::string> names{"time_s"};
+  for (int a = 0; a < cfg.axes(); ++a) {
+    const auto& ac = cfg.axis(a);
+    const std::string ax = cfg.axes() > 1 ? "_" + ac.axis_name : "";
+    const std::string u = ax + "_" + cfg.output.unit, v = ax + "_" + ac.signals.input_unit;
+    const Columns c = columns_of(ac);
+    for (const std::string& n : {"reference" + u, "adjusted_reference" + u, ac.signals.output + u, "error" + u,
+                                 ac.signals.input + v, "applied" + v}) {
+      names.push_back(n);
+    }
+    if (c.x_ilc) names.push_back("x_ilc" + u);
+    if (c.x_rbf) names.push_back("x_rbf" + u);
+    if (c.feedback) names.push_back("feedback" + v);
+    if (c.feedforward) names.push_back("feedforward" + v);
+  }
+  return names;
+}
+
 void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s) {
   const double scale = cfg_.output.scale;
-  const std::string& unit = cfg_.output.unit;
-  // Per-sample file: time, reference, adjusted reference, position, error, control, then
-  // the parts (Figure 3.12): x_ILC, x_RBF, feedback and feedforward.
+  // Per-sample file: time, then per axis its reference, adjusted reference, output, error,
+  // command and applied input, then the parts (Figure 3.12) the axis has: x_ILC, x_RBF,
+  // feedback and feedforward.
   std::string csv;
-  csv.reserve(static_cast<std::size_t>(d.samples()) * 160 + 256);
-  csv += "time_s,reference_" + unit + ",adjusted_reference_" + unit + ",position_" + unit + ",error_" + unit +
-         ",control_V,x_ilc_" + unit + ",x_rbf_" + unit + ",feedback_V,feedforward_V\n";
-  for (Eigen::Index k = 0; k < d.samples(); ++k) {
-    const double r = d.reference_m[k];
-    const double y = d.position_m[k];
-    const double adjusted = r + d.reference_offset_m[k] + d.rbf_offset_m[k];
+  const auto names = trial_columns(cfg_);
+  csv.reserve(static_cast<std::size_t>(d.samples()) * 16 * names.size() + 256);
+  for (std::size_t i = 0; i < names.size(); ++i) csv += (i ? "," : "") + names[i];
+  csv += '\n';
+  const Eigen::Index n = d.samples_per_axis();
+  std::vector<Columns> cols;
+  for (int a = 0; a < d.axes; ++a) cols.push_back(columns_of(cfg_.axis(a)));
+  for (Eigen::Index k = 0; k < n; ++k) {
     append_number(csv, "%.10g", static_cast<double>(k) * cfg_.sample_time_s);
-    for (double v : {r * scale, adjusted * scale, y * scale, (r - y) * scale, d.control_V[k],
-                     d.reference_offset_m[k] * scale, d.rbf_offset_m[k] * scale, d.feedback_V[k], d.feedforward_V[k]}) {
-      csv += ',';
-      append_number(csv, "%.10g", v);
+    for (int a = 0; a < d.axes; ++a) {
+      const Eigen::Index i = a * n + k;
+      const double r = d.reference_m[i];
+      const double y = d.position_m[i];
+      const double adjusted = r + d.reference_offset_m[i] + d.rbf_offset_m[i];
+      const Columns& c = cols[static_cast<std::size_t>(a)];
+      const auto put = [&](double v) {
+        csv += ',';
+        append_number(csv, "%.10g", v);
+      };
+      for (double v : {r * scale, adjusted * scale, y * scale, (r - y) * scale, d.control_V[i], d.applied_V[i]}) put(v);
+      if (c.x_ilc) put(d.reference_offset_m[i] * scale);
+      if (c.x_rbf) put(d.rbf_offset_m[i] * scale);
+      if (c.feedback) put(d.feedback_V[i]);
+      if (c.feedforward) put(d.feedforward_V[i]);
     }
     csv += '\n';
   }
   char name[32];
   std::snprintf(name, sizeof name, "/trial_%03d.csv", d.trial);
   write_file_atomically(dir_ + name, csv);
-  const auto names = roles::estimate_names(cfg_);
-  if (!names.empty() && d.estimates.rows() == d.samples() && d.estimates.cols() == static_cast<Eigen::Index>(names.size())) {
-    // Figure 2.11's view: the online estimates over the trial.
+  const auto est_names = roles::estimate_names(cfg_);
+  if (!est_names.empty() && d.estimates.rows() == d.samples() &&
+      d.estimates.cols() == static_cast<Eigen::Index>(est_names.size())) {
+    // Figure 2.11's view: the online estimates over the trial (axis 0's).
     std::string est = "time_s";
-    for (const auto& n : names) est += "," + n;
+    for (const auto& e : est_names) est += "," + e;
     est += '\n';
-    for (Eigen::Index k = 0; k < d.samples(); ++k) {
+    for (Eigen::Index k = 0; k < n; ++k) {
       append_number(est, "%.10g", static_cast<double>(k) * cfg_.sample_time_s);
       for (Eigen::Index j = 0; j < d.estimates.cols(); ++j) {
         est += ',';
@@ -93,8 +139,12 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
   const std::string u = cfg_.output.unit == "1" ? "" : "_" + cfg_.output.unit;
   // A law with probe rollouts adds their role as a last column (every other law's file is as it was).
   const bool rollouts = !trials_.front().rollout.empty();
-  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations,saturated,end_stop" +
-                      (rollouts ? ",rollout\n" : "\n");
+  std::string table = "trial,e_max" + u + ",e_rms" + u + ",lag_trials,held_actuations,saturated,end_stop";
+  // Several axes: each axis' figures after the run's (which are over every axis).
+  for (int a = 0; cfg_.axes() > 1 && a < cfg_.axes(); ++a) {
+    table += ",e_max_" + cfg_.axis(a).axis_name + u + ",e_rms_" + cfg_.axis(a).axis_name + u;
+  }
+  table += rollouts ? ",rollout\n" : "\n";
   std::string timing = "trial,wall_time_s\n";
   for (const auto& t : trials_) {
     table += std::to_string(t.trial);
@@ -103,8 +153,14 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
     table += ',';
     append_number(table, "%.17g", t.metrics.e_rms);
     table += ',' + std::to_string(t.lag_trials) + ',' + std::to_string(t.held_actuations) + ',' +
-             std::to_string(t.limits.saturated) + ',' + std::to_string(t.limits.end_stop) +
-             (rollouts ? "," + t.rollout + '\n' : "\n");
+             std::to_string(t.limits.saturated) + ',' + std::to_string(t.limits.end_stop);
+    for (const auto& m : t.axis_metrics) {
+      table += ',';
+      append_number(table, "%.17g", m.e_max);
+      table += ',';
+      append_number(table, "%.17g", m.e_rms);
+    }
+    table += rollouts ? "," + t.rollout + '\n' : "\n";
     timing += std::to_string(t.trial) + ',';
     append_number(timing, "%.6f", t.wall_time_s);
     timing += '\n';
@@ -125,6 +181,17 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
   j["sample_time_s"] = cfg_.sample_time_s;
   j["samples_per_trial"] = cfg_.samples_per_trial();
   j["unit"] = cfg_.output.unit;
+  // What the signals are called (each axis' own, with several).
+  auto signals = nlohmann::ordered_json::array();
+  for (int a = 0; a < cfg_.axes(); ++a) {
+    const auto& ac = cfg_.axis(a);
+    signals.push_back({{"axis", ac.axis_name},
+                       {"output", ac.signals.output},
+                       {"output_unit", cfg_.output.unit},
+                       {"input", ac.signals.input},
+                       {"input_unit", ac.signals.input_unit}});
+  }
+  j["signals"] = signals;
   auto rows = nlohmann::ordered_json::array();
   for (const auto& t : trials_) {
     rows.push_back({{"trial", t.trial},
@@ -135,6 +202,10 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
                     {"saturated", t.limits.saturated},
                     {"end_stop", t.limits.end_stop}});
     if (!t.rollout.empty()) rows.back()["rollout"] = t.rollout;
+    for (std::size_t a = 0; a < t.axis_metrics.size(); ++a) {
+      rows.back()["axes"][cfg_.axis(static_cast<int>(a)).axis_name] = {{"e_max", t.axis_metrics[a].e_max},
+                                                                      {"e_rms", t.axis_metrics[a].e_rms}};
+    }
   }
   j["per_trial"] = rows;
   if (!trials_.empty()) {

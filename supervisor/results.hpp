@@ -13,7 +13,8 @@ namespace iterum::supervisor {
 
 struct TrialSummary {
   int trial = 0;
-  learning::TrackingMetrics metrics;  // in the config's output unit
+  learning::TrackingMetrics metrics;  // in the config's output unit, over every axis
+  std::vector<learning::TrackingMetrics> axis_metrics;  // each axis' (several axes only)
   int lag_trials = 0;                 // trials between the record learned from and this one, minus one
   int held_actuations = 0;
   roles::LimitCounts limits;          // what the plant's limits did in the trial
@@ -29,6 +30,10 @@ struct GuardEvent {
   int trial = 0;  // learned from
   std::string reason;
 };
+
+// The columns of a trial's CSV (trial_NNN.csv) for this config: time_s, then per axis its
+// signals named by signals: and the output unit (several axes: NAME_AXIS_UNIT).
+std::vector<std::string> trial_columns(const config::ExperimentConfig& cfg);
 
 // Writes `content` to `path` atomically (temp file + rename). Throws std::runtime_error.
 void write_file_atomically(const std::string& path, const std::string& content);

@@ -56,6 +56,15 @@ void read_trials(RunData& run) {
 
 }  // namespace
 
+// trial_NNN.csv's first axis: time_s, reference, adjusted_reference, OUTPUT, error, INPUT,
+// applied (supervisor/results.cpp); the output and input are named by the config.
+int CsvShape::output_column() const {
+  return columns.size() >= 7 && text::starts_with(columns[2], "adjusted_reference_") ? 4 : index("position_");
+}
+int CsvShape::input_column() const {
+  return columns.size() >= 7 && text::starts_with(columns[2], "adjusted_reference_") ? 6 : index("control_");
+}
+
 int CsvShape::index(const std::string& prefix) const {
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (text::starts_with(columns[i], prefix)) return static_cast<int>(i) + 1;

@@ -27,6 +27,9 @@ struct CsvShape {
   double first = 0, last = 0;  // of the first column (time)
   // The 1-based (gnuplot) column whose name starts with `prefix`, 0 if none.
   int index(const std::string& prefix) const;
+  // A trial file's (first axis') output and input columns, whatever the config named them.
+  int output_column() const;
+  int input_column() const;
 };
 
 struct RunData {

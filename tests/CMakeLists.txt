@@ -15,6 +15,7 @@ add_executable(unit_tests
   config_test.cpp
   schema_test.cpp
   roles_test.cpp
+  axes_test.cpp
   thesis_ch2_test.cpp
   thesis_ch3_test.cpp
   thesis_ch4_test.cpp

@@ -120,6 +120,7 @@ RC_GTEST_PROP(Fuzz, TrialRecordIsUsedExactlyWhenEveryChannelFits, ()) {
   const std::uint32_t count = *rc::gen::inRange<std::uint32_t>(0, 5);
   msg::TrialRecord m;
   m.trial(*rc::gen::arbitrary<std::uint32_t>());
+  m.axes(*rc::gen::weightedOneOf<std::uint32_t>({{8, rc::gen::just(1u)}, {1, rc::gen::arbitrary<std::uint32_t>()}}));
   m.reference_m(*channel(n));
   m.reference_offset_m(*channel(n));
   m.rbf_offset_m(*channel(n));
@@ -127,15 +128,16 @@ RC_GTEST_PROP(Fuzz, TrialRecordIsUsedExactlyWhenEveryChannelFits, ()) {
   m.feedback_V(*channel(n));
   m.feedforward_V(*channel(n));
   m.control_V(*channel(n));
+  m.applied_input(*channel(n));
   m.parameter_count(*rc::gen::weightedOneOf<std::uint32_t>({{8, rc::gen::just(count)},
                                                             {1, rc::gen::arbitrary<std::uint32_t>()}}));
   m.parameter_estimates(*channel(n * count));
   const bool expected = fits(m.reference_m(), n) && fits(m.reference_offset_m(), n) && fits(m.rbf_offset_m(), n) &&
                         fits(m.position_m(), n) && fits(m.feedback_V(), n) && fits(m.feedforward_V(), n) &&
-                        fits(m.control_V(), n) &&
+                        fits(m.control_V(), n) && fits(m.applied_input(), n) && m.axes() == 1 &&
                         fits(m.parameter_estimates(), n * static_cast<std::size_t>(m.parameter_count()));
   roles::TrialData d;
-  RC_ASSERT(checks::to_trial(m, n, d) == expected);
+  RC_ASSERT(checks::to_trial(m, n, 1, d) == expected);
   if (expected) {
     RC_ASSERT(d.position_m.size() == static_cast<Eigen::Index>(n));
     RC_ASSERT(d.estimates.cols() == static_cast<Eigen::Index>(m.parameter_count()));

@@ -40,6 +40,7 @@ TEST(Results, TrialFilesAndTable) {
   d.feedback_V = Eigen::VectorXd::Constant(n, 0.25);
   d.feedforward_V = Eigen::VectorXd::Constant(n, 0.25);
   d.control_V = Eigen::VectorXd::Constant(n, 0.5);
+  d.applied_V = Eigen::VectorXd::Constant(n, 0.4);
   supervisor::TrialSummary s;
   s.trial = 1;
   s.metrics = {10.0, 10.0};
@@ -49,10 +50,29 @@ TEST(Results, TrialFilesAndTable) {
   EXPECT_EQ(table.rfind("trial,e_max_um,e_rms_um", 0), 0u);
   EXPECT_NE(table.find("\n1,10,10,0,0,0,0\n"), std::string::npos) << table;
   const std::string trial = test::read_text(dir + "/trial_001.csv");
-  EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V,x_ilc_um,x_rbf_um,"
+  // No RBF in this config: no x_rbf column (the adjusted reference still holds every offset).
+  EXPECT_EQ(trial.rfind("time_s,reference_um,adjusted_reference_um,position_um,error_um,control_V,applied_V,x_ilc_um,"
                         "feedback_V,feedforward_V\n", 0), 0u);
-  EXPECT_NE(trial.find("\n0.5,1000,1003,990,10,0.5,2,1,0.25,0.25\n"), std::string::npos) << trial;
+  EXPECT_NE(trial.find("\n0.5,1000,1003,990,10,0.5,0.4,2,0.25,0.25\n"), std::string::npos) << trial;
   EXPECT_EQ(test::read_text(dir + "/config.yaml"), cfg.as_run_yaml);
   EXPECT_NE(test::read_text(dir + "/summary.json").find("\"status\": \"complete\""), std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+// The columns say what the config's signals are, and only those it can make non-zero.
+TEST(Results, ColumnsNamedByTheConfig) {
+  const auto rc = config::load_config(test::source_dir() + "/configs/ch5_rc_delay.yaml");
+  // Repetitive control on an LTI plant, no feedback law, learning the input.
+  EXPECT_EQ(supervisor::trial_columns(rc),
+            (std::vector<std::string>{"time_s", "reference_1", "adjusted_reference_1", "output_1", "error_1", "input_1",
+                                      "applied_1", "feedforward_1"}));
+  const auto ram = config::load_config(
+      test::source_dir() + "/configs/ch6_pilc_none.yaml",
+      config::parse_overrides({"experiment.output_unit=bar", "signals.output=pressure", "signals.input=valve"}));
+  EXPECT_EQ(supervisor::trial_columns(ram)[3], "pressure_bar");
+  EXPECT_EQ(supervisor::trial_columns(ram)[5], "valve_1");
+  const auto rbf = config::load_config(test::source_dir() + "/configs/ch3_rbf_ilc_pmlm.yaml");
+  EXPECT_EQ(supervisor::trial_columns(rbf),
+            (std::vector<std::string>{"time_s", "reference_um", "adjusted_reference_um", "position_um", "error_um",
+                                      "control_V", "applied_V", "x_ilc_um", "x_rbf_um", "feedback_V", "feedforward_V"}));
 }

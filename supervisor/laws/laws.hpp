@@ -22,6 +22,10 @@ ConvergenceReport check_norm_optimal_ilc(const config::ExperimentConfig& cfg);
 std::unique_ptr<LearningLaw> make_model_free_ilc(const config::ExperimentConfig& cfg);
 ConvergenceReport check_model_free_ilc(const config::ExperimentConfig& cfg);
 // Chapter 4's three phases around the configured law (`inner`, learning in phase 1).
+// Several axes learning each on its own: make_one per axis (that axis' config), the
+// updates stacked (supervisor/laws/per_axis_law.cpp).
+std::unique_ptr<LearningLaw> make_per_axis(const config::ExperimentConfig& cfg,
+                                           std::unique_ptr<LearningLaw> (*make_one)(const config::ExperimentConfig&));
 std::unique_ptr<LearningLaw> make_pid_tuner(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> inner);
 
 // An algorithm's status as a law's outcome, with the reason the supervisor logs.

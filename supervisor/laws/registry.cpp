@@ -39,14 +39,46 @@ const LawEntry& entry(const config::ExperimentConfig& cfg) {
 
 std::unique_ptr<LearningLaw> make_learning_law(const config::ExperimentConfig& cfg) {
   const LawEntry& e = entry(cfg);
+  if (cfg.axes() > 1) return e.make ? laws::make_per_axis(cfg, e.make) : nullptr;  // config: task track
   std::unique_ptr<LearningLaw> law = e.make ? e.make(cfg) : nullptr;
   if (cfg.task == config::Task::kTunePid) return laws::make_pid_tuner(cfg, std::move(law));
   return law;
 }
 
+namespace {
+int severity(const ConvergenceReport& r) {
+  return !r.applies ? 0 : !r.converges ? 3 : r.verdict == Verdict::kMonotonic ? 1 : 2;
+}
+}  // namespace
+
 ConvergenceReport law_convergence(const config::ExperimentConfig& cfg) {
   const LawEntry& e = entry(cfg);
-  return e.check ? e.check(cfg) : ConvergenceReport{};
+  if (!e.check) return ConvergenceReport{};
+  if (cfg.plant.external && !cfg.plant.has_model) {
+    ConvergenceReport r;  // applies = false: nothing is claimed
+    r.warnings.push_back("plant.type external without plant.model: no convergence condition can be checked "
+                         "(give plant.model to have one)");
+    return r;
+  }
+  if (cfg.axes() == 1) return e.check(cfg);
+  // Independent axes: the run is as good as its worst axis; that one's report, with every
+  // axis' verdict among the warnings.
+  ConvergenceReport worst;
+  int worst_axis = -1;
+  std::vector<std::string> lines;
+  for (int a = 0; a < cfg.axes(); ++a) {
+    ConvergenceReport r = e.check(cfg.axis(a));
+    lines.push_back("axis " + cfg.axis(a).axis_name + ": " + verdict_name(r.verdict) +
+                    (r.applies ? ", worst growth " + std::to_string(r.worst_growth) : ""));
+    if (worst_axis < 0 || severity(r) > severity(worst) ||
+        (severity(r) == severity(worst) && r.worst_growth > worst.worst_growth)) {
+      worst = std::move(r);
+      worst_axis = a;
+    }
+  }
+  for (auto& w : worst.warnings) w = "axis " + cfg.axis(worst_axis).axis_name + ": " + w;
+  worst.warnings.insert(worst.warnings.begin(), lines.begin(), lines.end());
+  return worst;
 }
 
 namespace laws {

@@ -3,11 +3,12 @@
 # to the in-process run, per-trial figures and per-sample CSVs alike: for learning in the
 # supervisor (ILC), in the controller (online RBF, RLS with a noisy plant), and both; and
 # the laws beyond the thesis (filtered ILC with its Q-filter, gradient ILC, norm-optimal ILC,
-# model-free ILC with its probe rollouts).
+# model-free ILC with its probe rollouts); and two axes in one plant and one controller node
+# (xy_lti_ilc: one value per axis in every sample).
 source "$(dirname "$0")/lib.sh"
 strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
 for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance ch4_pid_tune_lpm \
-  ch3_filtered_ilc_pmlm ch6_gradient_ilc_none ch6_norm_optimal_ilc_none ch3_model_free_ilc_pmlm; do
+  ch3_filtered_ilc_pmlm ch6_gradient_ilc_none ch6_norm_optimal_ilc_none ch3_model_free_ilc_pmlm xy_lti_ilc; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
   more=()

@@ -124,7 +124,7 @@ int listen(dds::Participant& p, double seconds) {
     while (meas_r && meas_r->take(m)) ++measurements;
     while (act_r && act_r->take(a)) {
       ++actuations;
-      if (a.control_V() == kForgedControlV) ++forged;  // another probe's (--publish-actuations)
+      if (!a.input().empty() && a.input()[0] == kForgedControlV) ++forged;  // another probe's (--publish-actuations)
     }
     matched_writers = std::max(matched_writers, (meas_r ? meas_r->matched() : 0) + (act_r ? act_r->matched() : 0));
   }
@@ -142,7 +142,7 @@ int publish_actuations(dds::Participant& p, double seconds) {
   std::uint64_t written = 0, failed = 0;
   int matched_readers = 0;
   msg::Actuation a;
-  a.control_V(kForgedControlV);
+  a.input().assign(1, kForgedControlV);
   std::uint32_t guess_trial = 1, guess_step = 0;
   auto put = [&] {
     if (!act_w) return;
@@ -269,7 +269,7 @@ int inject(dds::Participant& p, const std::string& kind_name, double duration, d
       a.run_id(run);
       a.trial(trial);
       a.step(step);
-      a.control_V(kForgedControlV);
+      a.input().assign(1, kForgedControlV);
       if (kind_name == "other-run") {
         a.run_id(other_run(run));
       } else if (kind_name == "stale-step") {
@@ -278,7 +278,7 @@ int inject(dds::Participant& p, const std::string& kind_name, double duration, d
       } else if (kind_name == "future-trial") {
         a.trial(trial + 1);
       } else if (kind_name == "non-finite") {
-        a.control_V(nan_next ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity());
+        a.input().assign(1, nan_next ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity());
         nan_next = !nan_next;
       }
       count(act_w->write(a));
@@ -293,8 +293,9 @@ int inject(dds::Participant& p, const std::string& kind_name, double duration, d
       rec.applied_update_trial(trial);
       rec.held_actuations(0);
       rec.wall_time_s(1.0);
+      rec.axes(1);
       for (auto* ch : {&rec.reference_m(), &rec.reference_offset_m(), &rec.rbf_offset_m(), &rec.position_m(),
-                       &rec.feedback_V(), &rec.feedforward_V(), &rec.control_V()}) {
+                       &rec.feedback_V(), &rec.feedforward_V(), &rec.control_V(), &rec.applied_input()}) {
         ch->assign(len, 0.01);
       }
       rec.parameter_count(0);

@@ -1,0 +1,156 @@
+// Several axes: the config's axes: list, the roles with one value per axis, the per-axis laws.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/config.hpp"
+#include "core/roles.hpp"
+#include "supervisor/experiment.hpp"
+#include "supervisor/inprocess.hpp"
+#include "test_util.hpp"
+
+using namespace iterum;
+
+namespace {
+std::string xy() { return test::source_dir() + "/configs/xy_lti_ilc.yaml"; }
+
+std::string shipped_xy() {
+  std::ifstream in(xy());
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+std::string error_of(const std::string& yaml) {
+  std::filesystem::create_directories(test::scratch_dir("axes"));
+  const std::string path = test::write_text(test::scratch_dir("axes") + "/bad.yaml", yaml);
+  try {
+    config::load_config(path);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+}  // namespace
+
+TEST(Axes, EachAxisIsTheTopLevelWithItsOverrides) {
+  const auto cfg = config::load_config(xy());
+  ASSERT_EQ(cfg.axes(), 2);
+  EXPECT_EQ(cfg.axis(0).axis_name, "x");
+  EXPECT_EQ(cfg.axis(1).axis_name, "y");
+  EXPECT_EQ(cfg.axis(0).plant.lti.model.A.rows(), 2);
+  // y's own plant and phase; everything else is the top level's.
+  EXPECT_NE(cfg.axis(0).trajectory.phase_rad, cfg.axis(1).trajectory.phase_rad);
+  EXPECT_EQ(cfg.axis(1).trajectory.amplitude, 10.0);
+  EXPECT_EQ(cfg.axis(1).learning.norm_optimal.r_weight, 0.01);
+  EXPECT_EQ(cfg.axis(1).signals.input, "drive");
+  EXPECT_EQ(cfg.axis(0).samples_per_trial(), cfg.axis(1).samples_per_trial());
+  // One axis: the config is its own axis 0.
+  const auto one = config::load_config(test::source_dir() + "/configs/ch6_gradient_ilc_none.yaml");
+  EXPECT_EQ(one.axes(), 1);
+  EXPECT_EQ(&one.axis(0), &one);
+}
+
+TEST(Axes, BadAxesNameFileLineAndKey) {
+  const std::string base = shipped_xy();
+  EXPECT_NE(error_of(replaced(base, "  - name: y\n", "  - name: x\n")).find("'x' names two axes"), std::string::npos);
+  EXPECT_NE(error_of(replaced(base, "  - name: y\n", "  - name: y\n    experiment: {trials: 3}\n"))
+                .find("axes[1].experiment: not a section an axis overrides"),
+            std::string::npos);
+  // A trial of another length on one axis.
+  const std::string e = error_of(replaced(base, "      phase_rad: 0\n", "      phase_rad: 0\n      period_s: 3.0\n"));
+  EXPECT_NE(e.find("bad.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("every axis runs the same trial"), std::string::npos) << e;
+  // An override's own error names the override's line.
+  const std::string bad_tf = error_of(replaced(base, "        numerator: [8100]", "        numerator: [abc]"));
+  const auto line = std::to_string(std::count(base.begin(), base.begin() + static_cast<long>(base.find("numerator: [8100]")), '\n') + 1);
+  EXPECT_NE(bad_tf.find("bad.yaml:" + line + ":"), std::string::npos) << bad_tf;
+  EXPECT_NE(error_of(replaced(base, "  - name: x\n", "  - name: x\n    learning: {law: gradient_ilc, gradient: {beta: 1}}\n"))
+                .find("every axis learns with the same law"),
+            std::string::npos);
+}
+
+TEST(Axes, PlantAndControllerCarryOneValuePerAxis) {
+  const auto cfg = config::load_config(xy());
+  roles::PlantRole plant(cfg);
+  roles::ControllerRole ctl(cfg);
+  ASSERT_EQ(plant.axes(), 2);
+  ASSERT_EQ(ctl.axes(), 2);
+  const int n = ctl.samples_per_trial();
+  plant.begin_trial(1);
+  ctl.begin_trial(1, {});
+  double y[2], u[2], applied[2] = {0, 0};
+  for (int k = 0; k < n; ++k) {
+    plant.measure(y);
+    ctl.step(k, y, applied, u);
+    if (k + 1 < n) plant.apply(u, applied);
+  }
+  const auto& d = ctl.record();
+  EXPECT_EQ(d.axes, 2);
+  EXPECT_EQ(d.samples(), 2 * n);
+  EXPECT_EQ(d.samples_per_axis(), n);
+  // x = 10 cos, y = 10 sin: the references are each axis' own, one after the other.
+  EXPECT_NEAR(d.reference_m[0], 10.0, 1e-12);
+  EXPECT_NEAR(d.reference_m[n], 0.0, 1e-12);
+  const auto x = roles::axis_slice(d, 0), yy = roles::axis_slice(d, 1);
+  EXPECT_EQ(x.samples(), n);
+  EXPECT_EQ(yy.reference_m[0], d.reference_m[n]);
+  // No feedback, no learned input yet: the plant applied what the controller commanded
+  // (zero), recorded at every sample but the last, where nothing is applied.
+  EXPECT_EQ(d.applied_V.size(), 2 * n);
+  EXPECT_EQ(d.applied_V.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Axes, AppliedInputIsWhatThePlantAppliedAfterItsLimits) {
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml",
+                                       config::parse_overrides({"plant.limits.input_max=5"}));
+  roles::PlantRole plant(cfg);
+  plant.begin_trial(1);
+  EXPECT_EQ(plant.apply(4.0), 4.0);
+  EXPECT_EQ(plant.apply(100.0), 5.0);
+  EXPECT_EQ(plant.apply(-7.0), -5.0);
+}
+
+TEST(Axes, UpdatesAreStackedAxisByAxisAndSlicedBack) {
+  roles::LearningUpdate a, b;
+  a.feedforward_V = Eigen::Vector3d(1, 2, 3);
+  b.feedforward_V = Eigen::Vector3d(4, 5, 6);
+  b.reference_offset_m = Eigen::Vector3d(7, 8, 9);
+  const auto s = roles::stacked({a, b}, 3);
+  EXPECT_EQ(s.feedforward_V, (Eigen::VectorXd(6) << 1, 2, 3, 4, 5, 6).finished());
+  EXPECT_EQ(s.reference_offset_m, (Eigen::VectorXd(6) << 0, 0, 0, 7, 8, 9).finished());  // none on x: zeros
+  EXPECT_EQ(s.pid_gains.size(), 0);
+  EXPECT_TRUE(roles::update_fits(s, 3, 2));
+  EXPECT_FALSE(roles::update_fits(s, 3, 1));
+  EXPECT_EQ(roles::axis_slice(s, 1, 2).feedforward_V, b.feedforward_V);
+}
+
+// Independent per-axis learning: each axis learns exactly as it would alone.
+TEST(Axes, EachAxisLearnsAsItWouldAlone) {
+  const auto cfg = config::load_config(xy(), config::parse_overrides({"experiment.trials=3"}));
+  supervisor::Experiment both(cfg, "", nullptr);
+  ASSERT_EQ(supervisor::run_trials(cfg, both), 3);
+  for (int a = 0; a < 2; ++a) {
+    const auto& alone_cfg = cfg.axis(a);
+    config::ExperimentConfig one = alone_cfg;  // the axis as a config of its own
+    one.axis_configs.clear();
+    one.axis_name.clear();
+    supervisor::Experiment alone(one, "", nullptr);
+    ASSERT_EQ(supervisor::run_trials(one, alone), 3);
+    for (int t = 0; t < 3; ++t) {
+      const auto& m = both.trials()[static_cast<std::size_t>(t)].axis_metrics.at(static_cast<std::size_t>(a));
+      EXPECT_EQ(m.e_rms, alone.trials()[static_cast<std::size_t>(t)].metrics.e_rms) << "axis " << a << " trial " << t + 1;
+      EXPECT_EQ(m.e_max, alone.trials()[static_cast<std::size_t>(t)].metrics.e_max);
+    }
+  }
+  // And it learns: the norm-optimal ILC cuts both axes' error.
+  EXPECT_LT(both.trials().back().metrics.e_rms, 0.2 * both.trials().front().metrics.e_rms);
+}
