@@ -219,9 +219,10 @@ std::string schema_reference() { return schema::reference(sections::config_spec(
 
 namespace {
 // One axis' config from a mapping without axes: (the whole config for one axis).
-ExperimentConfig read_sections(const std::string& path, const YAML::Node& root) {
+ExperimentConfig read_sections(const std::string& path, const YAML::Node& root, int axis_index = 0) {
   ExperimentConfig c;
   c.source_file = path;
+  c.axis_index = axis_index;
   Section top(path, root, "", sections::config_spec(), 0);
   sections::read_experiment(top, c);
   sections::read_plant(top, c);
@@ -307,7 +308,7 @@ std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Nod
       r[k] = merged(root[k], kv.second);
     }
     if (name.empty()) fail_at(path, e, where + ".name", "required value is missing (each axis is named, e.g. name: x)");
-    out.push_back(read_sections(path, r));
+    out.push_back(read_sections(path, r, static_cast<int>(i)));
     out.back().axis_name = name;
     const auto& a = out.back();
     const auto& a0 = out.front();

@@ -96,7 +96,7 @@ struct ControllerConfig {
   int publish_estimates_every = 25;                     // samples between ParameterEstimates
 };
 
-enum class TrajectoryType { kMinimumJerk, kConstantVelocity, kSinusoid, kStep };
+enum class TrajectoryType { kMinimumJerk, kConstantVelocity, kSinusoid, kStep, kFile };
 
 struct TrajectoryConfig {
   TrajectoryType type = TrajectoryType::kMinimumJerk;
@@ -352,6 +352,7 @@ struct ExperimentConfig {
   // config is then axis 0's. Empty for one axis. axis_name is "" for one axis.
   std::vector<ExperimentConfig> axis_configs;
   std::string axis_name;
+  int axis_index = 0;
 
   // Samples per trial, k = 0..N with N = period / h (both ends included).
   int samples_per_trial() const;

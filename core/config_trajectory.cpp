@@ -2,6 +2,9 @@
 // (section 2.3), one period of a sinusoid or a step.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "core/config_sections.hpp"
@@ -14,8 +17,15 @@ const SectionSpec& trajectory_spec() {
   static const SectionSpec spec{
       "the reference of one trial, which must stay within the plant's travel and end stops",
       {
-          choice("type", {"minimum_jerk", "constant_velocity", "sinusoid", "step"}, std::nullopt,
-                 "minimum_jerk (2.29); constant_velocity (section 2.3); sinusoid: one period per trial; step"),
+          choice("type", {"minimum_jerk", "constant_velocity", "sinusoid", "step", "file"}, std::nullopt,
+                 "minimum_jerk (2.29); constant_velocity (section 2.3); sinusoid: one period per trial; step; file: "
+                 "a CSV of time_s and one column per axis, in the output unit, sampled at experiment.sample_time_s"),
+          text("file", std::nullopt, "the reference's CSV (relative to the config's folder): header time_s,NAME,...; "
+               "one row per sample from t = 0, the trial as long as the file")
+              .only_when("trajectory.type: file"),
+          whole("column", std::nullopt, "", "which value column (after time_s) is this axis' reference", at_least(1))
+              .if_absent("the axis' number (1: the first axis)")
+              .only_when("trajectory.type: file"),
           number("start_m", 0.0, "m (or output unit)", "where the trial starts; a sinusoid's offset"),
           number("distance_m", std::nullopt, "m", "length of the move").only_when(jerk),
           number("move_time_s", std::nullopt, "s", "duration of the move (the trial: twice it with return_to_start)",
@@ -39,6 +49,74 @@ const SectionSpec& trajectory_spec() {
   return spec;
 }
 
+namespace {
+// trajectory.type: file: the CSV read whole and checked here, each problem "FILE:LINE: what"
+// (the CSV's own line), so a bad reference never reaches a run.
+void read_reference_file(Section& s, ExperimentConfig& c) {
+  auto& t = c.trajectory;
+  const std::string given = s.text("file");
+  const std::filesystem::path base = std::filesystem::path(c.source_file).parent_path();
+  const std::filesystem::path path = std::filesystem::path(given).is_absolute() ? given : base / given;
+  t.file = path.string();
+  t.column = s.has("column") ? s.whole("column") : c.axis_index + 1;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) s.fail("file", t.file + ": not a readable file");
+  std::ifstream in(path);
+  if (!in) s.fail("file", t.file + ": cannot open");
+  const auto bad = [&](long line, const std::string& what) {
+    throw ConfigError(t.file + ":" + std::to_string(line) + ": " + what + " (trajectory.file of " + c.source_file + ")");
+  };
+  std::string row;
+  long line = 0;
+  std::size_t columns = 0;
+  const double h = c.sample_time_s;
+  t.samples_m.clear();
+  while (std::getline(in, row)) {
+    ++line;
+    if (!row.empty() && row.back() == '\r') row.pop_back();
+    if (row.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (columns == 0) {  // the header
+      if (cells.empty() || cells[0] != "time_s") bad(line, "the header must begin with time_s, got '" + row + "'");
+      columns = cells.size();
+      if (static_cast<std::size_t>(t.column) >= columns) {
+        bad(line, "no value column " + std::to_string(t.column) + " (the file has " + std::to_string(columns - 1) +
+                      "; trajectory.column)");
+      }
+      continue;
+    }
+    if (cells.size() != columns) {
+      bad(line, std::to_string(cells.size()) + " values, the header has " + std::to_string(columns));
+    }
+    double v[2];
+    for (int j = 0; j < 2; ++j) {
+      const std::string& cell = cells[j == 0 ? 0 : static_cast<std::size_t>(t.column)];
+      char* end = nullptr;
+      v[j] = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(v[j])) {
+        bad(line, "'" + cell + "' is not a finite number");
+      }
+    }
+    const double expected = static_cast<double>(t.samples_m.size()) * h;
+    if (std::abs(v[0] - expected) > 1e-3 * h) {
+      std::ostringstream os;
+      os.precision(12);
+      os << "time " << v[0] << " s, expected " << expected << " s: the file must be sampled at experiment.sample_time_s ("
+         << h << " s) from 0, one row per sample";
+      bad(line, os.str());
+    }
+    if (t.samples_m.size() >= 5'000'001) bad(line, "more than 5 million samples per trial");
+    t.samples_m.push_back(v[1] / c.output.scale);  // the output unit, in the plant's base unit
+  }
+  if (columns == 0) bad(line, "empty: expected a header time_s,... and one row per sample");
+  if (t.samples_m.size() < 2) bad(line, "a trial must span at least two samples");
+  t.duration_s = static_cast<double>(t.samples_m.size() - 1) * h;
+  t.start_m = t.samples_m.front();
+}
+}  // namespace
+
 void read_trajectory(Section& top, ExperimentConfig& c) {
   Section s = top.child("trajectory");
   auto& t = c.trajectory;
@@ -47,11 +125,15 @@ void read_trajectory(Section& top, ExperimentConfig& c) {
   t.type = jerk ? TrajectoryType::kMinimumJerk
            : ttype == "sinusoid" ? TrajectoryType::kSinusoid
            : ttype == "step"     ? TrajectoryType::kStep
+           : ttype == "file"     ? TrajectoryType::kFile
                                  : TrajectoryType::kConstantVelocity;
   t.start_m = s.number("start_m");
   std::string extent_key;
   double extent = 0.0;
-  if (jerk) {
+  if (t.type == TrajectoryType::kFile) {
+    read_reference_file(s, c);
+    extent_key = "file";
+  } else if (jerk) {
     t.distance_m = s.number("distance_m");
     t.move_time_s = s.number("move_time_s");
     t.return_to_start = s.boolean("return_to_start");
@@ -79,6 +161,9 @@ void read_trajectory(Section& top, ExperimentConfig& c) {
   if (t.type == TrajectoryType::kSinusoid) {
     lo = t.start_m - std::abs(t.amplitude);
     hi = t.start_m + std::abs(t.amplitude);
+  } else if (t.type == TrajectoryType::kFile) {
+    lo = *std::min_element(t.samples_m.begin(), t.samples_m.end());
+    hi = *std::max_element(t.samples_m.begin(), t.samples_m.end());
   }
   if ((lo < 0.0 && c.plant.type == PlantType::kPmlm) || hi > c.plant.travel_m) {
     std::ostringstream os;
@@ -93,7 +178,10 @@ void read_trajectory(Section& top, ExperimentConfig& c) {
        << lim.end_stop_high_m << "] m (plant.limits.end_stops_m)";
     s.fail(s.has(extent_key) ? extent_key : "start_m", os.str());
   }
-  const std::string period_key = jerk ? "move_time_s" : t.type == TrajectoryType::kSinusoid ? "period_s" : "duration_s";
+  const std::string period_key = jerk                                   ? "move_time_s"
+                                 : t.type == TrajectoryType::kSinusoid ? "period_s"
+                                 : t.type == TrajectoryType::kFile     ? "file"
+                                                                       : "duration_s";
   if (t.type == TrajectoryType::kStep && t.step_time_s >= t.duration_s) s.fail("step_time_s", "must lie within the trial");
   if (c.period_s() / c.sample_time_s > 5e6) s.fail(period_key, "more than 5 million samples per trial");
   if (c.period_s() / c.sample_time_s < 2) s.fail(period_key, "a trial must span at least two samples");

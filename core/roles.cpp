@@ -2,6 +2,7 @@
 
 #include "core/plants.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -145,6 +146,16 @@ std::vector<learning::TrajectoryPoint> desired_trajectory(const config::Experime
       case config::TrajectoryType::kMinimumJerk: out[k] = jerk.at(time_s); break;
       case config::TrajectoryType::kSinusoid: out[k] = wave.at(time_s); break;
       case config::TrajectoryType::kConstantVelocity: out[k] = jog.at(time_s); break;
+      case config::TrajectoryType::kFile: {  // the file's samples; rates by central differences
+        const auto& x = t.samples_m;
+        const std::size_t last = x.size() - 1, i = std::min(k, last);
+        const std::size_t a = i == 0 ? 0 : i - 1, b = i == last ? last : i + 1;
+        const double h = cfg.sample_time_s;
+        const double v = (x[b] - x[a]) / (static_cast<double>(b - a) * h);
+        const double acc = i == 0 || i == last ? 0.0 : (x[i + 1] - 2.0 * x[i] + x[i - 1]) / (h * h);
+        out[k] = {x[i], v, acc};
+        break;
+      }
       case config::TrajectoryType::kStep:  // a set-point (section 6.4), compared by sample index
         out[k] = {t.start_m + (k >= static_cast<std::size_t>(std::lround(t.step_time_s / cfg.sample_time_s)) ? t.amplitude : 0.0),
                   0.0, 0.0};

@@ -154,3 +154,49 @@ TEST(Axes, EachAxisLearnsAsItWouldAlone) {
   // And it learns: the norm-optimal ILC cuts both axes' error.
   EXPECT_LT(both.trials().back().metrics.e_rms, 0.2 * both.trials().front().metrics.e_rms);
 }
+
+// trajectory.type: file: the reference read from a CSV is the reference run.
+TEST(Axes, AReferenceFromAFileRunsAsTheSameReferenceComputed) {
+  const auto cfg = config::load_config(xy(), config::parse_overrides({"experiment.trials=2"}));
+  const std::string dir = test::scratch_dir("axes");
+  std::filesystem::create_directories(dir);
+  std::string csv = "time_s,x_mm,y_mm\n";
+  const auto x = roles::desired_trajectory(cfg.axis(0)), y = roles::desired_trajectory(cfg.axis(1));
+  char row[128];
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    std::snprintf(row, sizeof row, "%.17g,%.17g,%.17g\n", static_cast<double>(k) * cfg.sample_time_s, x[k].position_m,
+                  y[k].position_m);
+    csv += row;
+  }
+  test::write_text(dir + "/circle.csv", csv);
+  std::string yaml = shipped_xy();
+  yaml = replaced(yaml, "  type: sinusoid\n  start_m: 0\n  amplitude: 10              # mm\n  period_s: 2.0\n",
+                  "  type: file\n  file: circle.csv\n");
+  yaml = replaced(yaml, "  phase_rad: 1.5707963267948966  # x = 10 cos, y = 10 sin below: a circle\n", "");
+  yaml = replaced(yaml, "    trajectory:\n      phase_rad: 0\n", "");
+  const std::string path = test::write_text(dir + "/from_file.yaml", yaml);
+  const auto from_file = config::load_config(path, config::parse_overrides({"experiment.trials=2"}));
+  EXPECT_EQ(from_file.samples_per_trial(), cfg.samples_per_trial());
+  EXPECT_EQ(from_file.axis(1).trajectory.column, 2);
+  supervisor::Experiment a(cfg, "", nullptr), b(from_file, "", nullptr);
+  ASSERT_EQ(supervisor::run_trials(cfg, a), 2);
+  ASSERT_EQ(supervisor::run_trials(from_file, b), 2);
+  for (std::size_t t = 0; t < 2; ++t) EXPECT_EQ(a.trials()[t].metrics.e_rms, b.trials()[t].metrics.e_rms);
+
+  // Bad files: the CSV's own file and line.
+  const auto error_with = [&](const std::string& text) {
+    test::write_text(dir + "/circle.csv", text);
+    try {
+      config::load_config(path);
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_with("time_s,x,y\n0,1,2\n0.003,1,2\n").find("circle.csv:3: time 0.003 s, expected 0.002 s"),
+            std::string::npos);
+  EXPECT_NE(error_with("time_s,x,y\n0,1,2\n0.002,1\n").find("circle.csv:3: 2 values, the header has 3"), std::string::npos);
+  EXPECT_NE(error_with("time_s,x,y\n0,1,abc\n").find("circle.csv:2: 'abc' is not a finite number"), std::string::npos);
+  EXPECT_NE(error_with("t,x,y\n").find("circle.csv:1: the header must begin with time_s"), std::string::npos);
+  EXPECT_NE(error_with("time_s,x\n0,1\n0.002,1\n").find("no value column 2"), std::string::npos);
+}
