@@ -1,6 +1,6 @@
 # Beyond the thesis: two axes. An XY stage whose axes are second-order LTI drives of their own
 # (x: 60 rad/s, well damped; y: a lighter, livelier axis, 90 rad/s, damping 0.3), tracing a circle
-# of radius 10 mm in 2 s. Each axis learns its own input with the norm-optimal ILC on its own
+# of radius 10 mm in 2 s that starts at rest at the origin (x = 10 sin, y = 10 - 10 cos). Each axis learns its own input with the norm-optimal ILC on its own
 # model (independent per-axis ILC): one plant node and one controller node serve both axes, one
 # trial record carries both. e_max/e_rms in trials.csv are over both axes, then each axis' own.
 
@@ -31,7 +31,7 @@ trajectory:
   start_m: 0
   amplitude: 10              # mm
   period_s: 2.0
-  phase_rad: 1.5707963267948966  # x = 10 cos, y = 10 sin below: a circle
+  phase_rad: 0               # x = 10 sin(2 pi t / 2 s)
 
 learning:
   law: norm_optimal_ilc
@@ -47,7 +47,8 @@ axes:
         numerator: [8100]
         denominator: [1, 54, 8100]
     trajectory:
-      phase_rad: 0
+      start_m: 10            # mm: y = 10 - 10 cos(2 pi t / 2 s)
+      phase_rad: -1.5707963267948966
 
 dds:
   domain_id: 0

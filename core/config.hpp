@@ -113,6 +113,10 @@ struct TrajectoryConfig {
   double phase_rad = 0.0;
   // step: start_m until step_time_s, start_m + amplitude from then on, for duration_s
   double step_time_s = 0.0;
+  // file: the reference at every sample (m, or the LTI plant's unit), read at load
+  std::string file;
+  int column = 1;  // of the file's value columns (after time_s), 1-based
+  std::vector<double> samples_m;
 };
 
 enum class Task { kTrack, kIdentifyRipple, kTunePid };

@@ -56,7 +56,7 @@ void read_reference_file(Section& s, ExperimentConfig& c) {
   auto& t = c.trajectory;
   const std::string given = s.text("file");
   const std::filesystem::path base = std::filesystem::path(c.source_file).parent_path();
-  const std::filesystem::path path = std::filesystem::path(given).is_absolute() ? given : base / given;
+  const std::filesystem::path path = std::filesystem::path(given).is_absolute() ? std::filesystem::path(given) : base / given;
   t.file = path.string();
   t.column = s.has("column") ? s.whole("column") : c.axis_index + 1;
   std::error_code ec;

@@ -97,9 +97,9 @@ TEST(Axes, PlantAndControllerCarryOneValuePerAxis) {
   EXPECT_EQ(d.axes, 2);
   EXPECT_EQ(d.samples(), 2 * n);
   EXPECT_EQ(d.samples_per_axis(), n);
-  // x = 10 cos, y = 10 sin: the references are each axis' own, one after the other.
-  EXPECT_NEAR(d.reference_m[0], 10.0, 1e-12);
-  EXPECT_NEAR(d.reference_m[n], 0.0, 1e-12);
+  // x = 10 sin, y = 10 - 10 cos: the references are each axis' own, one after the other.
+  EXPECT_NEAR(d.reference_m[(n - 1) / 4], 10.0, 1e-9);
+  EXPECT_NEAR(d.reference_m[n + (n - 1) / 2], 20.0, 1e-9);
   const auto x = roles::axis_slice(d, 0), yy = roles::axis_slice(d, 1);
   EXPECT_EQ(x.samples(), n);
   EXPECT_EQ(yy.reference_m[0], d.reference_m[n]);
@@ -172,8 +172,9 @@ TEST(Axes, AReferenceFromAFileRunsAsTheSameReferenceComputed) {
   std::string yaml = shipped_xy();
   yaml = replaced(yaml, "  type: sinusoid\n  start_m: 0\n  amplitude: 10              # mm\n  period_s: 2.0\n",
                   "  type: file\n  file: circle.csv\n");
-  yaml = replaced(yaml, "  phase_rad: 1.5707963267948966  # x = 10 cos, y = 10 sin below: a circle\n", "");
-  yaml = replaced(yaml, "    trajectory:\n      phase_rad: 0\n", "");
+  yaml = replaced(yaml, "  phase_rad: 0               # x = 10 sin(2 pi t / 2 s)\n", "");
+  yaml = replaced(yaml, "    trajectory:\n      start_m: 10            # mm: y = 10 - 10 cos(2 pi t / 2 s)\n"
+                  "      phase_rad: -1.5707963267948966\n", "");
   const std::string path = test::write_text(dir + "/from_file.yaml", yaml);
   const auto from_file = config::load_config(path, config::parse_overrides({"experiment.trials=2"}));
   EXPECT_EQ(from_file.samples_per_trial(), cfg.samples_per_trial());
