@@ -168,7 +168,8 @@ class ControllerNode {
         act_w_(d_.part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo)),
         rec_w_(d_.part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData)),
         upd_r_(d_.part.reader<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched)),
-        rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)) {}
+        rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
+        heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
   void leave_failure_status(const std::string& why) { d_.status.publish_failure(run_, why); }
@@ -213,16 +214,20 @@ class ControllerNode {
   int first_trial_ = 1;
   int trial_now_ = 0;  // as the plant's: alive while blocked
   std::optional<supervisor::ControllerJournal> journal_;
+  std::optional<PeerStatuses> peers_;  // the supervisor's heartbeats, for a barrier that times out
   msg::LearningUpdate um_;
   roles::LearningUpdate update_;  // to apply in the next trial armed
   msg::TrialRecord rec_;
+  std::unique_ptr<Every> heartbeat_;  // last: its thread stops before the members above go
 };
 
 Outcome ControllerNode::join_and_match() {
+  d_.status.waiting("supervisor");  // its run start, its status, the first update
   d_.status.publish(opt_.run_id, msg::NODE_STARTING, 0, "");
   msg::RunControl rc;
   if (auto o = join_run("controller", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
   run_ = rc.run_id();
+  peers_.emplace(d_.part, run_);
   return require_matched([&] { return act_w_.matched() > 0 && meas_r_.matched() > 0 && rec_w_.matched() > 0; }, cfg_,
                          stop_, "the plant and the supervisor");
 }
@@ -306,7 +311,7 @@ Outcome ControllerNode::first_update() {
 // waits for this; the servo callback is attached): the status' trial tells the plant
 // where to start.
 Outcome ControllerNode::reach_plant() {
-  // A reader of its own: the status topic's durable history gives it the plant's latest.
+  d_.status.waiting("plant");  // its status, then its measurements  // A reader of its own: the status topic's durable history gives it the plant's latest.
   auto plant_r = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
   msg::NodeStatus plant_status;
   if (auto o = wait_for(
@@ -370,19 +375,25 @@ Outcome ControllerNode::serve(int trial, ControllerServo& servo, TrialFacts& fac
   return {};
 }
 
+// The barrier: the status says the controller waits for the supervisor, so the plant, late
+// to get its next actuation, holds on as long as the controller does (trial_timeout_s):
+// the supervisor may be being restarted.
 Outcome ControllerNode::await_update(int trial) {
   const auto next = static_cast<uint32_t>(trial + 1);
   const std::function<std::string()> alive = [&] {
     d_.status.tick(trial_now_, 0, dropped_);
     return std::string();
   };
+  d_.status.waiting("supervisor");
   if (auto o = wait_for(upd_r_, um_,
                         [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
                         cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(next), dropped_,
                         alive);
       !o.ok()) {
-    return o;
+    if (o.kind() != Outcome::Kind::kFailed) return o;
+    return Outcome::failed(o.why() + " (" + peers_->poll().describe("supervisor", Clock::now()) + ")");
   }
+  d_.status.waiting("plant");
   update_ = to_update(um_);
   return {};
 }
@@ -455,6 +466,7 @@ Outcome ControllerNode::finish(ControllerServo& servo) {
   act_w_.wait_acked(2.0);
   dropped_ += servo.dropped();
   d_.status.update([&](msg::NodeStatus& st) { st.dropped(dropped_); });
+  d_.status.waiting("");
   d_.status.publish(run_, msg::NODE_DONE, cfg_.trials, "");
   d_.status.flush();
   return {};

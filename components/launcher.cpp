@@ -7,17 +7,21 @@
 
 #include <fcntl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <thread>
 
 #include "components/dds.hpp"
+#include "components/node_support.hpp"
+#include "components/verdict.hpp"
 #include "core/child_process.hpp"
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
@@ -34,6 +38,7 @@ struct Child {
   child_process::Child proc;
   bool running = false;
   int status = 0;
+  std::string killed_frozen;  // the launcher killed it, frozen: how long, by which signal
 };
 
 }  // namespace
@@ -82,10 +87,11 @@ bool any_running(const std::vector<Child>& children) {
   return false;
 }
 
-// SIGTERM, a grace period, then SIGKILL: every child is gone when this returns.
+// SIGTERM, a grace period, then SIGKILL: every child is gone when this returns. A frozen
+// child cannot act on SIGTERM: SIGKILL at once.
 void stop_all(std::vector<Child>& children) {
   for (auto& c : children) {
-    if (c.running) c.proc.signal(SIGTERM);
+    if (c.running) c.proc.signal(c.proc.stopped() ? SIGKILL : SIGTERM);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (any_running(children) && std::chrono::steady_clock::now() < deadline) {
@@ -101,20 +107,11 @@ void stop_all(std::vector<Child>& children) {
   reap(children, true);
 }
 
-// The run's verdict on the node to blame, in summary.json's words: the OS' evidence (it
-// exited, or a signal killed it), not what the survivors concluded from its silence.
 bool frozen(const Child& c) { return c.running && c.proc.stopped(); }
-
-std::string verdict_of(const Child& c) {
-  if (frozen(c)) {
-    char b[160];
-    std::snprintf(b, sizeof b, "failed: %s frozen (stopped by signal %d for %.1f s)", c.role.c_str(), c.proc.stop_signal(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - c.proc.stopped_since()).count());
-    return b;
-  }
-  if (WIFSIGNALED(c.status)) return "failed: " + c.role + " died (signal " + std::to_string(WTERMSIG(c.status)) + ")";
-  return "failed: " + c.role + " exited with status " + std::to_string(WEXITSTATUS(c.status));
+double stopped_s(const Child& c) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - c.proc.stopped_since()).count();
 }
+bool failed_by_os(const Child& c) { return !c.running && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0); }
 
 // The verdict where a person looks: summary.json's status (the supervisor, stopped by the
 // launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
@@ -174,28 +171,35 @@ class RunFollower {
         part_(dds, "monitor"),
         status_r_(part_.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kFollowed)),
         events_r_(part_.reader<msg::RunEventPubSubType>(dds::kRunEventTopic, dds::TopicKind::kEvents)),
-        run_(run) {}
-  void poll(supervisor::ProgressLine& progress) {
+        run_(run),
+        peers_(run) {}
+  // progress: nullptr when the nodes write to the terminal themselves (--verbose); the
+  // heartbeats are followed all the same, for the verdict.
+  void poll(supervisor::ProgressLine* progress) {
     msg::NodeStatus s;
     while (status_r_.take(s)) {
+      peers_.saw(s, nodes::Clock::now());  // taken every 20 ms: now is when it arrived
+      if (!progress) continue;
       if (const auto f = nodes::finished_trial(s, run_, shown_)) {
         shown_ = f->trial;
-        progress.trial_done(f->trial, f->e_max, f->e_rms, f->unit, realtime_ ? f->held_actuations : -1);
+        progress->trial_done(f->trial, f->e_max, f->e_rms, f->unit, realtime_ ? f->held_actuations : -1);
       } else if (s.role() == "controller" && s.run_id() == run_ && s.samples_per_trial() > 0 &&
                  s.state() == msg::NODE_RUNNING) {
-        progress.running(static_cast<int>(s.trial()), static_cast<double>(s.step()) / s.samples_per_trial());
+        progress->running(static_cast<int>(s.trial()), static_cast<double>(s.step()) / s.samples_per_trial());
       }
     }
     msg::RunEvent e;
     while (events_r_.take(e)) {
       if (e.run_id() != run_) continue;
-      if (e.kind() == msg::EVENT_LEARNING_GUARD || e.kind() == msg::EVENT_LAW_RESULT) {
-        progress.note(e.text());  // safety events and results reach the terminal, not only the log
-      } else {
+      if (progress && (e.kind() == msg::EVENT_LEARNING_GUARD || e.kind() == msg::EVENT_LAW_RESULT)) {
+        progress->note(e.text());  // safety events and results reach the terminal, not only the log
+      } else if (e.kind() == msg::EVENT_LOOP_SUMMARY) {
         summary_.push_back(e.text());
       }
     }
   }
+  // Every node's latest status and when it came: the heartbeats' side of the verdict.
+  const nodes::PeerView& peers() const { return peers_; }
   // The plant's loop summary (the network's cost, as the plant measured it).
   const std::vector<std::string>& summary() const { return summary_; }
 
@@ -207,7 +211,109 @@ class RunFollower {
   std::uint64_t run_;
   int shown_ = 0;  // the last trial whose figures were shown
   std::vector<std::string> summary_;
+  nodes::PeerView peers_;
 };
+
+// What the OS and the heartbeats say of each node, for judge().
+std::vector<NodeEvidence> evidence(const std::vector<Child>& children, const RunFollower* follower) {
+  std::vector<NodeEvidence> out;
+  const auto now = nodes::Clock::now();
+  for (const auto& c : children) {
+    NodeEvidence e;
+    e.role = c.role;
+    e.running = c.running;
+    e.stopped = frozen(c);
+    if (e.stopped) {
+      e.stop_signal = c.proc.stop_signal();
+      e.stopped_s = stopped_s(c);
+    }
+    e.wait_status = c.status;
+    if (const msg::NodeStatus* s = follower ? follower->peers().latest(c.role) : nullptr) {
+      e.heard = true;
+      e.silent_s = follower->peers().silent_s(c.role, now);
+      e.said_done = s->state() == msg::NODE_DONE;
+      e.said_failed = s->state() == msg::NODE_FAILED;
+      e.waiting_for = s->waiting_for();
+      if (e.said_failed) e.message = s->message();
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+}  // namespace
+
+namespace {
+// A node heard from that has been silent this long (and the OS says it runs) is "silent":
+// as long as its peers wait for a servo sample before they give up on it.
+double silence_s(const LaunchOptions& opt) {
+  return std::max(2.0, opt.config ? opt.config->dds.stall_timeout_s : 10.0);
+}
+
+// The launcher's side of a takeover: a dead supervisor is restarted (it resumes from its
+// journal), a few times; so is a controller when the plant waits for one to resume
+// (dds.controller_resume_s). One frozen past the stall timeout is declared dead: killed
+// for certain, and reaped, before its replacement starts (thawed later, it would come
+// back beside it).
+struct Takeover {
+  const LaunchOptions& opt;
+  std::vector<Child>& children;
+  std::function<std::string(const std::string&)> log_of;
+  std::function<void(const std::string&, const std::string&)> append_log;
+  std::function<std::vector<std::string>(const std::string&)> args_of;
+  std::map<std::string, int> restarts{};
+
+  bool restartable(const Child& c) const {
+    return c.role == "supervisor" || (c.role == "controller" && opt.config && opt.config->dds.controller_resume_s > 0);
+  }
+  void pass() {
+    const double stall_s = opt.config ? opt.config->dds.stall_timeout_s : 10.0;
+    for (auto& c : children) {
+      if (!restartable(c) || opt.stop->load() || restarts[c.role] >= opt.supervisor_restarts) continue;
+      if (frozen(c) && stopped_s(c) > stall_s) {
+        char b[160];
+        std::snprintf(b, sizeof b, "frozen (stopped by signal %d for %.1f s): killed", c.proc.stop_signal(), stopped_s(c));
+        c.killed_frozen = b;
+        c.proc.signal(SIGKILL);
+        c.status = c.proc.wait();
+        c.running = false;
+      }
+      // Killed (a crash, SIGKILL): restart. An exit with a status said why; a peer is to blame.
+      if (c.running || !WIFSIGNALED(c.status)) continue;
+      const int r = ++restarts[c.role];
+      const std::string how = c.killed_frozen.empty() ? "died (" + describe(c.status) + ")" : c.killed_frozen;
+      std::fprintf(stderr, "\niterum: %s %s; restarting it (%d of %d), it resumes from its journal\n", c.role.c_str(),
+                   how.c_str(), r, opt.supervisor_restarts);
+      append_log(c.role, "iterum: --- " + c.role + " " + how + "; restarted by the launcher (" + std::to_string(r) +
+                             " of " + std::to_string(opt.supervisor_restarts) + ") ---");
+      // Not the dead node's participant id (its ports): see dds.participant_id.
+      auto args = args_of(c.role);
+      args.push_back("--set");
+      args.push_back("dds.participant_id=" + std::to_string((c.role == "supervisor" ? 20 : 30) + r));
+      c.proc = spawn(args, log_of(c.role));
+      c.running = c.proc.started();
+      c.status = c.running ? 0 : 1 << 8;  // not started: a failure (exit status 1)
+      c.killed_frozen.clear();
+    }
+  }
+};
+
+// The verdict's node on the terminal, with the end of its log, then the others that failed.
+void report(const Verdict& v, const std::vector<Child>& children,
+            const std::function<std::string(const std::string&)>& log_of, bool verbose) {
+  for (const auto& c : children) {
+    if (c.role != v.role) continue;
+    const std::string how = frozen(c)   ? "frozen: stopped by signal " + std::to_string(c.proc.stop_signal())
+                            : !c.running ? describe(c.status)
+                                         : v.text.substr(std::min(v.text.size(), ("failed: " + c.role + " ").size()));
+    std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(), how.c_str());
+    if (!verbose) std::fprintf(stderr, "iterum: the end of %s:\n%s", log_of(c.role).c_str(), tail(log_of(c.role), 8).c_str());
+  }
+  for (const auto& c : children) {
+    if (c.role == v.role || !failed_by_os(c)) continue;
+    std::fprintf(stderr, "iterum: node %s failed too (%s):\n%s", c.role.c_str(), describe(c.status).c_str(),
+                 verbose ? "" : tail(log_of(c.role), 2).c_str());
+  }
+}
 }  // namespace
 
 int launch_local(const LaunchOptions& opt) {
@@ -246,104 +352,58 @@ int launch_local(const LaunchOptions& opt) {
     children.push_back(std::move(c));
   }
   // After the first fork: the nodes need not inherit its sockets. Late joiners get the
-  // statuses' and events' durable history.
+  // statuses' and events' durable history. Followed with --verbose too (no progress line):
+  // the heartbeats are half the evidence of a failure.
   std::optional<RunFollower> follower;
-  if (!opt.verbose && opt.config) {
-    progress.emplace(stdout, opt.config->name, opt.config->trials);
+  if (opt.config) {
+    if (!opt.verbose) progress.emplace(stdout, opt.config->name, opt.config->trials);
     try {
       follower.emplace(opt.config->dds, opt.run_id, opt.config->timing == config::TimingMode::kRealtime);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "iterum: cannot follow the run on DDS (%s): no progress shown\n", e.what());
     }
   }
-
   auto show_progress = [&] {
-    if (progress && follower) follower->poll(*progress);
+    if (follower) follower->poll(progress ? &*progress : nullptr);
   };
-  auto report_failure = [&](const Child& c) {
-    if (progress) progress->finish("");
-    std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(),
-                 frozen(c) ? ("frozen: stopped by signal " + std::to_string(c.proc.stop_signal())).c_str()
-                           : describe(c.status).c_str());
-    if (!opt.verbose) {
-      std::fprintf(stderr, "iterum: the end of %s:\n%s", log_of(c.role).c_str(), tail(log_of(c.role), 8).c_str());
+  auto append_log = [&](const std::string& role, const std::string& line) {
+    if (std::FILE* f = opt.verbose ? nullptr : std::fopen(log_of(role).c_str(), "a")) {
+      std::fprintf(f, "%s\n", line.c_str());
+      std::fclose(f);
     }
   };
-
-  std::map<std::string, int> restarts;
-  const bool controller_resumes = opt.config && opt.config->dds.controller_resume_s > 0;
+  Takeover takeover{opt, children, log_of, append_log, args_of};
   for (;;) {
     reap(children, false);
     show_progress();
-    // A supervisor that died is restarted (it resumes from its journal), a few times; so is
-    // a controller when the plant waits for one to resume.
-    for (auto& c : children) {
-      // Killed (a crash, SIGKILL): restart. An exit with a status said why; a peer is to blame.
-      const bool died = !c.running && WIFSIGNALED(c.status);
-      const bool restartable = c.role == "supervisor" || (c.role == "controller" && controller_resumes);
-      if (!restartable || !died || opt.stop->load() || restarts[c.role] >= opt.supervisor_restarts) continue;
-      const int r = ++restarts[c.role];
-      std::fprintf(stderr, "\niterum: %s died (%s); restarting it (%d of %d), it resumes from its journal\n",
-                   c.role.c_str(), describe(c.status).c_str(), r, opt.supervisor_restarts);
-      if (!opt.verbose) {
-        std::FILE* f = std::fopen(log_of(c.role).c_str(), "a");
-        if (f) {
-          std::fprintf(f, "iterum: --- %s restarted by the launcher (%d of %d) ---\n", c.role.c_str(), r,
-                       opt.supervisor_restarts);
-          std::fclose(f);
-        }
+    takeover.pass();
+    // Failed: by its exit, or frozen past the stall timeout and not to be replaced (the
+    // peers would give up on it soon, or wait at a barrier for trial_timeout_s).
+    const double stall_s = opt.config ? opt.config->dds.stall_timeout_s : 10.0;
+    const bool any_failed = std::any_of(children.begin(), children.end(), [&](const Child& c) {
+      return failed_by_os(c) || (frozen(c) && stopped_s(c) > stall_s);
+    });
+    if (any_failed) {
+      if (opt.stop->load()) {
+        if (progress) progress->finish("");
+        stop_all(children);
+        return 130;
       }
-      // Not the dead node's participant id (its ports): see dds.participant_id.
-      auto args = args_of(c.role);
-      args.push_back("--set");
-      args.push_back("dds.participant_id=" + std::to_string((c.role == "supervisor" ? 20 : 30) + r));
-      c.proc = spawn(args, log_of(c.role));
-      c.running = c.proc.started();
-      c.status = 0;
-    }
-    // The node to blame: one that died of a signal before one that gave up waiting for it
-    // (both can be seen in the same pass when the launcher was slow to look).
-    const Child* failed = nullptr;
-    for (const auto& c : children) {
-      if (c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
-      if (!failed || (WIFSIGNALED(c.status) && !WIFSIGNALED(failed->status))) failed = &c;
-    }
-    if (failed) {
-      const bool interrupted = opt.stop->load();
-      if (!interrupted) {
-        // The others usually fail within moments of the first (each names what it lost):
-        // collect them for a second, then report every failed node, the killed one first.
-        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-        while (any_running(children) && std::chrono::steady_clock::now() < until) {
-          reap(children, false);
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        }
-        for (const auto& c : children) {
-          if (c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
-          if (!failed || (WIFSIGNALED(c.status) && !WIFSIGNALED(failed->status))) failed = &c;
-        }
-        // A frozen node (stopped by a signal) before the peers that gave up waiting for it:
-        // the OS says who did not move, whoever exited first.
-        for (const auto& c : children) {
-          if (frozen(c)) failed = &c;
-        }
-        report_failure(*failed);
-        for (const auto& c : children) {
-          if (&c == failed || c.running || (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) continue;
-          std::fprintf(stderr, "iterum: node %s failed too (%s):\n%s", c.role.c_str(), describe(c.status).c_str(),
-                       opt.verbose ? "" : tail(log_of(c.role), 2).c_str());
-        }
-      } else if (progress) {
-        progress->finish("");
+      // The others usually fail within moments of the first (each names what it lost):
+      // collect them for a second, then judge by evidence, not by who exited first.
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+      while (any_running(children) && std::chrono::steady_clock::now() < until) {
+        reap(children, false);
+        show_progress();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-      const std::string verdict = verdict_of(*failed);  // before stop_all kills a frozen node
-      const bool by_os = frozen(*failed) || WIFSIGNALED(failed->status);
+      const Verdict v = judge(evidence(children, follower ? &*follower : nullptr), silence_s(opt));
+      if (progress) progress->finish("");
+      report(v, children, log_of, opt.verbose);
       stop_all(children);
-      if (!interrupted) {
-        record_verdict(opt.out_dir, verdict, by_os, {log_of("supervisor"), log_of("controller"), log_of("plant")});
-        std::fprintf(stderr, "iterum: %s\n", verdict.c_str());
-      }
-      return interrupted ? 130 : 1;
+      record_verdict(opt.out_dir, v.text, v.by_evidence, {log_of("supervisor"), log_of("controller"), log_of("plant")});
+      std::fprintf(stderr, "iterum: %s\n", v.text.c_str());
+      return 1;
     }
     if (!any_running(children)) {
       show_progress();

@@ -1,6 +1,7 @@
 #include "components/node_support.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "components/messages.hpp"
 #include "components/realtime.hpp"
@@ -52,7 +53,21 @@ void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
   send();
 }
 
+void StatusPublisher::beat() {
+  const auto now = Clock::now();
+  std::lock_guard<std::mutex> lock(m_);
+  if (now >= next_) send();
+}
+
+void StatusPublisher::waiting(const char* role) {
+  std::lock_guard<std::mutex> lock(m_);
+  if (s_.waiting_for() == role) return;
+  s_.waiting_for(role);
+  waiting_since_ = Clock::now();
+}
+
 void StatusPublisher::send() {
+  s_.waiting_s(s_.waiting_for().empty() ? 0.0 : seconds_since(waiting_since_));
   w_.write(s_);
   next_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod));
 }
@@ -84,6 +99,68 @@ Every::~Every() {
   }
   cv_.notify_one();
   thread_.join();
+}
+
+std::unique_ptr<Every> heartbeat(StatusPublisher& status, const config::ExperimentConfig& cfg) {
+  const bool realtime = cfg.timing == config::TimingMode::kRealtime;
+  const int priority = cfg.realtime.fifo_priority;
+  return std::make_unique<Every>(StatusPublisher::kStatusPeriod / 5, [&status, realtime, priority, first = true]() mutable {
+    if (first && realtime) realtime::leave_servo_path(priority);
+    first = false;
+    status.beat();
+  });
+}
+
+void PeerView::saw(const msg::NodeStatus& s, Clock::time_point at) {
+  if (run_ == 0 || s.run_id() != run_) return;
+  Seen& v = seen_[s.role()];
+  v.status = s;
+  v.at = at;
+  const bool active = s.state() != msg::NODE_DONE && s.state() != msg::NODE_FAILED;
+  if (active && !s.waiting_for().empty()) v.elsewhere_at = at;
+}
+
+const msg::NodeStatus* PeerView::latest(const std::string& role) const {
+  const auto it = seen_.find(role);
+  return it == seen_.end() ? nullptr : &it->second.status;
+}
+
+double PeerView::silent_s(const std::string& role, Clock::time_point now) const {
+  const auto it = seen_.find(role);
+  return it == seen_.end() ? std::numeric_limits<double>::infinity()
+                           : std::chrono::duration<double>(now - it->second.at).count();
+}
+
+Clock::time_point PeerView::waiting_elsewhere_at(const std::string& role, const std::string& me) const {
+  const auto it = seen_.find(role);
+  if (it == seen_.end()) return {};
+  const msg::NodeStatus& s = it->second.status;
+  // The latest status decides: a peer now waiting for `me` is no longer excused.
+  if (s.waiting_for().empty() || s.waiting_for() == me || s.state() == msg::NODE_DONE ||
+      s.state() == msg::NODE_FAILED) {
+    return {};
+  }
+  return it->second.elsewhere_at;
+}
+
+std::string PeerView::describe(const std::string& role, Clock::time_point now) const {
+  const msg::NodeStatus* s = latest(role);
+  if (!s) return "nothing heard from the " + role;
+  const double quiet = silent_s(role, now);
+  char b[320];
+  if (s->state() == msg::NODE_FAILED) {
+    std::snprintf(b, sizeof b, "the %s stopped: %s", role.c_str(), s->message().c_str());
+  } else if (s->state() == msg::NODE_DONE) {
+    std::snprintf(b, sizeof b, "the %s is done", role.c_str());
+  } else if (quiet > 2 * StatusPublisher::kStatusPeriod + 1.0) {
+    std::snprintf(b, sizeof b, "the %s is silent for %.1f s", role.c_str(), quiet);
+  } else if (!s->waiting_for().empty()) {
+    std::snprintf(b, sizeof b, "the %s waits for the %s (for %.1f s, heard %.1f s ago)", role.c_str(),
+                  s->waiting_for().c_str(), s->waiting_s(), quiet);
+  } else {
+    std::snprintf(b, sizeof b, "the %s is alive (heard %.1f s ago)", role.c_str(), quiet);
+  }
+  return b;
 }
 
 void PeerTable::saw(const msg::NodeStatus& s, Clock::time_point at) {

@@ -3,9 +3,11 @@
 // view of its peers, joining a run, and running a node to its exit status.
 #pragma once
 
+#include <time.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <exception>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -67,6 +70,11 @@ class StatusPublisher {
   int trial();
   void publish(std::uint64_t run, msg::NodeState state, int trial, const std::string& text);
   void tick(int trial, int step, std::uint64_t dropped);
+  // The status as it stands, again, when due (a heartbeat from a thread of its own).
+  void beat();
+  // Whom this node waits for from now on ("plant", "controller", "supervisor"; "" : no one):
+  // its peers tell a node waiting for a third one from a silent one (waiting_for, waiting_s).
+  void waiting(const char* role);
   void watch_loop(components::LoopStats* l) { loop_ = l; }
   void flush() { w_.wait_acked(1.0); }
   // A servo node's last word when its run failed: NODE_FAILED with why, at its trial,
@@ -84,6 +92,7 @@ class StatusPublisher {
   msg::NodeStatus s_;
   components::LoopStats* loop_ = nullptr;
   Clock::time_point next_{};
+  Clock::time_point waiting_since_{};
 };
 
 // Run events (msg::RunEvent): what a person running the nodes is shown besides the status.
@@ -199,9 +208,17 @@ struct TrialWatch {
 // The thread that armed a trial (both servo nodes): waits until the watch is done (ok).
 // Every 0.1 s it beats (`beat(step)`). When the step has not moved for allowed_s(step) it
 // calls disarm() and returns stalled(step) (an Outcome); on stop, disarm() and interrupted.
-template <class Beat, class Allowed, class Disarm, class Stalled>
+//
+// excused_at(), when given, is the last moment the awaited peer was heard waiting for a third
+// node (Clock::time_point{}: never): the stall clock runs from the later of that and the last
+// progress (the peer is late for the third node's sake, not its own), but never past
+// excused_max_s from the last progress.
+struct NoExcuse {
+  Clock::time_point operator()() const { return {}; }
+};
+template <class Beat, class Allowed, class Disarm, class Stalled, class ExcusedAt = NoExcuse>
 Outcome watch_trial(TrialWatch& w, Beat beat, Allowed allowed_s, Disarm disarm, Stalled stalled,
-                    const std::atomic<bool>& stop) {
+                    const std::atomic<bool>& stop, ExcusedAt excused_at = {}, double excused_max_s = 0.0) {
   int last_step = -1;
   auto last_progress = Clock::now();
   for (;;) {
@@ -219,12 +236,75 @@ Outcome watch_trial(TrialWatch& w, Beat beat, Allowed allowed_s, Disarm disarm, 
       disarm();
       return Outcome::interrupted();
     }
-    if (seconds_since(last_progress) > allowed_s(k) && !w.done.load()) {
+    const double allowed = allowed_s(k);
+    const double stalled_s = seconds_since(std::max(last_progress, excused_at()));
+    if ((stalled_s > allowed || seconds_since(last_progress) > std::max(allowed, excused_max_s)) && !w.done.load()) {
       disarm();
       return stalled(k);
     }
   }
 }
+
+// The node's heartbeat: its status again every StatusPublisher::kStatusPeriod from a thread
+// of its own (below the servo path in real time), whatever the node's thread is doing
+// (learning, waiting at a barrier, replaying a journal). Silence then means the process is
+// gone, frozen or cut off, never busy.
+std::unique_ptr<Every> heartbeat(StatusPublisher& status, const config::ExperimentConfig& cfg);
+
+// What a node knows of the other nodes from their status heartbeats: each role's latest
+// status of the run and when it arrived. Tells a silent peer (no status for a while) from
+// one alive and waiting for a third node (its waiting_for). No DDS: the node feeds it.
+class PeerView {
+ public:
+  explicit PeerView(std::uint64_t run = 0) : run_(run) {}
+  void join(std::uint64_t run) { run_ = run; }
+  void saw(const msg::NodeStatus& s, Clock::time_point at);
+  // The latest status of `role` in the run (nullptr: none heard).
+  const msg::NodeStatus* latest(const std::string& role) const;
+  // Seconds since `role`'s latest status (infinity: never heard).
+  double silent_s(const std::string& role, Clock::time_point now) const;
+  // When `role` was last heard waiting for someone other than `me` (and not done or
+  // failed): it is busy elsewhere. Clock::time_point{}: never.
+  Clock::time_point waiting_elsewhere_at(const std::string& role, const std::string& me) const;
+  // `role` as its heartbeats show it, for a failure's reason: "the controller is silent
+  // for 3.2 s", "the controller waits for the supervisor (for 12.0 s, heard 0.3 s ago)",
+  // "the controller stopped: ...", or "nothing heard from the controller".
+  std::string describe(const std::string& role, Clock::time_point now) const;
+
+ private:
+  struct Seen {
+    msg::NodeStatus status;
+    Clock::time_point at;
+    Clock::time_point elsewhere_at{};  // last status that waited for a third node
+  };
+  std::uint64_t run_;
+  std::map<std::string, Seen> seen_;
+};
+
+// A node's own reader of the status topic feeding its PeerView (its durable history gives
+// it each peer's latest status at once).
+class PeerStatuses {
+ public:
+  PeerStatuses(dds::Participant& p, std::uint64_t run)
+      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kLatched)), view_(run) {}
+  // Takes what arrived, each stamped with when it arrived (DDS' reception time), so a
+  // view polled seldom still tells how long a peer has been silent.
+  const PeerView& poll() {
+    msg::NodeStatus s;
+    std::int64_t received_ns = 0;
+    while (r_.take(s, &received_ns)) {
+      timespec now{};
+      ::clock_gettime(CLOCK_REALTIME, &now);
+      const std::int64_t age_ns = std::max<std::int64_t>(0, now.tv_sec * 1'000'000'000LL + now.tv_nsec - received_ns);
+      view_.saw(s, Clock::now() - std::chrono::nanoseconds(age_ns));
+    }
+    return view_;
+  }
+
+ private:
+  dds::Reader<msg::NodeStatus> r_;
+  PeerView view_;
+};
 
 // The supervisor's judgement of the servo nodes from their statuses: each publishes its
 // status every StatusPublisher::kStatusPeriod while it runs; one silent for longer than

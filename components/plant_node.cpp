@@ -39,6 +39,7 @@ struct PlantIo {
   StatusPublisher& status;
   components::LoopStats& loop;  // measurement written -> its actuation taken
   std::uint64_t& dropped;
+  PeerStatuses& peers;  // the controller's heartbeats: silent, or waiting for the supervisor?
   msg::Measurement m{};
   // Step k's measurement into m (the sensor's reading: one noise draw), in both timings.
   void measure(int trial, int k, int held) {
@@ -77,8 +78,11 @@ class LockstepPlantLoop {
       send_step(0);
     }
     // A controller that answers nothing for stall_timeout_s is presumed dead: the axis
-    // does not move on without it.
+    // does not move on without it. Unless its heartbeats say it waits for the supervisor
+    // (lockstep's barrier): then it is late for the supervisor's sake, which may be
+    // restarting; the plant waits as the controller does (trial_timeout_s), holding still.
     const double stall_s = io_.cfg.dds.stall_timeout_s;
+    const auto controller_busy_at = [&] { return io_.peers.poll().waiting_elsewhere_at("controller", "plant"); };
     const Outcome watched = watch_trial(
         watch_,
         [&](int k) {
@@ -92,9 +96,10 @@ class LockstepPlantLoop {
         },
         [&](int k) {
           return Outcome::failed("no actuation from the controller (trial " + std::to_string(trial) + ", step " +
-                                 std::to_string(k) + ") within " + std::to_string(stall_s) + " s");
+                                 std::to_string(k) + ") within " + std::to_string(stall_s) + " s (" +
+                                 io_.peers.poll().describe("controller", Clock::now()) + ")");
         },
-        io_.stop);
+        io_.stop, controller_busy_at, io_.cfg.dds.trial_timeout_s + stall_s);
     if (watched.kind() == Outcome::Kind::kFailed) return TrialEnd::lost(watched.why());
     if (!watched.ok()) return {watched, ""};
     std::lock_guard<std::mutex> lock(m_);
@@ -281,7 +286,8 @@ class PlantNode {
         meas_w_(d_.part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo)),
         act_r_(actuation_reader(d_.part, cfg_)),
         rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
-        events_(d_.part, "plant") {}
+        events_(d_.part, "plant"),
+        heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
   void leave_failure_status(const std::string& why) { d_.status.publish_failure(run_, why); }
@@ -311,6 +317,7 @@ class PlantNode {
   dds::Reader<msg::RunControl> rc_r_;
   EventPublisher events_;
   dds::Reader<msg::NodeStatus> status_r_;
+  std::optional<PeerStatuses> peers_;  // once the run is joined
   std::uint64_t run_ = 0, dropped_ = 0, other_status_ = 0;
   msg::NodeStatus peer_;
   std::string controller_id_;
@@ -319,14 +326,17 @@ class PlantNode {
   // The plant as it was before each of the last two trials began: a controller that
   // resumes redoes a trial from there (the supervisor may not have its last record yet).
   std::deque<std::pair<int, roles::PlantRole>> before_trial_;
+  std::unique_ptr<Every> heartbeat_;  // last: its thread stops before the members above go
 };
 
 Outcome PlantNode::join_and_match() {
+  d_.status.waiting("supervisor");  // its run start
   d_.status.publish(opt_.run_id, msg::NODE_STARTING, 0, "");
   status_r_ = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
   msg::RunControl rc;
   if (auto o = join_run("plant", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
   run_ = rc.run_id();
+  d_.status.waiting("controller");
   if (auto o = require_matched([&] { return meas_w_.matched() > 0 && act_r_.matched() > 0; }, cfg_, stop_,
                                "the controller");
       !o.ok()) {
@@ -348,6 +358,7 @@ Outcome PlantNode::join_and_match() {
   // the controller's reader matched would never reach it (the servo topics are volatile).
   if (auto o = reaches(status_r_.last_sender(), "the controller's measurement reader"); !o.ok()) return o;
   controller_id_ = identity(peer_);
+  peers_.emplace(d_.part, run_);
   d_.status.publish(run_, msg::NODE_RUNNING, 0, "");
   return {};
 }
@@ -355,7 +366,7 @@ Outcome PlantNode::join_and_match() {
 Outcome PlantNode::run() {
   if (auto o = join_and_match(); !o.ok()) return o;
   roles::PlantRole plant(cfg_);
-  PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_};
+  PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_, *peers_};
   d_.status.watch_loop(&loop_);
   const bool realtime = cfg_.timing == config::TimingMode::kRealtime;
   std::optional<realtime::CpuWakeGuard> awake;
@@ -459,6 +470,7 @@ void PlantNode::finish(RealtimePlantLoop* rt, std::uint64_t lockstep_dropped) {
   std::fprintf(stderr, "iterum plant: %s\n", line.c_str());
   events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + line);
   if (rt) rt->stop_heartbeat();
+  d_.status.waiting("");
   dropped_ += lockstep_dropped;
   const long total_held = rt ? rt->total_held() : 0;
   d_.status.update([&](msg::NodeStatus& st) {

@@ -4,6 +4,7 @@
 // barrier). Phases: replay the journal; start (or resume) the run; take the trials'
 // records and learn from them; finish (the summary says how the run ended).
 #include <map>
+#include <memory>
 #include <random>
 
 #include "components/messages.hpp"
@@ -141,6 +142,7 @@ class SupervisorNode {
   dds::Reader<msg::TrialRecord> rec_r_;
   PeerWatch peers_;
   EventPublisher events_;
+  std::unique_ptr<Every> heartbeat_;  // last: stopped before the members above go
   std::uint64_t dropped_ = 0;
   msg::RunControl rc_;
   msg::LearningUpdate um_;
@@ -158,6 +160,9 @@ void SupervisorNode::start_run() {
   upd_w_.write(um_);
   d_.status.publish(run_, msg::NODE_RUNNING, replayed_.last_recorded, journal_.resumed() ? "resumed" : "");
   observer_.connect(&events_, run_);  // from here on, guard events go out as samples
+  // Its heartbeat, also while it learns: the others tell a supervisor that is slow to
+  // answer from one that is gone.
+  heartbeat_ = heartbeat(d_.status, cfg_);
 }
 
 Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
@@ -198,6 +203,7 @@ Outcome SupervisorNode::record_trials() {
   msg::TrialRecord rec;
   roles::TrialData d, newest;
   while (last_recorded < cfg_.trials) {
+    d_.status.waiting("controller");
     if (auto o = wait_for(
             rec_r_, rec,
             [&](const msg::TrialRecord& s) {
@@ -231,6 +237,7 @@ Outcome SupervisorNode::record_trials() {
       });
       d_.status.publish(run_, msg::NODE_RUNNING, last_recorded, "");
     } while (realtime && rec_r_.take(rec));
+    d_.status.waiting("");  // learning
     if (have_newest && last_recorded < cfg_.trials) {
       if (auto o = learn_and_publish(newest); !o.ok()) return o;
     }
@@ -239,6 +246,8 @@ Outcome SupervisorNode::record_trials() {
 }
 
 void SupervisorNode::finish() {
+  heartbeat_.reset();
+  d_.status.waiting("");
   rc_.command(msg::RUN_STOP);
   rc_w_.write(rc_);
   upd_w_.wait_acked(2.0);

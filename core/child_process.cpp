@@ -44,9 +44,13 @@ Child& Child::operator=(Child&& o) noexcept {
     capture_limit_ = o.capture_limit_;
     captured_ = std::move(o.captured_);
     error_ = std::move(o.error_);
+    stopped_ = o.stopped_;  // a replacement child is not frozen because the one it replaces was
+    stop_signal_ = o.stop_signal_;
+    stopped_since_ = o.stopped_since_;
     o.pid_ = -1;
     o.exited_ = false;
     o.capture_fd_ = -1;
+    o.stopped_ = false;
   }
   return *this;
 }
@@ -80,6 +84,7 @@ void Child::drain_capture(int timeout_ms) {
 
 void Child::reaped(int status) {
   exited_ = true;
+  stopped_ = false;
   status_ = status;
   drain_capture(0);  // the rest the child wrote; a grandchild holding the pipe is not waited for
   close_capture();

@@ -52,6 +52,7 @@ add_executable(unit_tests
   model_inverse_filter_test.cpp
   journal_test.cpp
   node_support_test.cpp
+  verdict_test.cpp
   monitor_test.cpp
   child_process_test.cpp
   text_test.cpp
@@ -99,6 +100,14 @@ iterum_process_test(verdicts_hold 119)
 iterum_process_test(security 120)
 iterum_process_test(reproduce_and_version 125)
 add_subdirectory(tools)
+# Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
+# {early, mid-trial, boundary}. Domains 150-152 (three lanes); the full 27 cases, label long,
+# run when ITERUM_LONG_TESTS=1 (scripts/test), domains 153-155.
+iterum_process_test(fault_matrix 150)
+add_test(NAME fault_matrix_full
+  COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} ITERUM_DOMAIN=153 ITERUM_SOURCE_DIR=${CMAKE_SOURCE_DIR}
+          FAULT_MATRIX=full bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_matrix.sh)
+set_tests_properties(fault_matrix_full PROPERTIES TIMEOUT 900 LABELS "integration;long" SKIP_RETURN_CODE 77)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
 # Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.

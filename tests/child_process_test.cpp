@@ -211,3 +211,23 @@ TEST(ChildProcess, AStoppedChildIsSeenStoppedAndContinued) {
   const int st = c.kill_and_wait();
   EXPECT_TRUE(WIFSIGNALED(st));
 }
+
+// The launcher replaces a frozen node it killed by assigning a new Child over it: the new
+// one is not frozen (it was reported frozen, and the run failed, before this was fixed).
+TEST(ChildProcess, AChildAssignedOverAStoppedOneIsNotStopped) {
+  cp::Child c = cp::spawn({sh(), "-c", "exec sleep 30"});
+  ASSERT_TRUE(c.started()) << c.error();
+  ASSERT_TRUE(c.signal(SIGSTOP));
+  for (int i = 0; i < 200 && !c.stopped(); ++i) {
+    c.try_wait();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(c.stopped());
+  ASSERT_TRUE(c.signal(SIGKILL));
+  EXPECT_TRUE(WIFSIGNALED(c.wait()));
+  c = cp::spawn({sh(), "-c", "exec sleep 30"});
+  ASSERT_TRUE(c.started()) << c.error();
+  EXPECT_FALSE(c.stopped());
+  EXPECT_EQ(c.stop_signal(), 0);
+  c.kill_and_wait();
+}

@@ -266,3 +266,58 @@ TEST(Messages, FinishedTrialAsTheTrialLinePrintsIt) {
   c.e_rms(1);
   EXPECT_FALSE(nodes::finished_trial(c, 5, 0));
 }
+
+TEST(PeerView, TellsASilentPeerFromOneWaitingForAThird) {
+  using namespace std::chrono;
+  const auto t0 = nodes::Clock::now();
+  nodes::PeerView v(9);
+  EXPECT_EQ(v.describe("controller", t0), "nothing heard from the controller");
+  EXPECT_EQ(v.waiting_elsewhere_at("controller", "plant"), nodes::Clock::time_point{});
+  auto c = status("controller", 9, msg::NODE_RUNNING, 3);
+  c.waiting_for("supervisor");
+  c.waiting_s(12.0);
+  v.saw(c, t0);
+  v.saw(status("plant", 8, msg::NODE_RUNNING), t0);  // another run's: ignored
+  EXPECT_EQ(v.latest("plant"), nullptr);
+  // At the barrier: busy elsewhere for the plant, not for the supervisor it waits for.
+  EXPECT_EQ(v.waiting_elsewhere_at("controller", "plant"), t0);
+  EXPECT_EQ(v.waiting_elsewhere_at("controller", "supervisor"), nodes::Clock::time_point{});
+  EXPECT_EQ(v.describe("controller", t0 + milliseconds(300)),
+            "the controller waits for the supervisor (for 12.0 s, heard 0.3 s ago)");
+  EXPECT_DOUBLE_EQ(v.silent_s("controller", t0 + milliseconds(2500)), 2.5);
+  EXPECT_EQ(v.describe("controller", t0 + milliseconds(2500)), "the controller is silent for 2.5 s");
+  // It goes on with the trial: waiting for the plant again, no longer excused.
+  c.waiting_for("plant");
+  v.saw(c, t0 + seconds(3));
+  EXPECT_EQ(v.waiting_elsewhere_at("controller", "plant"), nodes::Clock::time_point{});
+  c.state(msg::NODE_FAILED);
+  c.message("no measurement");
+  v.saw(c, t0 + seconds(4));
+  EXPECT_EQ(v.describe("controller", t0 + seconds(9)), "the controller stopped: no measurement");
+}
+
+TEST(TrialWatch, APeerWaitingForAThirdIsNotStalledUntilItsOwnBound) {
+  nodes::TrialWatch w;
+  w.arm();
+  std::atomic<bool> stop{false};
+  const auto t0 = nodes::Clock::now();
+  // Excused (heard waiting for a third node) until 0.5 s: the 0.2 s stall runs from then,
+  // the whole wait bounded by 5 s.
+  auto excused_until = t0 + std::chrono::milliseconds(500);
+  const auto o = nodes::watch_trial(
+      w, [](int) {}, [](int) { return 0.2; }, [] {}, [](int) { return Outcome::failed("stalled"); }, stop,
+      [&] { return std::min(nodes::Clock::now(), excused_until); }, 5.0);
+  const double took = nodes::seconds_since(t0);
+  EXPECT_EQ(o.why(), "stalled");
+  EXPECT_GT(took, 0.69);
+  EXPECT_LT(took, 2.0);
+  // Excused for ever: the bound ends it.
+  w.arm();
+  const auto t1 = nodes::Clock::now();
+  const auto p = nodes::watch_trial(
+      w, [](int) {}, [](int) { return 0.1; }, [] {}, [](int) { return Outcome::failed("bound"); }, stop,
+      [] { return nodes::Clock::now(); }, 0.6);
+  EXPECT_EQ(p.why(), "bound");
+  EXPECT_GT(nodes::seconds_since(t1), 0.59);
+  EXPECT_LT(nodes::seconds_since(t1), 2.0);
+}
