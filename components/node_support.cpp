@@ -37,10 +37,14 @@ void StatusPublisher::publish(std::uint64_t run, msg::NodeState state, int trial
   send();
 }
 
+// tick() and beat() skip a beat rather than wait while another thread sends: a status
+// write can block for seconds in Fast DDS' shared-memory transport towards a dead peer's
+// ports (seen: 3.8 s), and the node's thread must not wait for it (a controller at the
+// barrier would take the restarted supervisor's update that much later).
 void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
   const auto now = Clock::now();
-  std::lock_guard<std::mutex> lock(m_);
-  if (now < next_) return;
+  std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
+  if (!lock.owns_lock() || now < next_) return;
   s_.trial(static_cast<uint32_t>(trial));
   s_.step(static_cast<uint32_t>(step));
   s_.dropped(dropped);
@@ -55,8 +59,8 @@ void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
 
 void StatusPublisher::beat() {
   const auto now = Clock::now();
-  std::lock_guard<std::mutex> lock(m_);
-  if (now >= next_) send();
+  std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
+  if (lock.owns_lock() && now >= next_) send();
 }
 
 void StatusPublisher::waiting(const char* role) {

@@ -101,11 +101,11 @@ iterum_process_test(security 120)
 iterum_process_test(reproduce_and_version 125)
 add_subdirectory(tools)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
-# {early, mid-trial, boundary}. Domains 150-152 (three lanes); the full 27 cases, label long,
-# run when ITERUM_LONG_TESTS=1 (scripts/test), domains 153-155.
+# {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
+# cases, label long, run when ITERUM_LONG_TESTS=1 (scripts/test), domains 154-156.
 iterum_process_test(fault_matrix 150)
 add_test(NAME fault_matrix_full
-  COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} ITERUM_DOMAIN=153 ITERUM_SOURCE_DIR=${CMAKE_SOURCE_DIR}
+  COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} ITERUM_DOMAIN=154 ITERUM_SOURCE_DIR=${CMAKE_SOURCE_DIR}
           FAULT_MATRIX=full bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_matrix.sh)
 set_tests_properties(fault_matrix_full PROPERTIES TIMEOUT 900 LABELS "integration;long" SKIP_RETURN_CODE 77)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.

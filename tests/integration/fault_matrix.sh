@@ -11,7 +11,8 @@
 #   any role frozen within the stall timeout: the others wait, the run completes.
 # FAULT_MATRIX=full runs all 27 cases (ctest fault_matrix_full, label long, which
 # scripts/test runs); the default runs 9, every role x fault once, the points rotated.
-# Cases run in $LANES parallel lanes, each on a DDS domain of its own (ITERUM_DOMAIN + lane).
+# Cases run in $LANES parallel lanes, each on a DDS domain of its own (ITERUM_DOMAIN + lane);
+# the default run also checks nodes by hand (no launcher) on ITERUM_DOMAIN + LANES.
 source "$(dirname "$0")/lib.sh"
 MODE="${FAULT_MATRIX:-default}"
 if [ "$MODE" = full ] && [ "${ITERUM_LONG_TESTS:-0}" != 1 ]; then
@@ -111,6 +112,45 @@ for i in 0 1 2; do
   done
 done
 
+# Nodes by hand (no launcher to kill a frozen node): the supervisor frozen at a trial
+# boundary for twice the stall timeout, then thawed. The controller waits at the barrier
+# and its heartbeat says so; the plant, its actuation late, waits as long as the controller
+# does instead of giving up after the stall timeout: the run completes, bit-identical.
+# Then frozen for good with trial_timeout_s = 4 (and no controller resume): the controller
+# gives up naming the supervisor's silence, from its heartbeats; the plant, why it stopped.
+by_hand() {
+  local domain=$1 out="$WORK/by-hand" run_id=$((RANDOM * 7 + 17)) sup ctl plant
+  # node ROLE ...: exec'd in the background job, so $! is the node itself (SIGSTOP reaches it).
+  node() { exec "$ITERUM_BIN" node "$1" --config "$CONFIG" --run-id "$run_id" "${args[@]}" --domain "$domain" "${@:2}"; }
+  node supervisor --out "$out" > "$out-sup.log" 2>&1 & sup=$!
+  node controller > "$out-ctl.log" 2>&1 & ctl=$!
+  node plant > "$out-plant.log" 2>&1 & plant=$!
+  for _ in $(seq 1500); do [ "$(rows "$out")" -ge 2 ] && break; sleep 0.01; done
+  kill -STOP $sup; sleep $((2 * STALL)); kill -CONT $sup
+  wait $sup && wait $ctl && wait $plant ||
+    { echo "FAIL: by hand: a node failed while the supervisor was frozen: $(tail -2 "$out-plant.log" "$out-ctl.log")" >&2; return 1; }
+  local f
+  for f in trials.csv $(cd "$WORK/ref" && ls trial_*.csv); do
+    cmp -s "$WORK/ref/$f" "$out/$f" || { echo "FAIL: by hand: $f differs" >&2; return 1; }
+  done
+  echo "PASS: by hand: supervisor frozen $((2 * STALL)) s at the barrier (stall timeout $STALL s), the run completes bit-identical"
+  out="$WORK/by-hand-gone" run_id=$((run_id + 2))
+  node() { exec "$ITERUM_BIN" node "$1" --config "$CONFIG" --run-id "$run_id" "${args[@]}" --set dds.trial_timeout_s=4 --set dds.controller_resume_s=0 --domain "$domain" "${@:2}"; }
+  node supervisor --out "$out" > "$out-sup.log" 2>&1 & sup=$!
+  node controller > "$out-ctl.log" 2>&1 & ctl=$!
+  node plant > "$out-plant.log" 2>&1 & plant=$!
+  for _ in $(seq 1500); do [ "$(rows "$out")" -ge 2 ] && break; sleep 0.01; done
+  kill -STOP $sup
+  ! wait $ctl || { echo "FAIL: by hand: the controller did not give up" >&2; return 1; }
+  ! wait $plant || { echo "FAIL: by hand: the plant did not stop" >&2; return 1; }
+  kill -KILL $sup; wait $sup 2> /dev/null || true
+  grep -Eq "iterum controller: no learning update for trial [0-9]+ within 4.0* s \(the supervisor is silent for [0-9.]+ s\)" "$out-ctl.log" ||
+    { echo "FAIL: by hand: the controller does not name the silent supervisor: $(tail -1 "$out-ctl.log")" >&2; return 1; }
+  grep -q "no actuation from the controller .*(the controller stopped: no learning update" "$out-plant.log" ||
+    { echo "FAIL: by hand: the plant does not say why the controller stopped: $(tail -1 "$out-plant.log")" >&2; return 1; }
+  echo "PASS: by hand: $(grep -o 'no learning update.*' "$out-ctl.log" | head -1)"
+}
+
 # Lanes: case c runs in lane c % LANES, one after the other within a lane.
 failed=0
 for lane in $(seq 0 $((LANES - 1))); do
@@ -124,6 +164,10 @@ for lane in $(seq 0 $((LANES - 1))); do
   ) &
   lane_pids+=($!)
 done
+if [ "$MODE" != full ]; then
+  cleanup_hooks+=("pkill -KILL -f -- '--domain $((ITERUM_DOMAIN + LANES))( |\$)'")
+  by_hand $((ITERUM_DOMAIN + LANES)) & lane_pids+=($!)
+fi
 for p in "${lane_pids[@]}"; do wait "$p" || failed=1; done
 [ $failed -eq 0 ] || fail "fault matrix ($MODE): a case failed (see above)"
 pass "fault matrix ($MODE): ${#cases[@]} cases"

@@ -25,18 +25,19 @@ for role in plant controller supervisor; do
 done
 pass "dead plant named: failed: plant died (signal 9)"
 
-# 2. The plant hangs (SIGSTOP): the controller notices within its stall timeout.
+# 2. The plant hangs (SIGSTOP): frozen past the stall timeout, it is declared dead by the
+# launcher that owns it (the OS says it is stopped), within a second or two of the timeout.
+# (Nodes without a launcher notice by their own timeouts: servo_node_death.)
 "$ITERUM_BIN" run "$CONFIG" --out "$WORK/hung" "${args[@]}" > "$WORK/hung.log" 2>&1 &
 pid=$!
 plant="$(find_node plant)"
 sleep 2
 kill -STOP "$plant"
+t0=$(date +%s.%N)
 set +e; wait "$pid"; rc=$?; set -e
+took=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 [ $rc -eq 1 ] || fail "exit status $rc after the plant hung: $(cat "$WORK/hung.log")"
-# Whichever peer notices first names the plant: the controller (no measurement) or the
-# supervisor (no status from the plant).
-grep -Eq "controller: no measurement from the plant|supervisor: the plant has sent no status for" "$WORK/hung.log" ||
-  fail "hang not reported: $(cat "$WORK/hung.log")"
+awk -v t="$took" 'BEGIN { exit !(t < 8) }' || fail "the frozen plant was named after $took s"
 # The launcher blames the frozen node (the OS reports it stopped), not the peer that gave up
 # and exited first, on the terminal and in summary.json.
 grep -Eq "node plant failed \(frozen: stopped by signal 19\)" "$WORK/hung.log" || fail "the frozen plant is not named: $(cat "$WORK/hung.log")"
@@ -44,4 +45,4 @@ grep -Eq "^iterum: failed: plant frozen \(stopped by signal 19 for [0-9.]+ s\)$"
 grep -q '"status": "failed: plant frozen (stopped by signal 19' "$WORK/hung/summary.json" ||
   fail "summary.json: $(grep status "$WORK/hung/summary.json")"
 [ -z "$(nodes_alive)" ] || fail "nodes left: $(nodes_alive)"
-pass "hung plant noticed: $(grep -m1 -E 'no measurement|no status' "$WORK/hung.log")"
+pass "hung plant named in $took s: $(grep -m1 'failed: plant frozen' "$WORK/hung.log")"
