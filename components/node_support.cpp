@@ -140,9 +140,9 @@ Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeO
       [&](const msg::RunControl& s) {
         if (s.command() != msg::RUN_START) return false;
         if (opt.run_id != 0 && s.run_id() != opt.run_id) return false;
-        if (s.protocol_version() != msg::PROTOCOL_VERSION) {
+        if (s.protocol_version() != msg::NODE_PROTOCOL_VERSION) {
           refused = "run " + std::to_string(s.run_id()) + " speaks node protocol version " +
-                    std::to_string(s.protocol_version()) + ", this node version " + std::to_string(msg::PROTOCOL_VERSION) +
+                    std::to_string(s.protocol_version()) + ", this node version " + std::to_string(msg::NODE_PROTOCOL_VERSION) +
                     " (docs/PLANT-PROTOCOL.md): run nodes of one Iterum version";
           return false;
         }

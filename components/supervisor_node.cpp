@@ -153,7 +153,7 @@ void SupervisorNode::start_run() {
   rc_.trials(static_cast<uint32_t>(cfg_.trials));
   rc_.samples_per_trial(static_cast<uint32_t>(cfg_.samples_per_trial()));
   rc_.config_digest(std::to_string(cfg_.digest));
-  rc_.protocol_version(msg::PROTOCOL_VERSION);
+  rc_.protocol_version(msg::NODE_PROTOCOL_VERSION);
   rc_.axes(static_cast<uint32_t>(cfg_.axes()));
   rc_.sample_time_s(cfg_.sample_time_s);
   rc_w_.write(rc_);
