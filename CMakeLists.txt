@@ -107,6 +107,24 @@ target_include_directories(iterum PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(iterum PRIVATE iterum_components CLI11::CLI11)
 target_compile_options(iterum PRIVATE ${ITERUM_WARNINGS})
 
+# A drive node written against another vendor (examples/cyclone_drive, docs/PLANT-PROTOCOL.md):
+# built where Cyclone DDS and its idlc are installed (Debian: cyclonedds-dev, cyclonedds-tools);
+# without them the target is absent and its integration test reports skipped.
+find_package(CycloneDDS CONFIG QUIET)
+find_program(CYCLONE_IDLC idlc)
+if(CycloneDDS_FOUND AND CYCLONE_IDLC)
+  set(ITERUM_HAVE_CYCLONE ON)
+else()
+  set(ITERUM_HAVE_CYCLONE OFF)
+endif()
+option(ITERUM_CYCLONE_EXAMPLE "build examples/cyclone_drive (needs Cyclone DDS)" ${ITERUM_HAVE_CYCLONE})
+if(ITERUM_CYCLONE_EXAMPLE)
+  if(NOT ITERUM_HAVE_CYCLONE)
+    message(FATAL_ERROR "ITERUM_CYCLONE_EXAMPLE: Cyclone DDS not found (Debian: cyclonedds-dev and cyclonedds-tools)")
+  endif()
+  add_subdirectory(examples/cyclone_drive)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

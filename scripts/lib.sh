@@ -30,6 +30,8 @@ ITERUM_PACKAGES=(
   librapidcheck-dev    # property-based fuzzing of the config loader and the sample checks
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
+  cyclonedds-dev       # examples/cyclone_drive: a drive node of another DDS vendor, in C (docs/PLANT-PROTOCOL.md)
+  cyclonedds-tools     # its idlc: C types from idl/iterum.idl at build time
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).

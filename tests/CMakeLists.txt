@@ -99,6 +99,13 @@ iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 iterum_process_test(reproduce_and_version 125)
+# A drive node of another vendor as the plant (examples/cyclone_drive): domain 177; skipped
+# (exit 77) where Cyclone DDS is missing, failed where it is configured but not built.
+iterum_process_test(cyclone_drive 177)
+if(TARGET cyclone_drive)
+  set_tests_properties(cyclone_drive PROPERTIES ENVIRONMENT "CYCLONE_DRIVE_BIN=$<TARGET_FILE:cyclone_drive>;CYCLONE_DRIVE_EXPECTED=1")
+  add_test(NAME cyclone_drive_io COMMAND cyclone_drive_io_test)
+endif()
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
