@@ -227,8 +227,14 @@ Outcome ControllerNode::join_and_match() {
   msg::RunControl rc;
   if (auto o = join_run("controller", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
   run_ = rc.run_id();
-  return require_matched([&] { return act_w_.matched() > 0 && meas_r_.matched() > 0 && rec_w_.matched() > 0; }, cfg_,
-                         stop_, "the plant and the supervisor");
+  // Alive while it waits: an external drive node may join long after the run started
+  // (plant.join_timeout_s), and a silent controller is presumed dead by the supervisor.
+  return require_matched(
+      [&] {
+        d_.status.tick(0, 0, dropped_);
+        return act_w_.matched() > 0 && meas_r_.matched() > 0 && rec_w_.matched() > 0;
+      },
+      cfg_, stop_, "the plant and the supervisor");
 }
 
 // Where the run stands: the supervisor's status carries the last trial it recorded. A
