@@ -105,6 +105,7 @@ iterum_process_test(cyclone_drive 177)
 if(TARGET cyclone_drive)
   set_tests_properties(cyclone_drive PROPERTIES ENVIRONMENT "CYCLONE_DRIVE_BIN=$<TARGET_FILE:cyclone_drive>;CYCLONE_DRIVE_EXPECTED=1")
   add_test(NAME cyclone_drive_io COMMAND cyclone_drive_io_test)
+  set_tests_properties(cyclone_drive PROPERTIES RUN_SERIAL TRUE)  # its real-time run
 endif()
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.

@@ -4,16 +4,18 @@
  * real time (section 3), hold and then go to the safe state when the controller falls
  * silent (section 4), end (section 7). drive_dds.c has the DDS entities and the status.
  *
- *   cyclone_drive --domain N [--realtime] [--stall-timeout-s S] [--join-timeout-s S]
- *                 [--interface ADDR]
+ *   cyclone_drive --domain N [--realtime] [--fifo-priority P] [--stall-timeout-s S]
+ *                 [--join-timeout-s S] [--interface ADDR]
  */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include "drive_dds.h"
@@ -22,6 +24,7 @@
 typedef struct options {
   int domain;
   bool realtime;          /* experiment.timing of the config: RunControl does not carry it */
+  int fifo_priority;      /* real time: SCHED_FIFO priority of the process (realtime.fifo_priority) */
   double stall_s;         /* dds.stall_timeout_s of the config */
   double join_s;          /* how long to wait for each step of the join */
   const char* interface;  /* UDP on this address only (unless CYCLONEDDS_URI is set) */
@@ -53,14 +56,14 @@ static int fail(drive_node* n, const char* why) {
 static int usage(const char* why) {
   fprintf(stderr,
           "cyclone_drive: %s\n"
-          "usage: cyclone_drive --domain N [--realtime] [--stall-timeout-s S] [--join-timeout-s S] "
-          "[--interface ADDR]\n",
+          "usage: cyclone_drive --domain N [--realtime] [--fifo-priority P] [--stall-timeout-s S] "
+          "[--join-timeout-s S] [--interface ADDR]\n",
           why);
   return 2;
 }
 
 static int parse(int argc, char** argv, options* o) {
-  *o = (options){-1, false, 10.0, 60.0, "127.0.0.1"};
+  *o = (options){-1, false, 40, 10.0, 60.0, "127.0.0.1"};
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -79,6 +82,10 @@ static int parse(int argc, char** argv, options* o) {
       const double s = strtod(v, &end);
       if (*end || !(s > 0.0)) return usage("a timeout is a positive number of seconds");
       *(a[2] == 's' ? &o->stall_s : &o->join_s) = s;
+    } else if (strcmp(a, "--fifo-priority") == 0) {
+      const long p = strtol(v, &end, 10);
+      if (*end || p < 1 || p > 98) return usage("--fifo-priority: 1 to 98");
+      o->fifo_priority = (int)p;
     } else if (strcmp(a, "--interface") == 0) {
       o->interface = v;
     } else {
@@ -410,6 +417,17 @@ static int finish(drive_node* n, const run* r, bool realtime) {
   return 0;
 }
 
+/* Real time: the servo path must not wait behind the machine's other work. Memory locked
+ * and SCHED_FIFO for the process before DDS starts, so Cyclone's receive threads inherit
+ * the priority (the status thread lowers itself by one), as Iterum's nodes do. */
+static void prepare_realtime(int priority) {
+  const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  struct sched_param sp = {.sched_priority = priority};
+  const bool fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+  fprintf(stderr, "cyclone_drive: real time: %s, %s\n", locked ? "memory locked" : "warning: mlockall failed",
+          fifo ? "SCHED_FIFO" : "warning: SCHED_FIFO not permitted, running SCHED_OTHER");
+}
+
 int main(int argc, char** argv) {
   options o;
   const int bad = parse(argc, argv, &o);
@@ -420,6 +438,7 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
 
+  if (o.realtime) prepare_realtime(o.fifo_priority);
   drive_node* n = &g_node;
   if (drive_dds_open(n, o.domain, o.interface) != 0) return 1;
   const drive_info d = drive_describe();

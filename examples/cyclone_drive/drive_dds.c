@@ -4,6 +4,7 @@
 #include "drive_dds.h"
 
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -180,6 +181,12 @@ static void watch_run_control(drive_node* n, uint64_t run) {
 
 static void* heartbeat_main(void* arg) {
   drive_node* n = arg;
+  int policy;
+  struct sched_param sp;
+  if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && policy == SCHED_FIFO && sp.sched_priority > 1) {
+    --sp.sched_priority; /* below the servo path */
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  }
   struct timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   for (;;) {

@@ -12,21 +12,24 @@ if [ ! -x "$DRIVE" ]; then
   # Configured with Cyclone DDS (ITERUM_CYCLONE_EXAMPLE): the drive must have been built.
   [ "${CYCLONE_DRIVE_EXPECTED:-0}" = 1 ] && fail "no $DRIVE: build the cyclone_drive target"
   echo "SKIP: no Cyclone DDS drive node (examples/cyclone_drive needs cyclonedds-dev and cyclonedds-tools)"
+  rm -rf "$WORK"
   exit 77
 fi
 CFG="$ITERUM_SOURCE_DIR/examples/cyclone_drive/drive.yaml"
 
-# run_with_drive NAME CONFIG [drive options] -- [iterum run options]: both, side by side;
-# sets run_rc and drive_rc. A drive whose run failed gets 15 s to say so, then is stopped.
+# run_with_drive NAME CONFIG [drive options] -- [iterum run options]: both, side by side
+# (in the network namespace in_ns names, if any); sets run_rc and drive_rc. A drive whose
+# run failed gets 15 s to say so, then is stopped.
+in_ns=()
 run_with_drive() {
   local name="$1" cfg="$2"
   shift 2
   local drive_args=()
   while [ "$1" != "--" ]; do drive_args+=("$1"); shift; done
   shift
-  "$ITERUM_BIN" run "$cfg" --out "$WORK/$name" --domain "$ITERUM_DOMAIN" "$@" > "$WORK/$name.log" 2>&1 &
+  "${in_ns[@]}" "$ITERUM_BIN" run "$cfg" --out "$WORK/$name" --domain "$ITERUM_DOMAIN" "$@" > "$WORK/$name.log" 2>&1 &
   local run_pid=$!
-  "$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 30 "${drive_args[@]}" > "$WORK/$name.drive.log" 2>&1 &
+  "${in_ns[@]}" "$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 30 "${drive_args[@]}" > "$WORK/$name.drive.log" 2>&1 &
   local drive_pid=$!
   set +e
   wait "$run_pid"
@@ -39,27 +42,31 @@ run_with_drive() {
 }
 show() { echo "--- iterum run:"; cat "$WORK/$1.log"; echo "--- cyclone_drive:"; cat "$WORK/$1.drive.log"; }
 
-# The run completed: both exit 0, every trial recorded, the error falls trial by trial
-# (both axes' e_rms), summary.json says completed.
+# completed NAME [learned]: both exit 0, every trial recorded, summary.json says complete;
+# learned: the error (e_rms over both axes and each axis' own) falls trial by trial.
 completed() {
   [ "$run_rc" -eq 0 ] && [ "$drive_rc" -eq 0 ] || { show "$1"; fail "$1: iterum run exit $run_rc, cyclone_drive exit $drive_rc"; }
   local d="$WORK/$1"
   [ "$(tail -n +2 "$d/trials.csv" | wc -l)" -eq 5 ] || fail "$1: expected 5 trials in trials.csv"
-  grep -q '"status": "completed"' "$d/summary.json" || fail "$1: summary.json: $(grep status "$d/summary.json")"
-  grep -q '"trials": 5' "$d/summary.json" || fail "$1: summary.json does not count 5 trials"
-  local erms
-  erms="$(head -1 "$d/trials.csv" | tr , '\n' | grep -n '^e_rms' | cut -d: -f1 | head -1)"
-  [ -n "$erms" ] || fail "$1: no e_rms column in trials.csv"
-  column "$d/trials.csv" "$erms" | awk -v name="$1" 'NR > 1 && !($1 < prev) { print name ": e_rms did not fall in trial " NR ": " prev " -> " $1; bad = 1 }
-    { prev = $1 } END { exit bad }' >&2 || fail "$1: the error did not fall"
+  grep -q '"status": "complete"' "$d/summary.json" || fail "$1: summary.json: $(grep status "$d/summary.json")"
+  grep -q '"trials_completed": 5' "$d/summary.json" || fail "$1: summary.json does not count 5 trials"
   grep -q "cyclone_drive: joined run" "$WORK/$1.drive.log" || fail "$1: the drive did not say it joined"
+  [ "${2:-}" = learned ] || return 0
+  local cols col
+  cols="$(head -1 "$d/trials.csv" | tr , '\n' | grep -n '^e_rms' | cut -d: -f1)"
+  [ "$(echo "$cols" | wc -w)" -eq 3 ] || fail "$1: expected e_rms over both axes and each axis' own in trials.csv"
+  for col in $cols; do
+    column "$d/trials.csv" "$col" | awk -v name="$1" -v col="$col" \
+      'NR > 1 && !($1 < prev) { print name ": e_rms (column " col ") did not fall in trial " NR ": " prev " -> " $1; bad = 1 }
+       { prev = $1 } END { exit bad }' >&2 || fail "$1: the error did not fall"
+  done
 }
 
 # 1. Lockstep, twice: the same figures, byte for byte.
 run_with_drive lockstep_a "$CFG" --
-completed lockstep_a
+completed lockstep_a learned
 run_with_drive lockstep_b "$CFG" --
-completed lockstep_b
+completed lockstep_b learned
 for f in trials.csv trial_001.csv trial_005.csv; do
   cmp "$WORK/lockstep_a/$f" "$WORK/lockstep_b/$f" || fail "lockstep: $f differs between two runs"
 done
@@ -67,10 +74,15 @@ first="$(column "$WORK/lockstep_a/trials.csv" 3 | head -1)"
 last="$(column "$WORK/lockstep_a/trials.csv" 3 | tail -1)"
 pass "lockstep with the Cyclone drive, twice byte-identical: e_rms $first -> $last over 5 trials"
 
-# 2. Real time: the drive is the clock master.
+# 2. Real time: the drive is the clock master (SCHED_FIFO where permitted). Completion, and
+# the rate kept (each 1 s trial 0.9-1.2 s of wall time); learning is not judged here: on a
+# loaded machine late actuations may keep a trial from being learned from.
 run_with_drive realtime "$CFG" --realtime -- --set experiment.timing=realtime
 completed realtime
-pass "real time with the Cyclone drive: 5 trials; $(grep -o 'loop (measurement -> actuation).*' "$WORK/realtime.drive.log")"
+awk -F, 'NR > 1 && ($2 < 0.9 || $2 > 1.2) { print "real time: trial " $1 " took " $2 " s, expected ~1.0"; bad = 1 }
+         END { exit bad }' "$WORK/realtime/timing.csv" >&2 || fail "real time: loop rate"
+held="$(column "$WORK/realtime/trials.csv" 5 | awk '{ s += $1 } END { print s + 0 }')"
+pass "real time with the Cyclone drive: 5 trials at 500 Hz, $held of 2505 actuations held; e_rms $(column "$WORK/realtime/trials.csv" 3 | head -1) -> $(column "$WORK/realtime/trials.csv" 3 | tail -1); $(grep -o 'loop (measurement -> actuation)[^;]*' "$WORK/realtime.drive.log" | head -1)"
 
 # 3. A run the drive cannot serve is refused by name: one axis for its two.
 awk '/^axes:/ { skip = 1 } /^dds:/ { skip = 0 } !skip' "$CFG" > "$WORK/one_axis.yaml"
@@ -79,3 +91,38 @@ run_with_drive one_axis "$WORK/one_axis.yaml" --
 grep -q "has 1 axis, this drive serves 2" "$WORK/one_axis.drive.log" || { show one_axis; fail "the drive did not say why"; }
 grep -q "this drive serves 2" "$WORK/one_axis.log" || { show one_axis; fail "iterum run did not show the drive's reason"; }
 pass "a one-axis run is refused by the two-axis drive: $(grep -o 'run [0-9]* has 1 axis.*' "$WORK/one_axis.drive.log" | head -1)"
+
+# 4. Localhost traffic stays on loopback (the project's rule, as loopback_only checks for
+# Iterum's own nodes): a lockstep run in a network namespace of its own that also has an
+# "external" interface; not one packet may leave through it.
+if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then
+  echo "(loopback check skipped: needs root and iproute2 for a network namespace)"
+  exit 0
+fi
+ns="iterum-cyc-$ITERUM_DOMAIN-$$"
+ip netns add "$ns" || { echo "(loopback check skipped: cannot create a network namespace)"; exit 0; }
+cleanup_hooks+=("ip netns delete $ns")
+ip netns exec "$ns" sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
+ip -n "$ns" link set lo up
+ip -n "$ns" link add ext0 type veth peer name ext1
+ip -n "$ns" addr add 198.18.7.1/24 dev ext0   # benchmark range, only inside this namespace
+ip -n "$ns" link set ext0 up
+ip -n "$ns" link set ext1 up
+ip -n "$ns" route add 224.0.0.0/4 dev ext0     # where multicast leaves without the interface setting
+tx() { ip netns exec "$ns" cat /sys/class/net/ext0/statistics/tx_packets; }
+sleep 0.5  # let link-up settle
+in_ns=(ip netns exec "$ns")
+before="$(tx)"
+run_with_drive in_namespace "$CFG" --
+after="$(tx)"
+completed in_namespace learned
+cmp "$WORK/lockstep_a/trials.csv" "$WORK/in_namespace/trials.csv" || fail "in a namespace: trials.csv differs"
+[ "$after" -eq "$before" ] || fail "$((after - before)) packets left through the external interface"
+# Control: with Cyclone's own interface choice (an empty configuration) the drive alone
+# does announce itself there: the probe sees a leak when there is one.
+control_before="$(tx)"
+CYCLONEDDS_URI='<CycloneDDS/>' ip netns exec "$ns" "$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 2 \
+  > "$WORK/control.drive.log" 2>&1 || true
+control="$(($(tx) - control_before))"
+[ "$control" -gt 0 ] || fail "control: Cyclone's default sent nothing on ext0: the probe cannot see a leak"
+pass "loopback only: no packet on the external interface ($before -> $after), the same figures (control: $control packets)"
