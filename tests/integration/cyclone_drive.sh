@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # A drive node written against another vendor is the plant: examples/cyclone_drive (C,
 # Cyclone DDS, types from idl/iterum.idl by Cyclone's idlc), written from
-# docs/PLANT-PROTOCOL.md, runs a whole distributed learning run of two axes with Iterum's
-# Fast DDS supervisor and controller on localhost (plant.type: external): in lockstep the
-# same figures run after run, byte for byte; in real time to the end. A run it cannot
-# serve (one axis for its two) is refused by name. Without Cyclone DDS the test is
-# skipped (exit 77), never passed.
+# docs/PLANT-PROTOCOL.md, runs whole distributed learning runs of two axes with Iterum's
+# Fast DDS supervisor and controller on localhost (plant.type: external): (1) in lockstep,
+# twice, the same figures byte for byte; (2) in real time, to the end at its rate; (3) a
+# run it cannot serve (one axis for its two) is refused by name; (4) a dead controller
+# sends it to its safe state; (5) its traffic stays on loopback. Without Cyclone DDS the
+# test is skipped (exit 77), never passed.
 source "$(dirname "$0")/lib.sh"
 DRIVE="${CYCLONE_DRIVE_BIN:-$(dirname "$ITERUM_BIN")/cyclone_drive}"
 if [ ! -x "$DRIVE" ]; then
@@ -92,25 +93,31 @@ grep -q "has 1 axis, this drive serves 2" "$WORK/one_axis.drive.log" || { show o
 grep -q "this drive serves 2" "$WORK/one_axis.log" || { show one_axis; fail "iterum run did not show the drive's reason"; }
 pass "a one-axis run is refused by the two-axis drive: $(grep -o 'run [0-9]* has 1 axis.*' "$WORK/one_axis.drive.log" | head -1)"
 
-# 4. Localhost traffic stays on loopback (the project's rule, as loopback_only checks for
+# 4. The controller dies mid-run: the drive holds, and after its stall timeout goes to its
+# safe state and says why (docs/PLANT-PROTOCOL.md section 4).
+"$ITERUM_BIN" run "$CFG" --out "$WORK/controller_dies" --domain "$ITERUM_DOMAIN" --set experiment.trials=200 \
+  --set dds.stall_timeout_s=2 > "$WORK/controller_dies.log" 2>&1 &
+run_pid=$!
+"$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 30 --stall-timeout-s 2 > "$WORK/controller_dies.drive.log" 2>&1 &
+drive_pid=$!
+for _ in $(seq 300); do grep -q "^trial 3/200" "$WORK/controller_dies.log" && break; sleep 0.05; done
+controller="$(pgrep -f -- "iterum node controller .*--domain $ITERUM_DOMAIN( |\$)" || true)"
+[ -n "$controller" ] || fail "controller node not found"
+kill -KILL "$controller"
+set +e
+wait "$run_pid"
+wait "$drive_pid"
+drive_rc=$?
+set -e
+[ "$drive_rc" -eq 1 ] || { show controller_dies; fail "controller died: cyclone_drive exit $drive_rc"; }
+grep -q "within 2 s: controller presumed dead, input set to zero (safe state)" "$WORK/controller_dies.drive.log" ||
+  { show controller_dies; fail "the drive did not go to its safe state"; }
+pass "controller killed: $(grep -o 'no actuation from the controller.*' "$WORK/controller_dies.drive.log")"
+
+# 5. Localhost traffic stays on loopback (the project's rule, as loopback_only checks for
 # Iterum's own nodes): a lockstep run in a network namespace of its own that also has an
 # "external" interface; not one packet may leave through it.
-if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then
-  echo "(loopback check skipped: needs root and iproute2 for a network namespace)"
-  exit 0
-fi
-ns="iterum-cyc-$ITERUM_DOMAIN-$$"
-ip netns add "$ns" || { echo "(loopback check skipped: cannot create a network namespace)"; exit 0; }
-cleanup_hooks+=("ip netns delete $ns")
-ip netns exec "$ns" sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
-ip -n "$ns" link set lo up
-ip -n "$ns" link add ext0 type veth peer name ext1
-ip -n "$ns" addr add 198.18.7.1/24 dev ext0   # benchmark range, only inside this namespace
-ip -n "$ns" link set ext0 up
-ip -n "$ns" link set ext1 up
-ip -n "$ns" route add 224.0.0.0/4 dev ext0     # where multicast leaves without the interface setting
-tx() { ip netns exec "$ns" cat /sys/class/net/ext0/statistics/tx_packets; }
-sleep 0.5  # let link-up settle
+make_probe_namespace cyc || { echo "(loopback check skipped: needs root and iproute2 for a network namespace)"; exit 0; }
 in_ns=(ip netns exec "$ns")
 before="$(tx)"
 run_with_drive in_namespace "$CFG" --

@@ -38,3 +38,23 @@ realtime_rate_kept() {
   [ "$held" -lt $(($2 * 501 / 20)) ] || fail "$held held actuations"
   echo "$held"
 }
+
+# A network namespace of this test's own ($ns) with loopback up and an "external" interface
+# ext0 (an address that exists only there; multicast is routed through it): a localhost run
+# inside it must send nothing through ext0 (tx counts ext0's packets). Needs root and
+# iproute2; returns 1 if the namespace cannot be made.
+make_probe_namespace() {
+  [ "$(id -u)" -eq 0 ] && command -v ip > /dev/null || return 1
+  ns="iterum-$1-$ITERUM_DOMAIN-$$"
+  ip netns add "$ns" || return 1
+  cleanup_hooks+=("ip netns delete $ns")
+  ip netns exec "$ns" sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
+  ip -n "$ns" link set lo up
+  ip -n "$ns" link add ext0 type veth peer name ext1
+  ip -n "$ns" addr add 198.18.7.1/24 dev ext0   # benchmark range, only inside this namespace
+  ip -n "$ns" link set ext0 up
+  ip -n "$ns" link set ext1 up
+  ip -n "$ns" route add 224.0.0.0/4 dev ext0     # where multicast leaves without the whitelist
+  sleep 0.5  # let link-up settle
+}
+tx() { ip netns exec "$ns" cat /sys/class/net/ext0/statistics/tx_packets; }

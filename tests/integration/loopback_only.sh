@@ -3,27 +3,13 @@
 # a network namespace of our own that also has an "external" interface (a dummy with an
 # address that exists only there); afterwards not one packet may have left through it.
 source "$(dirname "$0")/lib.sh"
-if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then
-  echo "SKIP: needs root and iproute2 for a network namespace"; exit 77
-fi
-ns="iterum-lo-$ITERUM_DOMAIN-$$"
-ip netns add "$ns" || { echo "SKIP: cannot create a network namespace"; exit 77; }
-cleanup_hooks+=("ip netns delete $ns")
-ip netns exec "$ns" sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
-ip -n "$ns" link set lo up
-ip -n "$ns" link add ext0 type veth peer name ext1
-ip -n "$ns" addr add 198.18.7.1/24 dev ext0   # benchmark range, only inside this namespace
-ip -n "$ns" link set ext0 up
-ip -n "$ns" link set ext1 up
-ip -n "$ns" route add 224.0.0.0/4 dev ext0     # where multicast leaves without the whitelist
-tx() { ip netns exec "$ns" cat /sys/class/net/ext0/statistics/tx_packets; }
+make_probe_namespace lo || { echo "SKIP: needs root and iproute2 for a network namespace"; exit 77; }
 run_in_ns() {
   ip netns exec "$ns" "$ITERUM_BIN" run "$CONFIG" --out "$WORK/$1" --domain "$ITERUM_DOMAIN" \
     --set experiment.trials=2 --set experiment.sample_time_s=0.002 "${@:2}" > "$WORK/$1.log"
   [ "$(tail -n +2 "$WORK/$1/trials.csv" | wc -l)" -eq 2 ] || fail "the $1 run did not complete"
 }
 
-sleep 0.5  # let link-up settle
 before="$(tx)"
 run_in_ns run
 after="$(tx)"
