@@ -198,11 +198,12 @@ static bool reaches_controller(drive_node* n, void* arg) {
   return false;
 }
 
-/* Sections 2.2-2.6; returns 0 with the run in *r, or the exit code. */
+/* Sections 2.2-2.6; returns 0 with the run in *r, -1 if stopped, or the exit code. */
 static int join(drive_node* n, const options* o, run* r) {
   char why[400];
   taking_run t = {0};
   if (wait_until(n, o->join_s, run_started, &t) != 0) {
+    if (atomic_load(&n->stop)) return -1;
     snprintf(why, sizeof why, "no run start from the supervisor within %.0f s (DDS domain %d)", o->join_s, o->domain);
     return fail(n, why);
   }
@@ -218,11 +219,13 @@ static int join(drive_node* n, const options* o, run* r) {
           (unsigned long long)r->id, o->domain, r->trials, r->samples, r->axes, r->h,
           o->realtime ? "real time" : "lockstep");
   if (wait_until(n, o->join_s, matched, NULL) != 0) {
+    if (atomic_load(&n->stop)) return -1;
     snprintf(why, sizeof why, "no controller matched the measurement and actuation topics within %.0f s", o->join_s);
     return fail(n, why);
   }
   controller c = {0};
   if (wait_until(n, o->join_s, controller_running, &c) != 0) {
+    if (atomic_load(&n->stop)) return -1;
     snprintf(why, sizeof why, "no running controller of run %llu within %.0f s", (unsigned long long)r->id, o->join_s);
     return fail(n, why);
   }
@@ -233,6 +236,7 @@ static int join(drive_node* n, const options* o, run* r) {
     return fail(n, why);
   }
   if (wait_until(n, o->join_s, reaches_controller, &c) != 0) {
+    if (atomic_load(&n->stop)) return -1;
     snprintf(why, sizeof why, "the controller's measurement reader did not match within %.0f s", o->join_s);
     return fail(n, why);
   }
@@ -451,18 +455,16 @@ int main(int argc, char** argv) {
     static servo s; /* the servo buffers: not on the stack */
     servo_init(&s, &r);
     rc = o.realtime ? run_realtime(n, &s, &o) : run_lockstep(n, &s, &o);
-    if (rc == 0) {
-      rc = finish(n, &r, o.realtime);
-    } else if (rc < 0) { /* stopped: RUN_STOP or a signal */
-      drive_safe_state();
-      const bool asked = atomic_load(&n->stop_asked);
-      drive_status_publish(n, asked ? iterum_msg_NODE_DONE : iterum_msg_NODE_FAILED,
-                           asked ? "stopped by the supervisor (RUN_STOP)" : "interrupted");
-      dds_wait_for_acks(n->status_w, DDS_SECS(1));
-      rc = asked ? 0 : 130;
-    }
-  } else if (rc < 0) {
-    rc = 130;
+    if (rc == 0) rc = finish(n, &r, o.realtime);
+  }
+  if (rc < 0) { /* stopped: RUN_STOP or a signal */
+    drive_safe_state();
+    const bool asked = atomic_load(&n->stop_asked);
+    drive_status_publish(n, asked ? iterum_msg_NODE_DONE : iterum_msg_NODE_FAILED,
+                         asked ? "stopped by the supervisor (RUN_STOP)" : "interrupted");
+    dds_wait_for_acks(n->status_w, DDS_SECS(1));
+    fprintf(stderr, "cyclone_drive: %s\n", asked ? "stopped by the supervisor (RUN_STOP)" : "interrupted");
+    rc = asked ? 0 : 130;
   }
   drive_status_stop(n);
   drive_close();
