@@ -333,6 +333,22 @@ static int controller_lost(drive_node* n, unsigned trial, unsigned k, double sta
   return fail(n, why);
 }
 
+/* The controller's actuation writer has left (its node stopped: an interrupted run sends no
+ * RUN_STOP); a killed one leaves when its lease ends. */
+static bool controller_left(drive_node* n) {
+  dds_subscription_matched_status_t sm;
+  return dds_get_subscription_matched_status(n->actuation_r, &sm) == DDS_RETCODE_OK && sm.current_count == 0;
+}
+
+static int controller_gone(drive_node* n, unsigned trial, unsigned k) {
+  char why[300];
+  snprintf(why, sizeof why,
+           "the controller left the run (trial %u, step %u): its actuation writer is gone; input set to zero (safe "
+           "state)",
+           trial, k);
+  return fail(n, why);
+}
+
 /* Lockstep: the data sets the pace; every step waits for its actuation (at most stall_s). */
 static int run_lockstep(drive_node* n, servo* s, const options* o) {
   for (unsigned trial = 1; trial <= s->r->trials; ++trial) {
@@ -345,6 +361,7 @@ static int run_lockstep(drive_node* n, servo* s, const options* o) {
         if (atomic_load(&n->stop)) return -1;
         const double left = until - drive_now_s();
         if (left <= 0.0) return controller_lost(n, trial, k, o->stall_s);
+        if (controller_left(n)) return controller_gone(n, trial, k);
         dds_waitset_wait(n->actuation_ws, NULL, 0, DDS_MSECS(100) < (dds_duration_t)(1e9 * left)
                                                        ? DDS_MSECS(100)
                                                        : (dds_duration_t)(1e9 * left));
@@ -394,6 +411,7 @@ static int run_realtime(drive_node* n, servo* s, const options* o) {
         ++s->held; /* the amplifier holds the previous input, as a DAC does */
         atomic_fetch_add(&n->held_total, 1);
         if (++late_in_a_row > max_late) return controller_lost(n, trial, k, o->stall_s);
+        if (controller_left(n)) return controller_gone(n, trial, k);
       }
       if (k + 1 < s->r->samples && apply(s) != 0) return fail(n, s->why);
     }

@@ -4,9 +4,9 @@
 # docs/PLANT-PROTOCOL.md, runs whole distributed learning runs of two axes with Iterum's
 # Fast DDS supervisor and controller on localhost (plant.type: external): (1) in lockstep,
 # twice, the same figures byte for byte; (2) in real time, to the end at its rate; (3) a
-# run it cannot serve (one axis for its two) is refused by name; (4) a dead controller
-# sends it to its safe state; (5) its traffic stays on loopback. Without Cyclone DDS the
-# test is skipped (exit 77), never passed.
+# run it cannot serve (one axis for its two) is refused by name; (4) a dead controller or
+# an interrupted run sends it to its safe state; (5) its traffic stays on loopback.
+# Without Cyclone DDS the test is skipped (exit 77), never passed.
 source "$(dirname "$0")/lib.sh"
 DRIVE="${CYCLONE_DRIVE_BIN:-$(dirname "$ITERUM_BIN")/cyclone_drive}"
 if [ ! -x "$DRIVE" ]; then
@@ -113,6 +113,25 @@ set -e
 grep -q "within 2 s: controller presumed dead, input set to zero (safe state)" "$WORK/controller_dies.drive.log" ||
   { show controller_dies; fail "the drive did not go to its safe state"; }
 pass "controller killed: $(grep -o 'no actuation from the controller.*' "$WORK/controller_dies.drive.log")"
+
+# An interrupted run sends no RUN_STOP: the drive sees the controller's actuation writer
+# leave and goes to its safe state at once, not after its stall timeout.
+"$ITERUM_BIN" run "$CFG" --out "$WORK/interrupted" --domain "$ITERUM_DOMAIN" --set experiment.trials=200 \
+  > "$WORK/interrupted.log" 2>&1 &
+run_pid=$!
+"$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 30 > "$WORK/interrupted.drive.log" 2>&1 &
+drive_pid=$!
+for _ in $(seq 300); do grep -q "^trial 3/200" "$WORK/interrupted.log" && break; sleep 0.05; done
+kill -INT "$run_pid"
+set +e
+wait "$run_pid"
+SECONDS=0
+wait "$drive_pid"
+drive_rc=$?
+set -e
+[ "$drive_rc" -eq 1 ] && [ "$SECONDS" -le 5 ] || { show interrupted; fail "interrupted: cyclone_drive exit $drive_rc after $SECONDS s"; }
+grep -q "the controller left the run .*(safe state)" "$WORK/interrupted.drive.log" || { show interrupted; fail "interrupted: no safe state"; }
+pass "run interrupted: $(grep -o 'the controller left the run.*' "$WORK/interrupted.drive.log") (within ${SECONDS} s)"
 
 # 5. Localhost traffic stays on loopback (the project's rule, as loopback_only checks for
 # Iterum's own nodes): a lockstep run in a network namespace of its own that also has an
