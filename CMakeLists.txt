@@ -94,6 +94,44 @@ add_library(iterum_components components/realtime.cpp components/qos.cpp compone
 target_link_libraries(iterum_components PUBLIC iterum_supervisor iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 
+# --- the web monitor (iterum monitor --web): cpp-httplib from Debian, uPlot from npm ----------
+# uPlot is fetched at a pinned version and digest into the build tree (scripts/fetch-uplot;
+# scripts/lib.sh runs it too) and, with the page, embedded into the binary: an installed
+# iterum needs neither the source nor the build tree.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # Debian's is a library: its flags matter
+set(ITERUM_WEB_DIR ${CMAKE_BINARY_DIR}/web)
+execute_process(COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fetch-uplot ${ITERUM_WEB_DIR} RESULT_VARIABLE fetch_rc)
+if(NOT fetch_rc EQUAL 0)
+  message(FATAL_ERROR "scripts/fetch-uplot failed: the web monitor needs uPlot from npm (see the message above)")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scripts/fetch-uplot)
+set(ITERUM_WEB_ASSETS
+  "/|text/html|${CMAKE_SOURCE_DIR}/components/web/monitor.html"
+  "/monitor.js|text/javascript|${CMAKE_SOURCE_DIR}/components/web/monitor.js"
+  "/uPlot.iife.min.js|text/javascript|${ITERUM_WEB_DIR}/uplot/dist/uPlot.iife.min.js"
+  "/uPlot.min.css|text/css|${ITERUM_WEB_DIR}/uplot/dist/uPlot.min.css"
+  "/uPlot.LICENSE.txt|text/plain|${ITERUM_WEB_DIR}/uplot/LICENSE")
+set(asset_files "")
+set(manifest "")
+foreach(a IN LISTS ITERUM_WEB_ASSETS)
+  string(REPLACE "|" ";" parts "${a}")
+  list(GET parts 2 f)
+  list(APPEND asset_files ${f})
+  string(APPEND manifest "${a}\n")
+endforeach()
+file(WRITE ${ITERUM_WEB_DIR}/assets.txt.in "${manifest}")
+configure_file(${ITERUM_WEB_DIR}/assets.txt.in ${ITERUM_WEB_DIR}/assets.txt COPYONLY)  # touched only when changed
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DMANIFEST=${ITERUM_WEB_DIR}/assets.txt -DOUT=${CMAKE_BINARY_DIR}/generated/web_assets.cpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${asset_files} ${ITERUM_WEB_DIR}/assets.txt ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "embedding the web monitor's page and uPlot"
+  VERBATIM)
+add_library(iterum_web components/web_monitor.cpp ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
+target_link_libraries(iterum_web PUBLIC iterum_components PRIVATE PkgConfig::HTTPLIB)
+target_compile_options(iterum_web PRIVATE ${ITERUM_WARNINGS})
+
 # iterum --version: the project version and the git revision, refreshed at every build.
 set(ITERUM_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/iterum_version.hpp)
 add_custom_target(iterum_version
@@ -104,7 +142,7 @@ add_custom_target(iterum_version
 add_executable(iterum apps/iterum.cpp apps/reproduce.cpp)
 add_dependencies(iterum iterum_version)
 target_include_directories(iterum PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(iterum PRIVATE iterum_components CLI11::CLI11)
+target_link_libraries(iterum PRIVATE iterum_components iterum_web CLI11::CLI11)
 target_compile_options(iterum PRIVATE ${ITERUM_WARNINGS})
 
 include(CTest)

@@ -16,6 +16,7 @@
 #include "core/config.hpp"
 #include "components/launcher.hpp"
 #include "components/monitor.hpp"
+#include "components/web_monitor.hpp"
 #include "components/nodes.hpp"
 #include "reproduce.hpp"
 #include "supervisor/plots.hpp"
@@ -201,17 +202,34 @@ int report_command(const std::string& report_dir) {
   return 0;
 }
 
-// iterum monitor: the nodes of a domain, from their status topic.
-int monitor_command(const std::string& file, const Common& common, double duration_s, bool once) {
+struct WebMonitorArgs {
+  bool web = false;
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+};
+
+// iterum monitor: the nodes of a domain, from their status topic (--web: as a live page).
+int monitor_command(const std::string& file, const Common& common, double duration_s, bool once,
+                    const WebMonitorArgs& web) {
   iterum::config::DdsConfig dds;
+  iterum::monitor::WebOptions wo;
   if (!file.empty()) {
-    dds = load(file, common).dds;
+    const auto cfg = load(file, common);
+    dds = cfg.dds;
+    wo.sample_time_s = cfg.sample_time_s;  // e(t) against time, in the config's output unit
+    wo.unit = cfg.output.unit;
   } else {
     for (const auto& [k, v] : iterum::config::parse_overrides(common.sets)) {
       throw iterum::config::ConfigError("--set " + k + "=" + v + ": monitor takes --set only with --config");
     }
   }
   if (common.domain >= 0) dds.domain_id = common.domain;
+  if (web.web) {
+    wo.bind = web.bind;
+    wo.port = web.port;
+    wo.duration_s = duration_s;
+    return iterum::monitor::run_web_monitor(dds, wo, g_stop);
+  }
   iterum::monitor::MonitorOptions mo;
   mo.duration_s = duration_s;
   mo.once = once;
@@ -301,7 +319,21 @@ int main(int argc, char** argv) {
   auto* mon = app.add_subcommand("monitor", "show live which nodes are up on a domain, from their status topic");
   mon->add_option("--config", monitor_file, "a config whose dds: section says how to reach the domain (optional)");
   mon->add_option("--duration", monitor_duration, "seconds to watch (0: until Ctrl-C)")->capture_default_str();
-  mon->add_flag("--once", monitor_once, "print one table after 3 s of discovery and exit (1 when no node was seen)");
+  auto* once_flag =
+      mon->add_flag("--once", monitor_once, "print one table after 3 s of discovery and exit (1 when no node was seen)");
+  WebMonitorArgs monitor_web;
+  auto* web_flag = mon->add_flag("--web", monitor_web.web,
+                                 "serve a live page instead (nodes, progress, e_MAX/e_RMS per trial, the latest "
+                                 "trial's e(t)); with --config, e(t) against time")
+                       ->excludes(once_flag);
+  mon->add_option("--port", monitor_web.port, "--web: TCP port (0: any free one; the URL is printed)")
+      ->check(CLI::Range(0, 65535))
+      ->needs(web_flag)
+      ->capture_default_str();
+  mon->add_option("--bind", monitor_web.bind,
+                  "--web: address to listen on (default: this machine only; 0.0.0.0 opens it to the network)")
+      ->needs(web_flag)
+      ->capture_default_str();
   add_common(mon, monitor_common);
 
   try {
@@ -331,7 +363,7 @@ int main(int argc, char** argv) {
                                       repro_file, repro_notes, repro_mode, repro_domain},
                                      g_stop);
     }
-    if (*mon) return monitor_command(monitor_file, monitor_common, monitor_duration, monitor_once);
+    if (*mon) return monitor_command(monitor_file, monitor_common, monitor_duration, monitor_once, monitor_web);
     if (*node) {
       const auto cfg = load(node_file, node_common);
       iterum::nodes::NodeOptions opt;

@@ -107,6 +107,15 @@ std::optional<TrialFigures> finished_trial(const msg::NodeStatus& s, std::uint64
                       s.unit() == "1" ? "" : s.unit(), static_cast<long long>(s.held_actuations())};
 }
 
+std::vector<double> trial_error(const msg::TrialRecord& m) {
+  const auto& r = m.reference_m();
+  const auto& x = m.position_m();
+  if (r.size() != x.size()) return {};
+  std::vector<double> e(r.size());
+  for (std::size_t k = 0; k < e.size(); ++k) e[k] = r[k] - x[k];
+  return e;
+}
+
 std::string presumed_dead_text(const std::string& role, double silent_s, unsigned trial, unsigned step) {
   char b[200];
   std::snprintf(b, sizeof b, "the %s has sent no status for %.1f s (last seen in trial %u, step %u): presumed dead",

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "components/loop_stats.hpp"
 #include "core/roles.hpp"
@@ -38,6 +39,11 @@ struct TrialFigures {
 };
 // The figures of a trial of `run` newer than `shown`, if the status carries one.
 std::optional<TrialFigures> finished_trial(const msg::NodeStatus& s, std::uint64_t run, int shown);
+
+// The tracking error e = x_d - x of a trial record, sample by sample, in metres (the web
+// monitor's e(t)); empty when the record's signals differ in length. The one place a
+// watcher reads a record's signals.
+std::vector<double> trial_error(const msg::TrialRecord& m);
 
 // A peer presumed dead because silent (the supervisor's PeerWatch).
 std::string presumed_dead_text(const std::string& role, double silent_s, unsigned trial, unsigned step);

@@ -8,23 +8,36 @@
 #include <thread>
 
 #include "components/dds.hpp"
+#include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
 
 namespace iterum::monitor {
 using Clock = std::chrono::steady_clock;
 
 struct StatusWatcher::Impl {
-  explicit Impl(const config::DdsConfig& dds)
-      : part(dds, "monitor"), reader(part.reader<msg::NodeStatusPubSubType>(iterum::dds::kNodeStatusTopic,
-                                                                           iterum::dds::TopicKind::kLatched)) {}
+  Impl(const config::DdsConfig& dds, bool trial_records)
+      : part(dds, "monitor"),
+        // Every status, not only the newest per role: each of the supervisor's carries a trial's figures.
+        reader(part.reader<msg::NodeStatusPubSubType>(iterum::dds::kNodeStatusTopic, iterum::dds::TopicKind::kFollowed)) {
+    if (trial_records) {
+      records = part.reader<msg::TrialRecordPubSubType>(iterum::dds::kTrialRecordTopic,
+                                                        iterum::dds::TopicKind::kWatchedTrialData);
+    }
+  }
   iterum::dds::Participant part;
   iterum::dds::Reader<msg::NodeStatus> reader;
+  iterum::dds::Reader<msg::TrialRecord> records;  // native() null unless asked for
+  std::uint64_t run = 0;
+  std::vector<nodes::TrialFigures> trials;
 };
 
-StatusWatcher::StatusWatcher(const config::DdsConfig& dds) : impl_(std::make_unique<Impl>(dds)) {}
+StatusWatcher::StatusWatcher(const config::DdsConfig& dds, bool trial_records)
+    : impl_(std::make_unique<Impl>(dds, trial_records)) {}
 StatusWatcher::~StatusWatcher() = default;
 
 bool StatusWatcher::wait(double timeout_s) { return impl_->reader.wait(timeout_s); }
+std::uint64_t StatusWatcher::run() const { return impl_->run; }
+const std::vector<nodes::TrialFigures>& StatusWatcher::trials() const { return impl_->trials; }
 
 namespace {
 const char* state_name(msg::NodeState s) {
@@ -62,8 +75,29 @@ const std::map<std::string, NodeView>& StatusWatcher::poll() {
     v.loop_max_us = s.loop_max_us();
     v.message = s.message();
     v.seen = Clock::now();
+    if (s.role() != "supervisor") continue;
+    const bool live = s.state() != msg::NODE_DONE && s.state() != msg::NODE_FAILED;
+    auto& run = impl_->run;
+    auto& trials = impl_->trials;
+    if (s.run_id() != run && s.run_id() != 0 && (live || run == 0)) {  // a newer run (or the first seen)
+      run = s.run_id();
+      trials.clear();
+    }
+    if (auto f = nodes::finished_trial(s, run, trials.empty() ? 0 : trials.back().trial)) trials.push_back(*f);
   }
   return nodes_;
+}
+
+bool StatusWatcher::take_record(msg::TrialRecord& out) {
+  if (!impl_->records.native()) return false;
+  bool got = false;
+  msg::TrialRecord r;
+  while (impl_->records.take(r)) {
+    if (r.run_id() != impl_->run) continue;
+    std::swap(out, r);
+    got = true;
+  }
+  return got;
 }
 
 namespace {
@@ -74,22 +108,32 @@ std::string cell(const std::string& text, std::size_t width) {
 }
 }  // namespace
 
-std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::time_point now, std::size_t width) {
-  std::string out;
-  char b[512];
-  // One trial progress per run, from the node that drives the loop (the controller; the
-  // plant when there is none): in lockstep every node is in the same trial, and their
-  // status samples are published at different moments, so per-node percentages disagree.
+std::vector<RunProgress> run_progress(const std::map<std::string, NodeView>& nodes) {
   std::map<std::uint64_t, const NodeView*> driver;
   for (const auto& [key, v] : nodes) {
     const NodeView*& d = driver[v.run_id];
     const bool drives = v.samples_per_trial && (v.role == "controller" || v.role == "plant");
     if (drives && (!d || d->role != "controller")) d = &v;
   }
+  std::vector<RunProgress> out;
   for (const auto& [run, v] : driver) {
     if (!v || v->state != "running") continue;
-    std::snprintf(b, sizeof b, "run %llu: trial %u/%u, %.0f %% of it (%s)\n", static_cast<unsigned long long>(run),
-                  v->trial, v->trials, 100.0 * v->step / v->samples_per_trial, v->role.c_str());
+    out.push_back({run, v->trial, v->trials, static_cast<double>(v->step) / v->samples_per_trial, v->role});
+  }
+  return out;
+}
+
+std::string shown_state(const NodeView& v, Clock::time_point now) {
+  const double age = std::chrono::duration<double>(now - v.seen).count();
+  return age > 3.0 && v.state == "running" ? "silent" : v.state;
+}
+
+std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::time_point now, std::size_t width) {
+  std::string out;
+  char b[512];
+  for (const auto& p : run_progress(nodes)) {
+    std::snprintf(b, sizeof b, "run %llu: trial %u/%u, %.0f %% of it (%s)\n", static_cast<unsigned long long>(p.run_id),
+                  p.trial, p.trials, 100.0 * p.fraction_of_trial, p.role.c_str());
     out += b;
   }
   const char* row = "%-10s %-16s %7s %-20s %-8s %-9s %-24s %-22s %8s %8s %5s  %s\n";
@@ -116,7 +160,7 @@ std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::ti
     std::snprintf(seen, sizeof seen, "%.0fs", age);
     const std::string held = v.role == "plant" ? std::to_string(v.held_actuations) : "-";
     std::snprintf(b, sizeof b, row, cell(v.role, 10).c_str(), cell(v.host, 16).c_str(), std::to_string(v.pid).c_str(),
-                  run, (age > 3.0 && v.state == "running" ? "silent" : v.state.c_str()), cell(trial, 9).c_str(),
+                  run, shown_state(v, now).c_str(), cell(trial, 9).c_str(),
                   cell(err, 24).c_str(), cell(loop, 22).c_str(), std::to_string(v.dropped).c_str(), held.c_str(), seen,
                   v.message.c_str());
     out += fit(b);

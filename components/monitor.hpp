@@ -7,11 +7,16 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/config.hpp"
 
-namespace iterum::msg {
+namespace iterum::msg {  // the generated DDS types stay out of the command line's headers
 class NodeStatus;
+class TrialRecord;
+}  // namespace iterum::msg
+namespace iterum::nodes {
+struct TrialFigures;  // components/messages.hpp
 }
 
 namespace iterum::monitor {
@@ -29,17 +34,41 @@ struct NodeView {
 // Joins the domain as a read-only participant (DDS Security identity "monitor").
 class StatusWatcher {
  public:
-  explicit StatusWatcher(const config::DdsConfig& dds);
+  // trial_records: also read the controller's trial records (the newest only: a watcher
+  // never holds back the controller's writer), for take_record().
+  explicit StatusWatcher(const config::DdsConfig& dds, bool trial_records = false);
   ~StatusWatcher();
   // Takes every status that arrived; returns the newest per role (and host).
   const std::map<std::string, NodeView>& poll();
   bool wait(double timeout_s);  // until a status arrives
+  // The run followed: the newest one a supervisor reported starting or running (0: none yet).
+  std::uint64_t run() const;
+  // Every finished trial's figures of run() that a supervisor status reported, in order
+  // (from the one in progress when this watcher joined on).
+  const std::vector<nodes::TrialFigures>& trials() const;
+  // The newest trial record of run() that arrived since the last call (false: none).
+  bool take_record(msg::TrialRecord& out);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::map<std::string, NodeView> nodes_;
 };
+
+// A run's trial progress, from the node that drives its loop (the controller; the plant
+// when there is none): in lockstep every node is in the same trial, and their status
+// samples are published at different moments, so per-node percentages disagree.
+struct RunProgress {
+  std::uint64_t run_id = 0;
+  unsigned trial = 0, trials = 0;
+  double fraction_of_trial = 0.0;  // 0..1
+  std::string role;                // of the node it comes from
+};
+// One per running run, by run id.
+std::vector<RunProgress> run_progress(const std::map<std::string, NodeView>& nodes);
+
+// A node's state as shown: "silent" for a running node whose last status is over 3 s old.
+std::string shown_state(const NodeView& v, std::chrono::steady_clock::time_point now);
 
 struct MonitorOptions {
   double duration_s = 0.0;  // 0: until interrupted

@@ -41,6 +41,16 @@ void history(ResourceLimitsQosPolicy& limits, HistoryQosPolicy& h, TopicKind kin
       limits.max_samples_per_instance = 16;
       limits.allocated_samples = 2;
       break;
+    case TopicKind::kWatchedTrialData:
+      // Readers only. KEEP_LAST: a full KEEP_ALL reader would stop acknowledging, and the
+      // controller's KEEP_ALL writer would then block on a watcher that fell behind.
+      h.kind = KEEP_LAST_HISTORY_QOS;
+      h.depth = 1;
+      limits.max_samples = 2;
+      limits.max_instances = 1;
+      limits.max_samples_per_instance = 2;
+      limits.allocated_samples = 1;
+      break;
     case TopicKind::kLatched:
       h.kind = KEEP_LAST_HISTORY_QOS;
       h.depth = 4;

@@ -14,6 +14,7 @@ namespace iterum::dds {
 enum class TopicKind {
   kServo,      // Measurement, Actuation: one sample per period, never lost, never late-joined
   kTrialData,  // TrialRecord: large, once per trial, never lost
+  kWatchedTrialData,  // a watcher's TrialRecord reader (iterum monitor --web): the newest only
   kLatched,    // LearningUpdate, RunControl, NodeStatus: the latest value survives for late joiners
   kFollowed,   // a reader of a latched topic that must see every sample (iterum run's trial figures)
   kEvents,     // RunEvent: one-shot, never lost, kept for late joiners

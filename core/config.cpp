@@ -171,6 +171,8 @@ double ExperimentConfig::period_s() const {
 
 const char* timing_name(TimingMode m) { return m == TimingMode::kLockstep ? "lockstep" : "realtime"; }
 
+double output_scale(const std::string& unit) { return unit == "um" ? 1e6 : unit == "mm" ? 1e3 : 1.0; }
+
 Overrides parse_overrides(const std::vector<std::string>& assignments) {
   Overrides out;
   for (const auto& a : assignments) {

@@ -309,6 +309,8 @@ struct OutputConfig {
   std::string unit = "um";
   double scale = 1e6;  // metres -> output unit ("1": an LTI plant's own unit, unscaled)
 };
+// Metres -> `unit` (experiment.output_unit: um, mm, m; anything else, e.g. "1": 1).
+double output_scale(const std::string& unit);
 
 struct ExperimentConfig {
   std::string source_file;

@@ -32,7 +32,7 @@ void read_experiment(Section& top, ExperimentConfig& c) {
   c.timing = s.choice("timing") == "lockstep" ? TimingMode::kLockstep : TimingMode::kRealtime;
   c.sample_time_s = s.number("sample_time_s");
   c.output.unit = s.choice("output_unit");
-  c.output.scale = c.output.unit == "um" ? 1e6 : c.output.unit == "mm" ? 1e3 : 1.0;
+  c.output.scale = output_scale(c.output.unit);
   s.done();
 }
 

@@ -30,6 +30,9 @@ ITERUM_PACKAGES=(
   librapidcheck-dev    # property-based fuzzing of the config loader and the sample checks
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
+  libcpp-httplib-dev   # iterum monitor --web: its HTTP server and server-sent events
+  chromium             # the web monitor's browser test (headless Chromium opens the live page)
+  python3              # that test's driver of Chromium (tests/tools/browser_check.py, DevTools protocol)
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).
@@ -53,7 +56,18 @@ iterum_install_packages() {
   fi
 }
 
-iterum_install_deps() { iterum_install_packages "" "${ITERUM_PACKAGES[@]}"; }
+iterum_install_deps() {
+  iterum_install_packages "" "${ITERUM_PACKAGES[@]}"
+  # npm fetches uPlot, the web monitor's charts (scripts/fetch-uplot). Debian's npm only
+  # where there is no node/npm at all: it conflicts with a Node.js installed otherwise.
+  if ! command -v npm > /dev/null 2>&1 && ! command -v node > /dev/null 2>&1; then
+    iterum_install_packages " for the web monitor's chart library" npm
+  fi
+}
+
+# uPlot from npm, pinned, into the build tree (CMake embeds it; it runs the same script
+# at configure time, so a plain cmake build fetches it too).
+iterum_fetch_web_assets() { "$ITERUM_ROOT/scripts/fetch-uplot" "$1/web"; }
 
 # Benchmarks only (scripts/bench), not needed to build, test or run.
 ITERUM_BENCH_PACKAGES=(
@@ -67,6 +81,7 @@ iterum_install_bench_deps() { iterum_install_packages " for benchmarks" "${ITERU
 iterum_jobs() { echo "${ITERUM_JOBS:-$(nproc 2>/dev/null || echo 2)}"; }
 
 iterum_build() {
+  iterum_fetch_web_assets "$BUILD_DIR"
   if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
     cmake -S "$ITERUM_ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
   fi
@@ -76,6 +91,7 @@ iterum_build() {
 # AddressSanitizer (with LeakSanitizer) and UBSan (CMake option ITERUM_SANITIZE), with
 # debug info for the reports; only the executables scripts/sanitize runs.
 iterum_build_sanitized() {
+  iterum_fetch_web_assets "$ASAN_BUILD_DIR"
   if ! grep -qs '^ITERUM_SANITIZE:BOOL=ON$' "$ASAN_BUILD_DIR/CMakeCache.txt"; then
     cmake -S "$ITERUM_ROOT" -B "$ASAN_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DITERUM_SANITIZE=ON
   fi
