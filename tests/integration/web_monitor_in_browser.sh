@@ -7,7 +7,10 @@ source "$(dirname "$0")/lib.sh"
 command -v chromium > /dev/null 2>&1 || { echo "SKIP: chromium is not installed"; exit 77; }
 command -v python3 > /dev/null 2>&1 || { echo "SKIP: python3 is not installed"; exit 77; }
 trials=10
-args=(--set experiment.trials=$trials --set trajectory.move_time_s=1 --domain "$ITERUM_DOMAIN")
+# The learner waits 0.5 s per update (lockstep: same results), so the run outlasts the
+# browser's start on a fast machine too and the page has trials still to come.
+args=(--set experiment.trials=$trials --set trajectory.move_time_s=1 --set supervisor.artificial_delay_s=0.5
+      --domain "$ITERUM_DOMAIN")
 
 # The monitor first (port 0: a free one, printed), so it sees the run from its first trial;
 # the binary itself in the background (not the iterum function's subshell), to signal it.
