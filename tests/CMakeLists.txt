@@ -57,8 +57,9 @@ add_executable(unit_tests
   monitor_test.cpp
   child_process_test.cpp
   text_test.cpp
-  run_reader_test.cpp)
-target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
+  run_reader_test.cpp
+  web_monitor_test.cpp)
+target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 
@@ -108,6 +109,8 @@ if(TARGET cyclone_drive)
   add_test(NAME cyclone_drive_io COMMAND cyclone_drive_io_test)
   set_tests_properties(cyclone_drive PROPERTIES RUN_SERIAL TRUE)  # its real-time run
 endif()
+# iterum monitor --web in headless Chromium during a run (skipped without chromium): domain 145.
+iterum_process_test(web_monitor_in_browser 145)
 add_subdirectory(tools)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
