@@ -76,7 +76,8 @@ add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp s
                               supervisor/convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
                               supervisor/run_reader.cpp supervisor/plots.cpp supervisor/plots_signals.cpp supervisor/render.cpp
-                              supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
+                              supervisor/inprocess.cpp supervisor/recorded_trial.cpp supervisor/learn_series.cpp
+                              supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp
                               supervisor/laws/gradient_ilc_law.cpp supervisor/laws/norm_optimal_ilc_law.cpp

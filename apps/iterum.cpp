@@ -24,6 +24,7 @@
 #include "supervisor/reproduction.hpp"
 #include "supervisor/convergence.hpp"
 #include "supervisor/inprocess.hpp"
+#include "supervisor/learn_series.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -182,6 +183,41 @@ int run_command(const RunCommand& c, const Common& common) {
   return rc;
 }
 
+// iterum learn: one step of a series whose trials run on a target without DDS (README,
+// "Learning from recorded trials").
+int learn_command(const std::string& file, const Common& common, const iterum::supervisor::LearnStep& step,
+                  bool allow_divergent) {
+  namespace sv = iterum::supervisor;
+  const auto cfg = load(file, common);
+  if (step.init && !allow_divergent && !sv::refusal(sv::check_convergence(cfg), cfg).empty()) {
+    std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", file.c_str());
+    print_convergence(cfg, stderr);
+    std::fprintf(stderr, "iterum: refusing to start the series (--allow-divergent starts it anyway)\n");
+    return iterum::nodes::kExitUsage;
+  }
+  const sv::LearnReport r = sv::learn_step(cfg, step);
+  const char* unit = cfg.output.unit == "1" ? "" : cfg.output.unit.c_str();
+  if (r.recorded > 0) {
+    std::printf("iterum learn: %s: trial %d/%d  e_max = %.6g %s  e_rms = %.6g %s", cfg.name.c_str(), r.recorded,
+                cfg.trials, r.figures.metrics.e_max, unit, r.figures.metrics.e_rms, unit);
+    if (r.recorded > 1) std::printf("  (%.3g of trial 1's e_rms)", r.figures.metrics.e_rms / r.first_e_rms);
+    std::printf("\n");
+  }
+  for (const auto& n : r.notes) std::printf("iterum learn: %s\n", n.c_str());
+  if (!r.not_learned.empty()) {
+    std::printf("iterum learn: trial %d not learned from (%s): the last good update again\n", r.recorded,
+                r.not_learned.c_str());
+  }
+  if (r.next_trial == 0) {
+    std::printf("iterum learn: the series is complete (%d trials); %s/state holds every record\n", cfg.trials,
+                step.state_dir.c_str());
+  } else {
+    std::printf("iterum learn: trial %d's update%s -> %s\n", r.next_trial,
+                r.next_rollout.empty() ? "" : (" (" + r.next_rollout + " rollout)").c_str(), r.out_path.c_str());
+  }
+  return 0;
+}
+
 // iterum report DIR: report.md, report.html and the plots again from a results directory.
 int report_command(const std::string& report_dir) {
   const std::string cfg_file = report_dir + "/config.yaml";
@@ -294,6 +330,25 @@ int main(int argc, char** argv) {
   reproduce->add_option("--domain", repro_domain, "DDS domain id of every run (overrides each config's dds.domain_id)")
       ->check(CLI::Range(0, 232));
 
+  Common learn_common;
+  std::string learn_file;
+  iterum::supervisor::LearnStep learn_step;
+  bool learn_allow_divergent = false;
+  auto* learn = app.add_subcommand(
+      "learn", "learn from one trial recorded on a target without DDS and write the next trial's signals (CSV)");
+  learn->add_option("config", learn_file, "experiment config (YAML): the law, and the trial's length and sample time")
+      ->required();
+  learn->add_option("--state", learn_step.state_dir, "the series' state directory (the law's journal)")->required();
+  auto* learn_init = learn->add_flag("--init", learn_step.init, "start a series in a new or empty --state: trial 1's update");
+  auto* learn_trial = learn->add_option("--trial", learn_step.recorded_trial,
+                                        "the CSV of the trial the target just ran: time_s, reference_<unit>, "
+                                        "output_<unit>, input_V");
+  learn_init->excludes(learn_trial);
+  learn->add_option("--out", learn_step.out, "where the next trial's update goes (default <state>/update_NNN.csv)");
+  learn->add_flag("--allow-divergent", learn_allow_divergent,
+                  "--init: start even when the learning law's convergence condition fails");
+  add_common(learn, learn_common);
+
   Common monitor_common;
   std::string monitor_file;
   double monitor_duration = 0.0;
@@ -307,6 +362,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (*check && !check_schema && check_file.empty()) throw CLI::RequiredError("config");  // one or the other
+    if (*learn && !learn_step.init && learn_step.recorded_trial.empty()) throw CLI::RequiredError("--init or --trial");
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : iterum::nodes::kExitUsage;
   }
@@ -326,6 +382,7 @@ int main(int argc, char** argv) {
       return may_run ? 0 : iterum::nodes::kExitFailure;
     }
     if (*report) return report_command(report_dir);
+    if (*learn) return learn_command(learn_file, learn_common, learn_step, learn_allow_divergent);
     if (*reproduce) {
       return iterum::apps::reproduce({self_exe(), repro_configs, repro_out.empty() ? default_out_dir("reproduce") : repro_out,
                                       repro_file, repro_notes, repro_mode, repro_domain},
@@ -347,6 +404,9 @@ int main(int argc, char** argv) {
     // run, identify or tune: identify and tune are runs whose config has their task
     const char* task = *identify ? "identify_ripple" : *tune ? "tune_pid" : nullptr;
     return run_command({run_file, run_out, run_mode, run_verbose, allow_divergent, task}, run_common);
+  } catch (const iterum::supervisor::LearnInputError& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
+    return iterum::nodes::kExitUsage;
   } catch (const iterum::config::ConfigError& e) {
     std::fprintf(stderr, "iterum: %s\n", e.what());
     return iterum::nodes::kExitUsage;

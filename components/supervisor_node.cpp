@@ -16,38 +16,10 @@ namespace iterum::nodes {
 namespace {
 using dds::TopicKind;
 
-// Where the journal left the run.
-struct Replayed {
-  roles::LearningUpdate latest;             // the initial update, or the last one learned
-  std::map<int, roles::TrialData> records;  // by trial
-  int last_recorded = 0;
-  bool learn_pending = false;  // the previous supervisor died while learning from last_recorded
-};
-
 // Replay: the same records through the same Experiment, in the same order.
-Replayed replay(supervisor::Experiment& exp, supervisor::SupervisorJournal& journal, const std::string& out_dir) {
-  Replayed r;
-  r.latest = exp.initial_update();
-  for (const auto& e : journal.events()) {
-    if (e.kind == supervisor::JournalEvent::Kind::kRecord) {
-      roles::TrialData d = journal.load(e.trial);
-      exp.record(d);
-      r.last_recorded = e.trial;
-      r.records[e.trial] = std::move(d);
-      r.learn_pending = true;
-    } else {
-      std::string why;
-      auto u = exp.learn(r.records.at(e.trial), e.trial + 1, &why);
-      r.latest = u ? std::move(*u) : exp.last_good_update(e.trial + 1);
-      r.learn_pending = false;
-      // The replay must reach the state the run had (bit for bit): else resuming would
-      // continue another run (a different build, a damaged record).
-      if (!journal.state_matches(e.trial, exp.law_state())) {
-        throw supervisor::JournalError("replaying the journal does not reproduce the learning law's state after trial " +
-                                       std::to_string(e.trial) + ": refusing to resume");
-      }
-    }
-  }
+supervisor::JournalReplay replay(supervisor::Experiment& exp, supervisor::SupervisorJournal& journal,
+                                 const std::string& out_dir) {
+  supervisor::JournalReplay r = supervisor::replay_journal(exp, journal);
   if (journal.resumed()) {
     std::fprintf(stderr, "iterum supervisor: resuming run %llu after trial %d from %s/state\n",
                  static_cast<unsigned long long>(journal.run_id()), r.last_recorded, out_dir.c_str());
@@ -134,7 +106,7 @@ class SupervisorNode {
   supervisor::Experiment exp_;
   supervisor::SupervisorJournal journal_;
   const std::uint64_t run_;
-  Replayed replayed_;  // built before the participant: a resumed supervisor joins ready
+  supervisor::JournalReplay replayed_;  // built before the participant: a resumed supervisor joins ready
   NodeDomain d_;
   dds::Writer<msg::RunControl> rc_w_;
   dds::Writer<msg::LearningUpdate> upd_w_;

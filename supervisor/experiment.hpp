@@ -72,6 +72,7 @@ class Experiment {
   const std::vector<TrialSummary>& trials() const { return trials_; }
   // The law's cross-trial state (LearningLaw::save_state; empty without a law).
   std::vector<double> law_state() const { return law_ ? law_->save_state() : std::vector<double>{}; }
+  const LearningLaw* law() const { return law_.get(); }  // nullptr: nothing learned between trials
 
  private:
   const config::ExperimentConfig& cfg_;

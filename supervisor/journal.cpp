@@ -175,15 +175,24 @@ std::string law_state_path(const std::string& dir, int trial) {
   std::snprintf(name, sizeof name, "/law_%03d.bin", trial);
   return dir + name;
 }
+
+void write_law_state(const std::string& dir, int trial, const std::vector<double>& law_state) {
+  if (law_state.empty()) return;
+  std::string bytes(law_state.size() * sizeof(double), '\0');
+  std::memcpy(bytes.data(), law_state.data(), bytes.size());
+  write_file_atomically(law_state_path(dir, trial), bytes);
+}
 }  // namespace
 
 void SupervisorJournal::learned(int trial, const std::vector<double>& law_state) {
-  if (!law_state.empty()) {
-    std::string bytes(law_state.size() * sizeof(double), '\0');
-    std::memcpy(bytes.data(), law_state.data(), bytes.size());
-    write_file_atomically(law_state_path(dir_, trial), bytes);
-  }
+  write_law_state(dir_, trial, law_state);
   append("learn " + std::to_string(trial));
+}
+
+void SupervisorJournal::record_and_learned(const roles::TrialData& d, const std::vector<double>& law_state) {
+  write_file_atomically(record_path(dir_, d.trial), serialize(d));
+  write_law_state(dir_, d.trial, law_state);
+  append("record " + std::to_string(d.trial) + "\nlearn " + std::to_string(d.trial));
 }
 
 std::optional<std::vector<double>> SupervisorJournal::law_state(int trial) const {
@@ -207,6 +216,49 @@ roles::TrialData SupervisorJournal::load(int trial) const {
   if (!in) throw JournalError("cannot read " + record_path(dir_, trial));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return deserialize(bytes);
+}
+
+std::optional<std::uint64_t> journal_digest(const std::string& results_dir) {
+  const std::string path = results_dir + "/state/journal.txt";
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::string word;
+  std::uint64_t id = 0, digest = 0;
+  if (!(in >> word >> id >> digest) || word != "run") throw JournalError(path + ":1: not a supervisor journal");
+  return digest;
+}
+
+JournalReplay replay_journal(Experiment& exp, const SupervisorJournal& journal) {
+  JournalReplay r;
+  r.latest = exp.initial_update();
+  for (const auto& e : journal.events()) {
+    if (e.kind == JournalEvent::Kind::kRecord) {
+      roles::TrialData d = journal.load(e.trial);
+      exp.record(d);
+      r.last_recorded = e.trial;
+      r.records[e.trial] = std::move(d);
+      r.learn_pending = true;
+    } else {
+      const auto it = r.records.find(e.trial);
+      if (it == r.records.end()) {
+        throw JournalError("the journal learns from trial " + std::to_string(e.trial) + " before recording it");
+      }
+      std::string why;
+      auto u = exp.learn(it->second, e.trial + 1, &why);
+      r.latest = u ? std::move(*u) : exp.last_good_update(e.trial + 1);
+      r.learn_pending = false;
+      // Learning goes forward: no later event learns from this record or an older one, so
+      // they are let go (a long run's records would otherwise all be held at once).
+      r.records.erase(r.records.begin(), std::next(it));
+      // The replay must reach the state the run had (bit for bit): else resuming would
+      // continue another run (a different build, a damaged record).
+      if (!journal.state_matches(e.trial, exp.law_state())) {
+        throw JournalError("replaying the journal does not reproduce the learning law's state after trial " +
+                           std::to_string(e.trial) + ": refusing to resume");
+      }
+    }
+  }
+  return r;
 }
 
 namespace {

@@ -14,11 +14,13 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/roles.hpp"
+#include "supervisor/experiment.hpp"
 
 namespace iterum::supervisor {
 
@@ -49,6 +51,9 @@ class SupervisorJournal {
   // the event. Not to restore from (replay is the uninterrupted run's own path) but to
   // check it: a replay that does not reach the same state refuses to resume.
   void learned(int trial, const std::vector<double>& law_state = {});
+  // record(d) then learned(d.trial, law_state), with both events in one fsynced append
+  // (iterum learn: a call that dies leaves neither, or a record without its learn event).
+  void record_and_learned(const roles::TrialData& d, const std::vector<double>& law_state);
   // The state saved with trial's learn event; nullopt when none was saved.
   std::optional<std::vector<double>> law_state(int trial) const;
   // True when no state was saved with trial's learn event, or `state` is it bit for bit.
@@ -61,6 +66,24 @@ class SupervisorJournal {
   std::uint64_t run_id_ = 0;
   std::vector<JournalEvent> events_;
 };
+
+// The digest on the first line of results_dir's supervisor journal; nullopt when there is
+// no journal there. Throws JournalError when the file is not a journal.
+std::optional<std::uint64_t> journal_digest(const std::string& results_dir);
+
+// Where a replayed journal left the run.
+struct JournalReplay {
+  roles::LearningUpdate latest;             // the initial update, or the last one learned
+  std::map<int, roles::TrialData> records;  // by trial, those not yet learned from
+  int last_recorded = 0;
+  bool learn_pending = false;  // the journal ends with a record not learned from (last_recorded)
+};
+
+// The journal's records through exp (a fresh Experiment of the journal's config), in the
+// order they happened: the very calls of the uninterrupted run, so exp ends in the state it
+// had. Throws JournalError when the replay does not reach the law state saved with a learn
+// event (a different build, a damaged record).
+JournalReplay replay_journal(Experiment& exp, const SupervisorJournal& journal);
 
 // The controller's journal: for each trial it completed, the learning update it applied and
 // the measurements it answered. A restarted controller replays them through a fresh

@@ -55,7 +55,9 @@ add_executable(unit_tests
   monitor_test.cpp
   child_process_test.cpp
   text_test.cpp
-  run_reader_test.cpp)
+  run_reader_test.cpp
+  recorded_trial_test.cpp
+  learn_series_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
@@ -98,6 +100,13 @@ iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 iterum_process_test(reproduce_and_version 125)
+# iterum learn through the binary: a series on a simulated target against the in-process run
+# (no DDS; a gtest that calls ITERUM_BIN).
+add_executable(learn_cli_tests learn_cli_test.cpp)
+target_link_libraries(learn_cli_tests PRIVATE iterum_supervisor GTest::gtest_main)
+target_compile_definitions(learn_cli_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME learn_matches_inprocess COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} $<TARGET_FILE:learn_cli_tests>)
+set_tests_properties(learn_matches_inprocess PROPERTIES TIMEOUT 600 LABELS integration)
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
