@@ -197,7 +197,10 @@ int learn_command(const std::string& file, const Common& common, const iterum::s
   }
   const sv::LearnReport r = sv::learn_step(cfg, step);
   const char* unit = cfg.output.unit == "1" ? "" : cfg.output.unit.c_str();
-  if (r.recorded > 0) {
+  if (step.init) {
+    std::printf("iterum learn: %s: a series of %d trials of %d samples (h = %g s) in %s\n", cfg.name.c_str(), cfg.trials,
+                cfg.samples_per_trial(), cfg.sample_time_s, step.state_dir.c_str());
+  } else {
     std::printf("iterum learn: %s: trial %d/%d  e_max = %.6g %s  e_rms = %.6g %s", cfg.name.c_str(), r.recorded,
                 cfg.trials, r.figures.metrics.e_max, unit, r.figures.metrics.e_rms, unit);
     if (r.recorded > 1) std::printf("  (%.3g of trial 1's e_rms)", r.figures.metrics.e_rms / r.first_e_rms);

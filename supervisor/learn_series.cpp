@@ -162,7 +162,11 @@ LearnReport learn_step(const config::ExperimentConfig& cfg, const LearnStep& ste
     } catch (const RecordedTrialError& e) {
       throw LearnInputError(e.what());
     }
-    for (const auto& c : recorded->ignored_columns) report.notes.push_back("note: column " + c + " ignored");
+    if (!recorded->ignored_columns.empty()) {
+      std::string names;
+      for (const auto& c : recorded->ignored_columns) names += (names.empty() ? "" : ", ") + c;
+      report.notes.push_back("note: ignored column" + std::string(recorded->ignored_columns.size() > 1 ? "s " : " ") + names);
+    }
     check_reference(cfg, recorded->reference_m, report.notes);
   }
   std::error_code ec;
@@ -197,6 +201,10 @@ LearnReport learn_step(const config::ExperimentConfig& cfg, const LearnStep& ste
   if (step.init) {
     write_file_atomically(step.state_dir + "/config.yaml", cfg.as_run_yaml);
   } else {
+    if (trial > 1 && journal.load(trial - 1).position_m == recorded->output_m) {
+      report.notes.push_back("note: the recorded output is trial " + std::to_string(trial - 1) +
+                             "'s, bit for bit: is this the new trial's export?");
+    }
     d = trial_record(*recorded, trial, replay.latest);
     observer.live = true;
     report.recorded = trial;

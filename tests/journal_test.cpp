@@ -129,3 +129,41 @@ TEST(Journal, KeepsTheLawStateOfEachLearnEventToCheckAReplay) {
   EXPECT_THROW(j.law_state(1), supervisor::JournalError);  // not a whole number of doubles
   std::filesystem::remove_all(dir);
 }
+
+// A replay ends where the journal does: the records learned from are let go, the last one
+// not learned from is kept (learn_pending), and a record and its learn event written as one
+// append read back as two events. The digest is read without opening the journal.
+TEST(Journal, ReplayKeepsOnlyTheRecordNotYetLearnedFrom) {
+  const std::string dir = test::scratch_dir("journal-replay");
+  std::filesystem::remove_all(dir);
+  const auto cfg = config::load_config(test::source_dir() + "/configs/ch6_pure_ilc_none.yaml",
+                                       config::parse_overrides({"trajectory.duration_s=0.02"}));
+  const int n = cfg.samples_per_trial();
+  EXPECT_FALSE(supervisor::journal_digest(dir).has_value());
+  auto on_time = [n](int trial) {  // no late actuations: learned from
+    roles::TrialData d = record(trial, n);
+    d.held_actuations = 0;
+    return d;
+  };
+  {
+    supervisor::SupervisorJournal j(dir, cfg.digest, 0, 99);
+    j.record_and_learned(on_time(1), {});
+    j.record_and_learned(on_time(2), {});
+    j.record(on_time(3));
+  }
+  EXPECT_EQ(supervisor::journal_digest(dir), cfg.digest);
+  const supervisor::SupervisorJournal j(dir, cfg.digest, 0, 1);
+  ASSERT_EQ(j.events().size(), 5u);
+  EXPECT_EQ(j.events()[3].kind, supervisor::JournalEvent::Kind::kLearn);
+  EXPECT_EQ(j.events()[3].trial, 2);
+  supervisor::Experiment exp(cfg, "", nullptr);
+  const auto r = supervisor::replay_journal(exp, j);
+  EXPECT_EQ(r.last_recorded, 3);
+  EXPECT_TRUE(r.learn_pending);
+  ASSERT_EQ(r.records.size(), 1u);
+  EXPECT_EQ(r.records.begin()->first, 3);
+  EXPECT_EQ(r.latest.apply_to_trial, 3);  // learned from trial 2
+  EXPECT_EQ(r.latest.based_on_trial, 2);
+  EXPECT_EQ(exp.trials().size(), 3u);
+  std::filesystem::remove_all(dir);
+}

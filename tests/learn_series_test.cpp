@@ -138,7 +138,13 @@ TEST(LearnSeries, AFailedCallChangesNothing) {
   EXPECT_EQ(snapshot(s.state), before);
   // The series goes on from where the good calls left it.
   target.run(2, first.out_path);
-  EXPECT_EQ(s.learn(cfg, target.export_trial(s.root + "/t2.csv")).recorded, 2);
+  const auto second = s.learn(cfg, target.export_trial(s.root + "/t2.csv"));
+  EXPECT_EQ(second.recorded, 2);
+  EXPECT_TRUE(second.notes.empty());
+  // The same export again is learned from (it is a trial), with a word about it.
+  const auto again = s.learn(cfg, s.root + "/t2.csv");
+  ASSERT_EQ(again.notes.size(), 1u);
+  EXPECT_EQ(again.notes[0], "note: the recorded output is trial 2's, bit for bit: is this the new trial's export?");
 }
 
 TEST(LearnSeries, InitStartsASeriesOnlyWhereThereIsNoneOrAnEmptyOne) {
