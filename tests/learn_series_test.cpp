@@ -59,7 +59,8 @@ std::string message_of(const std::function<void()>& f) {
 // The config's run in process, and the same trials run one by one on a simulated target
 // with iterum learn between them: each trial's figures, and the last trial's output, must
 // be the run's bit for bit. Returns the series' reports.
-std::vector<supervisor::LearnReport> expect_series_matches_run(const config::ExperimentConfig& cfg) {
+std::vector<supervisor::LearnReport> expect_series_matches_run(const config::ExperimentConfig& cfg,
+                                                               bool learns = true) {
   supervisor::Experiment run(cfg, "", nullptr);
   roles::TrialData run_last;
   EXPECT_EQ(supervisor::run_trials(cfg, run, nullptr, &run_last), cfg.trials);
@@ -87,7 +88,7 @@ std::vector<supervisor::LearnReport> expect_series_matches_run(const config::Exp
   EXPECT_NE(message_of([&] { s.learn(cfg, s.root + "/recorded.csv"); }).find("the series is complete (all"),
             std::string::npos);
   // The run learned something: the comparison is not of ten equal trials.
-  EXPECT_LT(run.trials().back().metrics.e_rms, 0.9 * run.trials().front().metrics.e_rms);
+  if (learns) EXPECT_LT(run.trials().back().metrics.e_rms, 0.9 * run.trials().front().metrics.e_rms);
   return reports;
 }
 
@@ -112,6 +113,19 @@ TEST(LearnSeries, TenCallsGiveTheFiguresOfATenTrialRunModelFreeProbes) {
   EXPECT_EQ(reports[1].next_rollout, "probe_mean");
   EXPECT_EQ(reports[2].next_rollout, "probe_perturbed");
   EXPECT_EQ(reports[3].next_rollout, "learn");
+}
+
+// The learning guard of a run judges a series' updates too: one beyond the plant's input
+// limit is not issued, the last good one is, and the call says why.
+TEST(LearnSeries, TheLearningGuardKeepsAnUpdateBeyondTheLimitsFromTheTarget) {
+  const auto cfg = test::shipped_config("ch6_pure_ilc_none.yaml", {"experiment.trials=3", "plant.limits.input_max=0.3"});
+  const auto reports = expect_series_matches_run(cfg, false);
+  ASSERT_EQ(reports.size(), 4u);
+  EXPECT_NE(reports[1].not_learned.find("learning guard: the input would reach"), std::string::npos);
+  ASSERT_EQ(reports[1].notes.size(), 1u);
+  EXPECT_NE(reports[1].notes[0].find("learning guard: trial 1's update not applied"), std::string::npos);
+  // Trial 2 runs the last good update, trial 1's (none): the target sees zeros.
+  EXPECT_EQ(test::read_text(reports[1].out_path), test::read_text(reports[0].out_path));
 }
 
 TEST(LearnSeries, AFailedCallChangesNothing) {
