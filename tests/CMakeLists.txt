@@ -58,7 +58,9 @@ add_executable(unit_tests
   child_process_test.cpp
   text_test.cpp
   run_reader_test.cpp
-  web_monitor_test.cpp)
+  web_monitor_test.cpp
+  recorded_trial_test.cpp
+  learn_series_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
@@ -111,6 +113,13 @@ if(TARGET cyclone_drive)
 endif()
 # iterum monitor --web in headless Chromium during a run (skipped without chromium): domain 145.
 iterum_process_test(web_monitor_in_browser 145)
+# iterum learn through the binary: a series on a simulated target against the in-process run
+# (no DDS; a gtest that calls ITERUM_BIN).
+add_executable(learn_cli_tests learn_cli_test.cpp)
+target_link_libraries(learn_cli_tests PRIVATE iterum_supervisor GTest::gtest_main)
+target_compile_definitions(learn_cli_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME learn_matches_inprocess COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} $<TARGET_FILE:learn_cli_tests>)
+set_tests_properties(learn_matches_inprocess PROPERTIES TIMEOUT 600 LABELS integration)
 add_subdirectory(tools)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
