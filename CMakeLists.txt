@@ -42,7 +42,7 @@ target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
 add_library(iterum_learning learning/gradient_ilc.cpp learning/model_inverse_filter.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp learning/lq_tracking.cpp learning/norm_optimal_ilc.cpp
-                           learning/pid_autotuner.cpp
+                           learning/pid_autotuner.cpp learning/nonlinear_equivalent.cpp
                            learning/model_free_ilc.cpp)
 target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_learning PUBLIC Eigen3::Eigen PRIVATE PkgConfig::FFTW3)

@@ -220,7 +220,13 @@ struct TuningConfig {
   std::vector<double> steps_m;  // set-points of the step sequence, each held step_hold_s
   double step_hold_s = 0.5;
   double fit_from_s = -1.0, fit_to_s = -1.0;  // a fit window (not the thesis'); < 0: the whole cycle
-  static constexpr int kValidationTrials = 3;
+  // equivalent: both (not the thesis'): also the nonlinear equivalent (learning/nonlinear_equivalent.hpp),
+  // with J ripple harmonics at the plant's ripple pitch, validated alone in a fourth trial.
+  bool nonlinear_equivalent = false;
+  int ripple_harmonics = 1;
+  double ripple_period_m = 0.0;  // the plant's (lpm: ripple.period_m; pmlm: its first harmonic's)
+  static constexpr int kValidationTrials = 3;  // without the nonlinear equivalent
+  int validation_trials() const { return kValidationTrials + (nonlinear_equivalent ? 1 : 0); }
 };
 
 struct SupervisorConfig {

@@ -337,7 +337,7 @@ const SectionSpec& learning_spec() {
           section("guard", guard_spec(), "the supervisor's guard on learning"),
           choice("law", law_names(), std::nullopt,
                  "section 3.4's ILC-only (3.8), RBF-only, RBF-ILC (3.9); chapter 5's RC; chapter 6's predictive ILC; "
-                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; the norm-optimal ILC; the model-free gradient ILC (probe trials); task tune_pid needs p_type_ilc on the reference"),
+                 "the filtered ILC Q (u + L e); the gradient ILC u + beta G^T e; the norm-optimal ILC; the model-free gradient ILC (probe trials); task tune_pid learns with p_type_ilc or repetitive_control"),
           choice("accept", {"monotonic", "asymptotic"}, "monotonic",
                  "which convergence a run needs (iterum check's verdict): asymptotic also runs a law whose error "
                  "may grow first, when the predicted growth over the run stays within guard.max_error_growth"),
@@ -388,8 +388,10 @@ void read_learning(Section& top, ExperimentConfig& c) {
     l.law = entry.law;
     if (entry.read) entry.read(s, c);
   }
-  if (c.task == Task::kTunePid && (l.law != LearningLaw::kPTypeIlc || l.target != LearningTarget::kReference)) {
-    s.fail("law", "task tune_pid needs the P-type ILC on the reference (chapter 4's phase 1)");
+  // Phase 1's learner: chapter 4's P-type ILC (on the reference or the input), or chapter 5's
+  // RC (tuning a PID on the delay plant); the fit reads whatever part of the control it learned.
+  if (c.task == Task::kTunePid && l.law != LearningLaw::kPTypeIlc && l.law != LearningLaw::kRepetitiveControl) {
+    s.fail("law", "task tune_pid needs p_type_ilc (chapter 4's phase 1) or repetitive_control as its learner");
   }
   s.done();
 }

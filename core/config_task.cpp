@@ -17,6 +17,12 @@ const SectionSpec& tuning_spec() {
           numbers("fit_window_s", "[from, to]", "s", "a fit window (not the thesis')",
                   documented("0 <= from < to <= the trial's period"))
               .if_absent("the whole cycle"),
+          choice("equivalent", {"linear", "both"}, "linear",
+                 "what phase 2 fits: the PID of (4.4) (linear), or also the nonlinear equivalent PID + f_c sign(v_d) + "
+                 "ripple harmonics at the plant's ripple pitch (both, not the thesis'), validated alone in a fourth "
+                 "trial (experiment.trials = ilc_trials + 4)"),
+          whole("ripple_harmonics", 1, "", "the nonlinear equivalent's spatial ripple harmonics J", between(0, 8))
+              .only_when("tuning.equivalent: both"),
       }};
   return spec;
 }
@@ -26,9 +32,24 @@ void read_tuning(Section& top, ExperimentConfig& c) {
   Section s = top.child("tuning");
   auto& t = c.tuning;
   t.ilc_trials = s.whole("ilc_trials");
-  if (t.ilc_trials < 1 || t.ilc_trials != c.trials - TuningConfig::kValidationTrials) {  // no overflow
-    s.fail("ilc_trials", "experiment.trials must be ilc_trials + 3 (the tuned PID alone, then PID1 and the tuned "
-                         "PID on the step sequence)");
+  t.nonlinear_equivalent = s.choice("equivalent") == "both";
+  if (t.nonlinear_equivalent) {
+    t.ripple_harmonics = s.whole("ripple_harmonics");
+    if (c.plant.type == PlantType::kLpm) {
+      t.ripple_period_m = c.plant.lpm.ripple_period_m;
+    } else if (c.plant.type == PlantType::kPmlm && c.plant.pmlm.ripple_harmonics > 0) {
+      t.ripple_period_m = c.plant.pmlm.ripple[0].period_m;
+    } else if (t.ripple_harmonics > 0) {
+      s.fail("ripple_harmonics", "the nonlinear equivalent's ripple terms need a plant with a ripple pitch (lpm, or a "
+                                 "pmlm with plant.ripple); 0 fits the Coulomb term alone");
+    }
+  }
+  if (t.ilc_trials < 1 || t.ilc_trials != c.trials - t.validation_trials()) {  // no overflow
+    s.fail("ilc_trials", t.nonlinear_equivalent
+                             ? "experiment.trials must be ilc_trials + 4 (the tuned PID alone, PID1 and the tuned PID "
+                               "on the step sequence, then the nonlinear equivalent alone)"
+                             : "experiment.trials must be ilc_trials + 3 (the tuned PID alone, then PID1 and the tuned "
+                               "PID on the step sequence)");
   }
   const YAML::Node steps = s.node_of("steps_m");
   t.steps_m = s.numbers("steps_m", steps.IsSequence() ? steps.size() : 0);

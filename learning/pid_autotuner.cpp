@@ -65,37 +65,11 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
     r.status = PidFitStatus::kNonFinite;
     return r;
   }
-  const double h = cfg_.sample_time_s;
-  const bool sampled = cfg_.regressor_form == RegressorForm::kSampledPid;
-
-  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); called twice
+  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); run twice
   // (normal equations, then residual) so nothing of length N is stored.
-  EstimatorFilter fe = prototype_, fi = prototype_, fd = prototype_, fu = prototype_;
-  double integral_um_s = 0.0, previous_e_um = 0.0;
-  auto begin_pass = [&]() {
-    fe.reset();
-    fi.reset();
-    fd.reset();
-    fu.reset();
-    integral_um_s = 0.0;
-    previous_e_um = 0.0;
-  };
-  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) {
-    const double e = e_um[k];
-    fe.update(e);
-    fu.update(delta_u_V[k]);
-    if (sampled) {
-      integral_um_s += h * e;
-      const double diff_um_s = k > 0 ? (e - previous_e_um) / h : 0.0;
-      previous_e_um = e;
-      fi.update(integral_um_s);
-      fd.update(diff_um_s);
-      phi << fe.output(), fi.output(), fd.output();
-    } else {
-      phi << fe.output(), fe.integral(), fe.derivative();  // (4.10)
-    }
-    return fu.output();  // Δu_f of (4.8)
-  };
+  PidRegressorPass pass = regressor_pass();
+  auto begin_pass = [&]() { pass.reset(); };
+  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) { return pass.next(e_um[k], delta_u_V[k], phi); };
 
   Eigen::Matrix3d ptp = Eigen::Matrix3d::Zero();
   Eigen::Vector3d ptu = Eigen::Vector3d::Zero();

@@ -69,6 +69,50 @@ class EstimatorFilter {
 
 enum class RegressorForm { kSampledPid, kContinuousTime };
 
+// One pass over a trial producing, sample by sample, φ_f(k) of (4.10) and Δu_f(k) of (4.8),
+// in the form chosen above (the filters start at rest: call reset() at the trial start).
+// Shared by the linear fit and the nonlinear equivalent (learning/nonlinear_equivalent.hpp),
+// so both regress on the very same PID columns.
+class PidRegressorPass {
+ public:
+  PidRegressorPass(const EstimatorFilter& prototype, RegressorForm form, double sample_time_s)
+      : fe_(prototype), fi_(prototype), fd_(prototype), fu_(prototype), sampled_(form == RegressorForm::kSampledPid),
+        h_(sample_time_s) {}
+  void reset() {
+    fe_.reset();
+    fi_.reset();
+    fd_.reset();
+    fu_.reset();
+    integral_um_s_ = 0.0;
+    previous_e_um_ = 0.0;
+    k_ = 0;
+  }
+  // Sample k (counted since reset()): e (µm), Δu (V) in; φ_f(k) out; returns Δu_f(k).
+  double next(double e, double delta_u, Eigen::Vector3d& phi) {
+    fe_.update(e);
+    fu_.update(delta_u);
+    if (sampled_) {
+      integral_um_s_ += h_ * e;
+      const double diff_um_s = k_ > 0 ? (e - previous_e_um_) / h_ : 0.0;
+      previous_e_um_ = e;
+      fi_.update(integral_um_s_);
+      fd_.update(diff_um_s);
+      phi << fe_.output(), fi_.output(), fd_.output();
+    } else {
+      phi << fe_.output(), fe_.integral(), fe_.derivative();  // (4.10)
+    }
+    ++k_;
+    return fu_.output();  // Δu_f of (4.8)
+  }
+
+ private:
+  EstimatorFilter fe_, fi_, fd_, fu_;
+  bool sampled_;
+  double h_;
+  double integral_um_s_ = 0.0, previous_e_um_ = 0.0;
+  long k_ = 0;
+};
+
 struct PidAutotunerConfig {
   double sample_time_s = 0.0;
   double filter_natural_frequency_rad_s = 40.0;  // (4.16): 1600 = 40²
@@ -106,6 +150,11 @@ class PidAutotuner {
                    Eigen::Index first, Eigen::Index count) const;
 
   const PidAutotunerConfig& config() const { return cfg_; }
+  const EstimatorFilter& filter() const { return prototype_; }  // H_f, discretised, at rest
+  // The regressor pass of this tuner's filter and form (a copy: no allocation).
+  PidRegressorPass regressor_pass() const {
+    return PidRegressorPass(prototype_, cfg_.regressor_form, cfg_.sample_time_s);
+  }
 
  private:
   PidAutotunerConfig cfg_;

@@ -73,7 +73,7 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
   if (writer_) writer_->write_trial(d, s);
   if (observer_) observer_->trial_recorded(s);
   const std::string dir = writer_ ? writer_->dir() : "";
-  std::string line = law_ ? law_->recorded(d, trials_, dir) : "";
+  std::string line = law_ ? law_->recorded({d, applied_feedforward(d)}, trials_, dir) : "";
   if (cfg_.task == config::Task::kIdentifyRipple) {
     line = write_identification(dir, identify_ripple(cfg_.identification, cfg_.sample_time_s, d));
   }

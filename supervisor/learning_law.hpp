@@ -60,9 +60,10 @@ class LearningLaw {
   // law has no probe rollouts, and trials.csv no such column). Fixed by the trial number.
   virtual const char* rollout(int /*trial*/) const { return ""; }
 
-  // After each trial's figures are known (the tuner measures its phases here). Returns a
-  // line for the progress output ("" for none); results_dir "" means no files.
-  virtual std::string recorded(const roles::TrialData& /*d*/, const std::vector<TrialSummary>& /*trials*/,
+  // After each trial's figures are known (the tuner measures its phases here), with the
+  // learned feedforward applied in it as in update(). Returns a line for the progress output
+  // ("" for none); results_dir "" means no files.
+  virtual std::string recorded(const TrialInput& /*in*/, const std::vector<TrialSummary>& /*trials*/,
                                const std::string& /*results_dir*/) {
     return "";
   }

@@ -376,10 +376,12 @@ void add_estimates(const RunData& run, const Labels& l, FigurePlan& plan) {
 }
 
 // Figure 4.10: the PID tuner's step responses, PID1 and the tuned PID, on the same
-// set-point sequence (its last two trials).
+// set-point sequence (validation trials 2 and 3; the last two unless the nonlinear
+// equivalent's trial follows them).
 void add_step_response(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
   if (!run.has_file("pid_tuning.json") || run.trials.size() < 2) return;
-  const int tuned = run.trials.back().trial, pid1 = tuned - 1;
+  const int tuned = l.cfg.known && l.cfg.tune_pid ? l.cfg.learning_trials + 3 : run.trials.back().trial;
+  const int pid1 = tuned - 1;
   const CsvShape a = scan_csv(run.dir + "/" + trial_file("trial", pid1));
   const int t = a.index("time_s"), ref = a.index("reference_"), pos = a.index("position_");
   if (t <= 0 || ref <= 0 || pos <= 0 || !run.has_file(trial_file("trial", tuned))) return;

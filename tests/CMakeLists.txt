@@ -33,6 +33,7 @@ add_executable(unit_tests
   lpm_plant_test.cpp
   two_inertia_plant_test.cpp
   pid_autotuner_test.cpp
+  nonlinear_equivalent_test.cpp
   rbf_network_test.cpp
   reproduction_test.cpp
   progress_test.cpp

@@ -158,7 +158,7 @@ TEST(LearningLawState, PidTunerContinuesFromItsFitAndPhase3) {
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(cfg.samples_per_trial());
   for (int trial = 1; trial <= 2; ++trial) {
     const roles::TrialData d = record(cfg, trial);
-    a->recorded(d, trials, "");
+    a->recorded({d, none}, trials, "");
     next_of(*a, d, none);
   }
   auto b = supervisor::make_learning_law(cfg);
@@ -172,6 +172,61 @@ TEST(LearningLawState, PidTunerContinuesFromItsFitAndPhase3) {
   expect_same(ua, ub);
   EXPECT_EQ(ua.pid_gains.size(), 3);
   EXPECT_EQ(ua.reference_m.size(), d3.samples());  // trial 4 runs PID1 on the step set-points
+}
+
+// tuning.equivalent: both: the fit's state carries the nonlinear equivalent too, and the
+// fourth validation trial runs its PID with its terms as the feedforward along x_d.
+TEST(LearningLawState, PidTunerWithTheNonlinearEquivalentContinuesAndPrescribesIt) {
+  const auto cfg = shipped("ch4_pid_tune_lpm_nonlinear", {"experiment.trials=6", "tuning.ilc_trials=2",
+                                                          "experiment.sample_time_s=0.0002"});
+  auto a = supervisor::make_learning_law(cfg);
+  std::vector<supervisor::TrialSummary> trials(1);
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(cfg.samples_per_trial());
+  for (int trial = 1; trial <= 4; ++trial) {
+    roles::TrialData d = record(cfg, trial);
+    // Δu with a Coulomb-like part, so the equivalent's fit has something to find.
+    for (Eigen::Index k = 0; k < d.samples(); ++k) d.control_V[k] = 0.3 * (k < d.samples() / 2 ? 1.0 : -1.0);
+    a->recorded({d, none}, trials, "");
+    next_of(*a, d, none);
+  }
+  auto b = supervisor::make_learning_law(cfg);
+  b->restore_state(a->save_state());
+  EXPECT_EQ(b->save_state(), a->save_state());
+  const roles::TrialData d5 = record(cfg, 5);
+  supervisor::LearningLaw::Outcome oa{}, ob{};
+  const auto ua = next_of(*a, d5, none, &oa), ub = next_of(*b, d5, none, &ob);
+  EXPECT_EQ(oa, supervisor::LearningLaw::Outcome::kValidation);
+  EXPECT_EQ(ob, oa);
+  expect_same(ua, ub);
+  EXPECT_EQ(ua.pid_gains.size(), 3);
+  EXPECT_EQ(ua.reference_m.size(), 0);  // on x_d
+}
+
+// Chapter 5's RC as the tuner's learner: phase 1 is the RC's own update, the state carries
+// the RC's periods and, after the fit, the delay-compensated fit.
+TEST(LearningLawState, PidTunerLearnsWithTheRepetitiveController) {
+  const auto cfg = shipped("ch5_rc_delay_pid_tune", {"experiment.trials=5", "tuning.ilc_trials=2"});
+  auto tuner = supervisor::make_learning_law(cfg);
+  auto rc = supervisor::make_learning_law(shipped("ch5_rc_delay"));
+  EXPECT_EQ(tuner->initial_update().feedforward_V, rc->initial_update().feedforward_V);  // the reference
+  std::vector<supervisor::TrialSummary> trials(1);
+  Eigen::VectorXd applied = tuner->initial_update().feedforward_V;
+  for (int trial = 1; trial <= 2; ++trial) {
+    const roles::TrialData d = record(cfg, trial);
+    tuner->recorded({d, applied}, trials, "");
+    const auto ut = next_of(*tuner, d, applied), ur = next_of(*rc, d, applied);
+    if (trial == 1) EXPECT_EQ(ut.feedforward_V, ur.feedforward_V);  // (5.3), as the RC alone
+    applied = ut.feedforward_V;
+  }
+  auto b = supervisor::make_learning_law(cfg);
+  b->restore_state(tuner->save_state());
+  EXPECT_EQ(b->save_state(), tuner->save_state());
+  const roles::TrialData d3 = record(cfg, 3);
+  supervisor::LearningLaw::Outcome o{};
+  const auto u3 = next_of(*tuner, d3, Eigen::VectorXd::Zero(d3.samples()), &o);
+  EXPECT_EQ(o, supervisor::LearningLaw::Outcome::kValidation);
+  EXPECT_EQ(u3.feedforward_V.size(), 0);  // the tuned PID alone: no learned input
+  EXPECT_EQ(u3.pid_gains.size(), 3);
 }
 
 TEST(LearningLawState, AStatelessLawRefusesAState) {

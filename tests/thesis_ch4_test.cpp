@@ -31,7 +31,7 @@ TEST(Section4_3, Pid2FromTheTwentiethTrial) {
   roles::TrialData last;
   ASSERT_EQ(supervisor::run_trials(cfg, exp, nullptr, &last), 20);
   // Phase 2: Kp2 within 5 % of the thesis' 0.7436 (Ki2, Kd2 differ: REPRODUCTION.md).
-  const auto tuning = supervisor::tune_pid(cfg, last);
+  const auto tuning = supervisor::tune_pid(cfg, last, Eigen::VectorXd::Zero(last.samples()));
   ASSERT_EQ(tuning.fit.status, learning::PidFitStatus::kOk);
   EXPECT_NEAR(tuning.fit.pid2.kp_V_per_um, 0.7436, 0.05 * 0.7436);
   EXPECT_LT(tuning.fit.pid2.kd_V_s_per_um, 0.0);  // the whole-cycle fit: friction reversals (REPRODUCTION.md)

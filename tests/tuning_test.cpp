@@ -154,5 +154,85 @@ TEST(Tuning, JsonAndLineSayWhatWasMeasured) {
   EXPECT_NE(supervisor::write_tuning("", t).find("not usable"), std::string::npos);
 }
 
+TEST(Tuning, JsonAndLinesHaveTheNonlinearEquivalentAndTheDelayCompensatedFit) {
+  supervisor::PidTuning t;
+  t.pid1 = {0.045, 0.03, 0.0002};
+  t.fit.status = learning::PidFitStatus::kOk;
+  t.fit.pid2 = {0.7, 0.5, -0.003};
+  t.fit.residual_rms_V = 0.2;
+  t.final_pid = learning::combine_pid1_pid2(t.pid1, t.fit.pid2);
+  supervisor::NonlinearTuning nl;
+  nl.terms.ripple_harmonics = 1;
+  nl.terms.ripple_period_m = 0.0712;
+  nl.fit.status = learning::PidFitStatus::kOk;
+  nl.fit.pid2 = {0.7, 0.25, 0.003};
+  nl.fit.coefficients_V = Eigen::Vector3d(0.37, 0.3, 0.4);
+  nl.fit.residual_rms_V = 0.05;
+  nl.fit.filtered_delta_u_rms_V = 2.0;
+  nl.final_pid = learning::combine_pid1_pid2(t.pid1, nl.fit.pid2);
+  t.nonlinear = nl;
+  learning::PidFitResult shifted;
+  shifted.status = learning::PidFitStatus::kOk;
+  shifted.residual_rms_V = 0.01;
+  shifted.filtered_delta_u_rms_V = 2.0;
+  t.delay_compensated_fit = shifted;
+  t.delay_samples = 200;
+  const std::string phase2 = supervisor::write_tuning("", t);
+  EXPECT_NE(phase2.find("not usable (a negative gain)"), std::string::npos) << phase2;  // the linear one
+  EXPECT_NE(phase2.find("nonlinear equivalent: PID2 = (0.7, 0.25, 0.003), Coulomb 0.37 V, ripple 0.5 V"),
+            std::string::npos) << phase2;  // |0.3 + 0.4i|
+  EXPECT_NE(phase2.find("residual 0.05 of 2 V rms (linear 0.2): usable"), std::string::npos) << phase2;
+  EXPECT_NE(phase2.find("with the 200-sample delay compensated"), std::string::npos) << phase2;
+
+  const std::string dir = test::scratch_dir("tuning_nl");
+  std::system(("mkdir -p " + dir).c_str());
+  supervisor::Phase3 p3;
+  p3.pid1_e_rms_um = 12.9;
+  p3.tuned_e_rms_um = 12.9;
+  p3.learner_e_rms_um = 0.8;
+  EXPECT_NE(supervisor::write_tuning(dir, t, &p3).find("PID tuner, phase 3"), std::string::npos);
+  p3.nonlinear_e_rms_um = 0.5;
+  const std::string last = supervisor::write_tuning(dir, t, &p3);
+  EXPECT_NE(last.find("alone on x_d e_rms 0.500 um; the learner's last trial 0.800 um, the linear PID alone 12.900 um"),
+            std::string::npos) << last;
+  std::ifstream in(dir + "/pid_tuning.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(j["on_reference"]["learner_last_trial_e_rms_um"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(j["on_reference"]["nonlinear_e_rms_um"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["nonlinear_equivalent"]["coulomb_V"].get<double>(), 0.37);
+  EXPECT_DOUBLE_EQ(j["nonlinear_equivalent"]["ripple_cos_V"][0].get<double>(), 0.4);
+  EXPECT_TRUE(j["nonlinear_equivalent"]["final_usable"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["nonlinear_equivalent"]["final"]["ki_V_per_um_s"].get<double>(), 0.28);
+  EXPECT_EQ(j["delay_compensated_fit"]["delay_samples"].get<int>(), 200);
+  EXPECT_DOUBLE_EQ(j["delay_compensated_fit"]["residual_rms_V"].get<double>(), 0.01);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// The tuner's Δu is the learned part of the control: for chapter 5's RC (no PID1) the
+// learned feedforward itself; the record's fixed feedforward is left out either way.
+TEST(Tuning, DeltaUIsTheLearnedPartOfTheControl) {
+  auto cfg = config::load_config(test::source_dir() + "/configs/ch5_rc_delay_pid_tune.yaml");
+  const Eigen::Index n = cfg.samples_per_trial();
+  roles::TrialData d;
+  d.reference_m = Eigen::VectorXd::Zero(n);
+  d.position_m.resize(n);
+  Eigen::VectorXd learned(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * cfg.sample_time_s;
+    d.position_m[k] = -1e-6 * std::sin(1.3 * t) - 1e-6 * std::cos(0.4 * t);  // e = -x, in "um" of the unit
+    learned[k] = 2e-6 * (-d.position_m[k] * 1e6);                                // a pure P of e: kp = 2e-6 per micro-unit
+  }
+  d.feedforward_V = learned.array() + 0.25;  // 0.25: a fixed feedforward of the controller's own
+  d.control_V = d.feedforward_V;             // no PID1
+  const auto t = supervisor::tune_pid(cfg, d, learned);
+  ASSERT_EQ(t.fit.status, learning::PidFitStatus::kOk);
+  EXPECT_NEAR(t.fit.pid2.kp_V_per_um, 2e-6, 1e-12);
+  EXPECT_NEAR(t.fit.pid2.ki_V_per_um_s, 0.0, 1e-12);
+  ASSERT_TRUE(t.delay_compensated_fit.has_value());
+  EXPECT_EQ(t.delay_samples, 200);  // the RC's assumed 2 s at 10 ms
+  // e(k + 200) is not a P of e(k): the shifted fit explains less of this Δu.
+  EXPECT_GT(t.delay_compensated_fit->residual_rms_V, 10.0 * t.fit.residual_rms_V);
+}
+
 }  // namespace
 }  // namespace iterum

@@ -1,8 +1,11 @@
 // Chapter 4's auto-tuning as a learning law: phase 1 (trials 1..ilc_trials) is the
-// configured law learning with PID1; after trial ilc_trials phase 2 fits PID2 by least
-// squares (4.11)-(4.12) and combines the final PID (4.13); phase 3 prescribes the three
-// validation trials (the final PID alone on x_d, then PID1 and the final PID on the step
-// set-points) and measures them.
+// configured law learning with PID1 (chapter 4's P-type ILC, or chapter 5's RC on the delay
+// plant); after trial ilc_trials phase 2 fits PID2 by least squares (4.11)-(4.12) and
+// combines the final PID (4.13); phase 3 prescribes the three validation trials (the final
+// PID alone on x_d, then PID1 and the final PID on the step set-points) and measures them.
+// With tuning.equivalent: both, phase 2 also fits the nonlinear equivalent and a fourth
+// validation trial runs it alone on x_d: its PID as the gains, its terms as the feedforward
+// (they depend on x_d and v_d only, so the controller's learned-feedforward input carries them).
 #include "supervisor/laws/laws.hpp"
 #include "supervisor/tuning.hpp"
 
@@ -20,6 +23,32 @@ learning::PidTheta get_theta(const std::vector<double>& s, std::size_t& at) {
   g.kd_V_s_per_um = s[at + 2];
   at += 3;
   return g;
+}
+void put(std::vector<double>& s, const learning::PidFitResult& f) {
+  s.insert(s.end(), {static_cast<double>(f.status), f.residual_rms_V, f.filtered_delta_u_rms_V, f.condition_number,
+                     static_cast<double>(f.samples_used)});
+  put(s, f.pid2);
+}
+void put(std::vector<double>& s, const learning::EquivalentFitResult& f) {  // the same head; coefficients apart
+  learning::PidFitResult head;
+  head.status = f.status;
+  head.residual_rms_V = f.residual_rms_V;
+  head.filtered_delta_u_rms_V = f.filtered_delta_u_rms_V;
+  head.condition_number = f.condition_number;
+  head.samples_used = f.samples_used;
+  head.pid2 = f.pid2;
+  put(s, head);
+}
+template <class Fit>
+void get_fit(const std::vector<double>& s, std::size_t& at, Fit& f) {
+  if (at + 5 > s.size()) throw std::invalid_argument("PID tuner: bad saved state");
+  f.status = static_cast<learning::PidFitStatus>(static_cast<int>(s[at]));
+  f.residual_rms_V = s[at + 1];
+  f.filtered_delta_u_rms_V = s[at + 2];
+  f.condition_number = s[at + 3];
+  f.samples_used = static_cast<Eigen::Index>(s[at + 4]);
+  at += 5;
+  f.pid2 = get_theta(s, at);
 }
 void put(std::vector<double>& s, const std::vector<learning::StepResponseMetrics>& steps) {
   s.push_back(static_cast<double>(steps.size()));
@@ -64,7 +93,14 @@ class PidTunerLaw final : public LearningLaw {
       if (why) *why = "no PID fit to validate";
       return Outcome::kRejected;
     }
-    const int step = in.data.trial - ilc;  // 0, 1, 2
+    const int step = in.data.trial - ilc;  // 0, 1, 2 (3: the nonlinear equivalent)
+    if (step == 3 && tuning_->nonlinear) {
+      const auto& nl = *tuning_->nonlinear;
+      const learning::PidTheta g = nl.usable() ? nl.final_pid.gains : tuning_->pid1;
+      next.pid_gains = Eigen::Vector3d(g.kp_V_per_um, g.ki_V_per_um_s, g.kd_V_s_per_um);
+      if (nl.usable()) next.feedforward_V = nonlinear_feedforward_V(cfg_, nl);
+      return Outcome::kValidation;
+    }
     const learning::PidTheta g = step == 1 ? tuning_->pid1 : tuning_->validated();
     next.pid_gains = Eigen::Vector3d(g.kp_V_per_um, g.ki_V_per_um_s, g.kd_V_s_per_um);
     if (step >= 1) next.reference_m = step_sequence_m(cfg_.tuning, cfg_.sample_time_s, in.data.samples());
@@ -74,13 +110,19 @@ class PidTunerLaw final : public LearningLaw {
   // Trials after ilc_trials run the fit's gains or PID1 on prescribed references.
   bool judged_by_guard(int trial) const override { return trial <= cfg_.tuning.ilc_trials; }
 
-  std::string recorded(const roles::TrialData& d, const std::vector<TrialSummary>& trials,
+  std::string recorded(const TrialInput& in, const std::vector<TrialSummary>& trials,
                        const std::string& results_dir) override {
-    // Phase 2 after the ILC trials; phase 3's figures from the three validation trials.
+    // Phase 2 after the ILC trials; phase 3's figures from the validation trials.
+    const roles::TrialData& d = in.data;
     const int ilc = cfg_.tuning.ilc_trials;
     if (d.trial == ilc) {
-      tuning_ = tune_pid(cfg_, d);
+      tuning_ = tune_pid(cfg_, d, in.applied_feedforward);
       return write_tuning(results_dir, *tuning_);
+    }
+    // The learner's own last trial, what its equivalents are measured against (not state:
+    // the trials' figures are the run's record).
+    for (const auto& s : trials) {
+      if (s.trial == ilc) phase3_.learner_e_rms_um = s.metrics.e_rms;
     }
     if (d.trial == ilc + 1) {
       phase3_.pid1_e_rms_um = trials.front().metrics.e_rms;
@@ -89,6 +131,9 @@ class PidTunerLaw final : public LearningLaw {
       phase3_.pid1_steps = step_metrics(cfg_.tuning, cfg_.sample_time_s, d);
     } else if (d.trial == ilc + 3 && tuning_) {
       phase3_.tuned_steps = step_metrics(cfg_.tuning, cfg_.sample_time_s, d);
+      return write_tuning(results_dir, *tuning_, &phase3_);
+    } else if (d.trial == ilc + 4 && tuning_ && tuning_->nonlinear) {
+      phase3_.nonlinear_e_rms_um = trials.back().metrics.e_rms;
       return write_tuning(results_dir, *tuning_, &phase3_);
     }
     return "";
@@ -103,16 +148,24 @@ class PidTunerLaw final : public LearningLaw {
     s.push_back(tuning_ ? 1.0 : 0.0);
     if (tuning_) {
       put(s, tuning_->pid1);
-      const auto& f = tuning_->fit;
-      s.insert(s.end(), {static_cast<double>(f.status), f.residual_rms_V, f.filtered_delta_u_rms_V, f.condition_number,
-                         static_cast<double>(f.samples_used)});
-      put(s, f.pid2);
+      put(s, tuning_->fit);
       s.push_back(static_cast<double>(tuning_->final_pid.status));
       put(s, tuning_->final_pid.gains);
+      // The fits beyond the thesis' follow only when the config asks for them (the shape
+      // is the config's, as restore_state reads it).
+      if (tuning_->nonlinear) {
+        const auto& nl = *tuning_->nonlinear;
+        put(s, nl.fit);
+        laws::append(s, nl.fit.coefficients_V);
+        s.push_back(static_cast<double>(nl.final_pid.status));
+        put(s, nl.final_pid.gains);
+      }
+      if (tuning_->delay_compensated_fit) put(s, *tuning_->delay_compensated_fit);
     }
     s.insert(s.end(), {phase3_.pid1_e_rms_um, phase3_.tuned_e_rms_um});
     put(s, phase3_.pid1_steps);
     put(s, phase3_.tuned_steps);
+    if (cfg_.tuning.nonlinear_equivalent) s.push_back(phase3_.nonlinear_e_rms_um);
     return s;
   }
   void restore_state(const std::vector<double>& s) override {
@@ -130,14 +183,25 @@ class PidTunerLaw final : public LearningLaw {
     if (next() != 0.0) {
       PidTuning t;
       t.pid1 = get_theta(s, at);
-      t.fit.status = static_cast<learning::PidFitStatus>(static_cast<int>(next()));
-      t.fit.residual_rms_V = next();
-      t.fit.filtered_delta_u_rms_V = next();
-      t.fit.condition_number = next();
-      t.fit.samples_used = static_cast<Eigen::Index>(next());
-      t.fit.pid2 = get_theta(s, at);
+      get_fit(s, at, t.fit);
       t.final_pid.status = static_cast<learning::FinalPidStatus>(static_cast<int>(next()));
       t.final_pid.gains = get_theta(s, at);
+      if (cfg_.tuning.nonlinear_equivalent) {
+        NonlinearTuning nl;
+        nl.terms.ripple_harmonics = cfg_.tuning.ripple_harmonics;
+        nl.terms.ripple_period_m = cfg_.tuning.ripple_period_m;
+        get_fit(s, at, nl.fit);
+        nl.fit.coefficients_V = laws::take(s, at);
+        nl.final_pid.status = static_cast<learning::FinalPidStatus>(static_cast<int>(next()));
+        nl.final_pid.gains = get_theta(s, at);
+        t.nonlinear = nl;
+      }
+      if (const int delay = compensated_delay_samples(cfg_); delay > 0) {
+        learning::PidFitResult f;
+        get_fit(s, at, f);
+        t.delay_compensated_fit = f;
+        t.delay_samples = delay;
+      }
       tuning = t;
     }
     Phase3 p;
@@ -145,6 +209,7 @@ class PidTunerLaw final : public LearningLaw {
     p.tuned_e_rms_um = next();
     p.pid1_steps = get_steps(s, at);
     p.tuned_steps = get_steps(s, at);
+    if (cfg_.tuning.nonlinear_equivalent) p.nonlinear_e_rms_um = next();
     if (at != s.size()) throw std::invalid_argument("PID tuner: bad saved state");
     if (inner_) {
       inner_->restore_state(inner);
