@@ -30,6 +30,7 @@ ITERUM_PACKAGES=(
   librapidcheck-dev    # property-based fuzzing of the config loader and the sample checks
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
+  jq                   # scripts/examples: the PID-tuning table from each run's pid_tuning.json
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).
