@@ -1,7 +1,5 @@
 #include "learning/nonlinear_equivalent.hpp"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -104,28 +102,12 @@ EquivalentFitResult fit_nonlinear_equivalent(const PidAutotuner& tuner, const Eq
   r.samples_used = count;
   r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
 
-  // (4.12), column-equilibrated as the linear fit: a term that never varies (e.g. no
-  // reversal, sign(v_d) constant, against the integral) shows as a large condition number.
-  const Eigen::VectorXd diag = ptp.diagonal();
-  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    r.condition_number = std::numeric_limits<double>::infinity();
-    return r;
-  }
-  const Eigen::VectorXd d = diag.cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd scaled = d.asDiagonal() * ptp * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled, Eigen::EigenvaluesOnly);
-  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(p - 1);
-  r.condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-  if (!(r.condition_number <= tuner.config().max_condition_number)) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
-  const Eigen::VectorXd theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
-  if (!theta.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
+  // (4.12), column-equilibrated as the linear fit: a term that never varies against the
+  // others (e.g. sign(v_d) where v_d never reverses, against ∫e) shows as a large condition number.
+  Eigen::VectorXd theta;
+  r.status = detail::equilibrated_least_squares(ptp, ptu, tuner.config().max_condition_number, theta,
+                                                r.condition_number);
+  if (r.status != PidFitStatus::kOk) return r;
 
   double sum_sq = 0.0;
   begin_pass();
@@ -138,7 +120,6 @@ EquivalentFitResult fit_nonlinear_equivalent(const PidAutotuner& tuner, const Eq
   r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
   r.pid2 = {theta(0), theta(1), theta(2)};
   r.coefficients_V = theta.tail(m);
-  r.status = PidFitStatus::kOk;
   return r;
 }
 

@@ -86,27 +86,9 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
   r.samples_used = count;
   r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
 
-  // (4.12) with column equilibration: θ = D (D ΦᵀΦ D)⁻¹ D ΦᵀU, D = diag(ΦᵀΦ)^-1/2.
-  const Eigen::Vector3d diag = ptp.diagonal();
-  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    r.condition_number = std::numeric_limits<double>::infinity();
-    return r;
-  }
-  const Eigen::Vector3d d = diag.cwiseSqrt().cwiseInverse();
-  const Eigen::Matrix3d scaled = d.asDiagonal() * ptp * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scaled, Eigen::EigenvaluesOnly);
-  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(2);
-  r.condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-  if (!(r.condition_number <= cfg_.max_condition_number)) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
-  const Eigen::Vector3d theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
-  if (!theta.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
+  Eigen::Vector3d theta;
+  r.status = detail::equilibrated_least_squares(ptp, ptu, cfg_.max_condition_number, theta, r.condition_number);
+  if (r.status != PidFitStatus::kOk) return r;
 
   double sum_sq = 0.0;
   begin_pass();
@@ -118,7 +100,6 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
   }
   r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
   r.pid2 = {theta(0), theta(1), theta(2)};
-  r.status = PidFitStatus::kOk;
   return r;
 }
 

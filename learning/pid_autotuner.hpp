@@ -35,7 +35,10 @@
 // Units: e in µm, Δu in V, gains in V/µm, V/(µm·s), V·s/µm (the thesis' units).
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <limits>
 
 #include "learning/pid_controller.hpp"
 
@@ -123,6 +126,29 @@ struct PidAutotunerConfig {
 };
 
 enum class PidFitStatus { kOk, kSizeMismatch, kEmptyWindow, kNonFinite, kIllConditioned };
+
+namespace detail {
+// (4.12) with column equilibration: θ = D (D ΦᵀΦ D)⁻¹ D ΦᵀU, D = diag(ΦᵀΦ)^-1/2, refused
+// (kIllConditioned) above the condition limit of D ΦᵀΦ D. For the PID fit's 3 x 3 and the
+// nonlinear equivalent's larger normal equations alike.
+template <class Matrix, class Vector>
+PidFitStatus equilibrated_least_squares(const Matrix& ptp, const Vector& ptu, double max_condition_number,
+                                        Vector& theta, double& condition_number) {
+  const Vector diag = ptp.diagonal();
+  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
+    condition_number = std::numeric_limits<double>::infinity();
+    return PidFitStatus::kIllConditioned;
+  }
+  const Vector d = diag.cwiseSqrt().cwiseInverse();
+  const Matrix scaled = d.asDiagonal() * ptp * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(scaled, Eigen::EigenvaluesOnly);
+  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(ptp.rows() - 1);
+  condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!(condition_number <= max_condition_number)) return PidFitStatus::kIllConditioned;
+  theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
+  return theta.allFinite() ? PidFitStatus::kOk : PidFitStatus::kIllConditioned;
+}
+}  // namespace detail
 
 struct PidFitResult {
   PidFitStatus status = PidFitStatus::kEmptyWindow;
