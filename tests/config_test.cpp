@@ -252,3 +252,30 @@ TEST(Config, SetErrorsDirectoriesFifosAndDeepNestingSayWhatTheyAre) {
       << message([&] { load_config(deep); });
   std::filesystem::remove_all(dir);
 }
+
+// tuning.equivalent: both adds the fourth validation trial and reads the plant's ripple pitch;
+// ripple_harmonics without it, or a learner the tuner cannot fit from, is refused by name.
+TEST(Config, TheNonlinearEquivalentsTrialsAndKeys) {
+  const auto nl = load_config(source_dir() + "/configs/ch4_pid_tune_lpm_nonlinear.yaml");
+  EXPECT_TRUE(nl.tuning.nonlinear_equivalent);
+  EXPECT_EQ(nl.tuning.validation_trials(), 4);
+  EXPECT_DOUBLE_EQ(nl.tuning.ripple_period_m, 0.0712);
+  EXPECT_EQ(nl.tuning.ripple_harmonics, 1);
+  auto error_with = [](const std::string& config, std::vector<std::string> sets) {
+    try {
+      load_config(source_dir() + "/configs/" + config + ".yaml", iterum::config::parse_overrides(sets));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "tuning.ilc_trials: experiment.trials must be ilc_trials + 4",
+                      error_with("ch4_pid_tune_lpm_nonlinear", {"experiment.trials=23"}));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "tuning.ripple_harmonics",
+                      error_with("ch4_pid_tune_lpm", {"tuning.ripple_harmonics=2"}));
+  EXPECT_PRED_FORMAT2(testing::IsSubstring, "learning.law: task tune_pid needs p_type_ilc",
+                      error_with("ch6_gradient_ilc_none", {"experiment.task=tune_pid", "experiment.trials=23",
+                                                           "tuning.ilc_trials=20", "tuning.steps_m=[0.0]",
+                                                           "tuning.step_hold_s=1"}));
+  EXPECT_EQ(error_with("ch5_rc_delay_pid_tune", {}), "");  // chapter 5's RC learns for the tuner
+}

@@ -182,7 +182,7 @@ TEST(LearningLawState, PidTunerWithTheNonlinearEquivalentContinuesAndPrescribesI
   auto a = supervisor::make_learning_law(cfg);
   std::vector<supervisor::TrialSummary> trials(1);
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(cfg.samples_per_trial());
-  for (int trial = 1; trial <= 4; ++trial) {
+  for (int trial = 1; trial <= 2; ++trial) {  // the validation trials' figures are NaN on these records
     roles::TrialData d = record(cfg, trial);
     // Δu with a Coulomb-like part, so the equivalent's fit has something to find.
     for (Eigen::Index k = 0; k < d.samples(); ++k) d.control_V[k] = 0.3 * (k < d.samples() / 2 ? 1.0 : -1.0);
@@ -192,7 +192,7 @@ TEST(LearningLawState, PidTunerWithTheNonlinearEquivalentContinuesAndPrescribesI
   auto b = supervisor::make_learning_law(cfg);
   b->restore_state(a->save_state());
   EXPECT_EQ(b->save_state(), a->save_state());
-  const roles::TrialData d5 = record(cfg, 5);
+  const roles::TrialData d5 = record(cfg, 5);  // the update for trial 6, the fourth validation trial
   supervisor::LearningLaw::Outcome oa{}, ob{};
   const auto ua = next_of(*a, d5, none, &oa), ub = next_of(*b, d5, none, &ob);
   EXPECT_EQ(oa, supervisor::LearningLaw::Outcome::kValidation);
