@@ -65,37 +65,11 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
     r.status = PidFitStatus::kNonFinite;
     return r;
   }
-  const double h = cfg_.sample_time_s;
-  const bool sampled = cfg_.regressor_form == RegressorForm::kSampledPid;
-
-  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); called twice
+  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); run twice
   // (normal equations, then residual) so nothing of length N is stored.
-  EstimatorFilter fe = prototype_, fi = prototype_, fd = prototype_, fu = prototype_;
-  double integral_um_s = 0.0, previous_e_um = 0.0;
-  auto begin_pass = [&]() {
-    fe.reset();
-    fi.reset();
-    fd.reset();
-    fu.reset();
-    integral_um_s = 0.0;
-    previous_e_um = 0.0;
-  };
-  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) {
-    const double e = e_um[k];
-    fe.update(e);
-    fu.update(delta_u_V[k]);
-    if (sampled) {
-      integral_um_s += h * e;
-      const double diff_um_s = k > 0 ? (e - previous_e_um) / h : 0.0;
-      previous_e_um = e;
-      fi.update(integral_um_s);
-      fd.update(diff_um_s);
-      phi << fe.output(), fi.output(), fd.output();
-    } else {
-      phi << fe.output(), fe.integral(), fe.derivative();  // (4.10)
-    }
-    return fu.output();  // Δu_f of (4.8)
-  };
+  PidRegressorPass pass = regressor_pass();
+  auto begin_pass = [&]() { pass.reset(); };
+  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) { return pass.next(e_um[k], delta_u_V[k], phi); };
 
   Eigen::Matrix3d ptp = Eigen::Matrix3d::Zero();
   Eigen::Vector3d ptu = Eigen::Vector3d::Zero();
@@ -112,27 +86,9 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
   r.samples_used = count;
   r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
 
-  // (4.12) with column equilibration: θ = D (D ΦᵀΦ D)⁻¹ D ΦᵀU, D = diag(ΦᵀΦ)^-1/2.
-  const Eigen::Vector3d diag = ptp.diagonal();
-  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    r.condition_number = std::numeric_limits<double>::infinity();
-    return r;
-  }
-  const Eigen::Vector3d d = diag.cwiseSqrt().cwiseInverse();
-  const Eigen::Matrix3d scaled = d.asDiagonal() * ptp * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scaled, Eigen::EigenvaluesOnly);
-  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(2);
-  r.condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-  if (!(r.condition_number <= cfg_.max_condition_number)) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
-  const Eigen::Vector3d theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
-  if (!theta.allFinite()) {
-    r.status = PidFitStatus::kIllConditioned;
-    return r;
-  }
+  Eigen::Vector3d theta;
+  r.status = detail::equilibrated_least_squares(ptp, ptu, cfg_.max_condition_number, theta, r.condition_number);
+  if (r.status != PidFitStatus::kOk) return r;
 
   double sum_sq = 0.0;
   begin_pass();
@@ -144,7 +100,6 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
   }
   r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
   r.pid2 = {theta(0), theta(1), theta(2)};
-  r.status = PidFitStatus::kOk;
   return r;
 }
 

@@ -35,7 +35,10 @@
 // Units: e in µm, Δu in V, gains in V/µm, V/(µm·s), V·s/µm (the thesis' units).
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <limits>
 
 #include "learning/pid_controller.hpp"
 
@@ -69,6 +72,50 @@ class EstimatorFilter {
 
 enum class RegressorForm { kSampledPid, kContinuousTime };
 
+// One pass over a trial producing, sample by sample, φ_f(k) of (4.10) and Δu_f(k) of (4.8),
+// in the form chosen above (the filters start at rest: call reset() at the trial start).
+// Shared by the linear fit and the nonlinear equivalent (learning/nonlinear_equivalent.hpp),
+// so both regress on the very same PID columns.
+class PidRegressorPass {
+ public:
+  PidRegressorPass(const EstimatorFilter& prototype, RegressorForm form, double sample_time_s)
+      : fe_(prototype), fi_(prototype), fd_(prototype), fu_(prototype), sampled_(form == RegressorForm::kSampledPid),
+        h_(sample_time_s) {}
+  void reset() {
+    fe_.reset();
+    fi_.reset();
+    fd_.reset();
+    fu_.reset();
+    integral_um_s_ = 0.0;
+    previous_e_um_ = 0.0;
+    k_ = 0;
+  }
+  // Sample k (counted since reset()): e (µm), Δu (V) in; φ_f(k) out; returns Δu_f(k).
+  double next(double e, double delta_u, Eigen::Vector3d& phi) {
+    fe_.update(e);
+    fu_.update(delta_u);
+    if (sampled_) {
+      integral_um_s_ += h_ * e;
+      const double diff_um_s = k_ > 0 ? (e - previous_e_um_) / h_ : 0.0;
+      previous_e_um_ = e;
+      fi_.update(integral_um_s_);
+      fd_.update(diff_um_s);
+      phi << fe_.output(), fi_.output(), fd_.output();
+    } else {
+      phi << fe_.output(), fe_.integral(), fe_.derivative();  // (4.10)
+    }
+    ++k_;
+    return fu_.output();  // Δu_f of (4.8)
+  }
+
+ private:
+  EstimatorFilter fe_, fi_, fd_, fu_;
+  bool sampled_;
+  double h_;
+  double integral_um_s_ = 0.0, previous_e_um_ = 0.0;
+  long k_ = 0;
+};
+
 struct PidAutotunerConfig {
   double sample_time_s = 0.0;
   double filter_natural_frequency_rad_s = 40.0;  // (4.16): 1600 = 40²
@@ -79,6 +126,29 @@ struct PidAutotunerConfig {
 };
 
 enum class PidFitStatus { kOk, kSizeMismatch, kEmptyWindow, kNonFinite, kIllConditioned };
+
+namespace detail {
+// (4.12) with column equilibration: θ = D (D ΦᵀΦ D)⁻¹ D ΦᵀU, D = diag(ΦᵀΦ)^-1/2, refused
+// (kIllConditioned) above the condition limit of D ΦᵀΦ D. For the PID fit's 3 x 3 and the
+// nonlinear equivalent's larger normal equations alike.
+template <class Matrix, class Vector>
+PidFitStatus equilibrated_least_squares(const Matrix& ptp, const Vector& ptu, double max_condition_number,
+                                        Vector& theta, double& condition_number) {
+  const Vector diag = ptp.diagonal();
+  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) {
+    condition_number = std::numeric_limits<double>::infinity();
+    return PidFitStatus::kIllConditioned;
+  }
+  const Vector d = diag.cwiseSqrt().cwiseInverse();
+  const Matrix scaled = d.asDiagonal() * ptp * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(scaled, Eigen::EigenvaluesOnly);
+  const double lmin = eig.eigenvalues()(0), lmax = eig.eigenvalues()(ptp.rows() - 1);
+  condition_number = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!(condition_number <= max_condition_number)) return PidFitStatus::kIllConditioned;
+  theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
+  return theta.allFinite() ? PidFitStatus::kOk : PidFitStatus::kIllConditioned;
+}
+}  // namespace detail
 
 struct PidFitResult {
   PidFitStatus status = PidFitStatus::kEmptyWindow;
@@ -106,6 +176,11 @@ class PidAutotuner {
                    Eigen::Index first, Eigen::Index count) const;
 
   const PidAutotunerConfig& config() const { return cfg_; }
+  const EstimatorFilter& filter() const { return prototype_; }  // H_f, discretised, at rest
+  // The regressor pass of this tuner's filter and form (a copy: no allocation).
+  PidRegressorPass regressor_pass() const {
+    return PidRegressorPass(prototype_, cfg_.regressor_form, cfg_.sample_time_s);
+  }
 
  private:
   PidAutotunerConfig cfg_;

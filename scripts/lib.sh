@@ -35,6 +35,7 @@ ITERUM_PACKAGES=(
   libcpp-httplib-dev   # iterum monitor --web: its HTTP server and server-sent events
   chromium             # the web monitor's browser test (headless Chromium opens the live page)
   python3              # that test's driver of Chromium (tests/tools/browser_check.py, DevTools protocol)
+  jq                   # scripts/examples: the PID-tuning table from each run's pid_tuning.json
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).
