@@ -29,9 +29,7 @@ class PerAxisLaw final : public LearningLaw {
     const int axes = static_cast<int>(laws_.size());
     for (int a = 0; a < axes; ++a) {
       const roles::TrialData d = roles::axis_slice(in.data, a);
-      const Eigen::VectorXd applied =
-          in.applied_feedforward.size() == in.data.samples() ? Eigen::VectorXd(in.applied_feedforward.segment(a * n_, n_))
-                                                              : Eigen::VectorXd::Zero(n_);
+      const Eigen::VectorXd applied = axis_feedforward(in, a);
       auto& part = parts[static_cast<std::size_t>(a)];
       part.apply_to_trial = next.apply_to_trial;
       part.based_on_trial = next.based_on_trial;
@@ -53,11 +51,14 @@ class PerAxisLaw final : public LearningLaw {
 
   bool judged_by_guard(int trial) const override { return laws_.front()->judged_by_guard(trial); }
 
-  std::string recorded(const roles::TrialData& d, const std::vector<TrialSummary>& trials,
+  std::string recorded(const TrialInput& in, const std::vector<TrialSummary>& trials,
                        const std::string& results_dir) override {
     std::string lines;
     for (std::size_t a = 0; a < laws_.size(); ++a) {
-      const std::string l = laws_[a]->recorded(roles::axis_slice(d, static_cast<int>(a)), trials, results_dir);
+      const int ax = static_cast<int>(a);
+      const roles::TrialData d = roles::axis_slice(in.data, ax);
+      const Eigen::VectorXd applied = axis_feedforward(in, ax);
+      const std::string l = laws_[a]->recorded({d, applied}, trials, results_dir);
       if (!l.empty()) lines += (lines.empty() ? "" : "\n") + ("axis " + names_[a] + ": ") + l;
     }
     return lines;
@@ -84,6 +85,11 @@ class PerAxisLaw final : public LearningLaw {
   }
 
  private:
+  // Axis a's part of the learned feedforward applied in the trial (zeros when none).
+  Eigen::VectorXd axis_feedforward(const TrialInput& in, int a) const {
+    return in.applied_feedforward.size() == in.data.samples() ? Eigen::VectorXd(in.applied_feedforward.segment(a * n_, n_))
+                                                             : Eigen::VectorXd::Zero(n_);
+  }
   Eigen::Index n_;
   std::vector<std::unique_ptr<LearningLaw>> laws_;
   std::vector<std::string> names_;
