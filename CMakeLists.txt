@@ -18,6 +18,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Debian ships no CMake config for it
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # run.mat (supervisor/archive.hpp); no CMake config either
 
 set(ITERUM_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -75,14 +76,14 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
                               supervisor/convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
-                              supervisor/run_reader.cpp supervisor/plots.cpp supervisor/plots_signals.cpp supervisor/render.cpp
+                              supervisor/run_reader.cpp supervisor/archive.cpp supervisor/plots.cpp supervisor/plots_signals.cpp supervisor/render.cpp
                               supervisor/inprocess.cpp supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp
                               supervisor/laws/gradient_ilc_law.cpp supervisor/laws/norm_optimal_ilc_law.cpp
                               supervisor/laws/model_free_ilc_law.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads)
+target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads PRIVATE PkgConfig::MATIO)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})
 
 # --- DDS nodes and launcher ---------------------------------------------------------------

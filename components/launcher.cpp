@@ -21,6 +21,7 @@
 #include "core/child_process.hpp"
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
+#include "supervisor/archive.hpp"
 #include "supervisor/progress.hpp"
 #include "supervisor/results.hpp"
 
@@ -119,7 +120,7 @@ std::string verdict_of(const Child& c) {
 // The verdict where a person looks: summary.json's status (the supervisor, stopped by the
 // launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
 // silence, where the OS knows that peer died) and a closing line in every node's log.
-// The supervisor's own reason, when it had one, is kept beside it.
+// The supervisor's own reason, when it had one, is kept beside it. The archive follows.
 void record_verdict(const std::string& out_dir, const std::string& verdict, bool by_os,
                     const std::vector<std::string>& logs) {
   const std::string path = out_dir + "/summary.json";
@@ -137,6 +138,12 @@ void record_verdict(const std::string& out_dir, const std::string& verdict, bool
     } catch (const std::exception& e) {
       std::fprintf(stderr, "iterum: cannot record the verdict in %s: %s\n", path.c_str(), e.what());
     }
+  }
+  // run.mat again, with this verdict, or for the first time: a supervisor that died wrote none.
+  try {
+    if (std::filesystem::exists(out_dir + "/config.yaml")) supervisor::write_archive(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
   }
   for (const auto& log : logs) {
     if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {

@@ -30,6 +30,8 @@ ITERUM_PACKAGES=(
   librapidcheck-dev    # property-based fuzzing of the config loader and the sample checks
   fastdds-tools        # fastdds discovery: the discovery server of the multi-host tests (DEPLOY.md)
   openssl              # scripts/make-demo-pki: the demo PKI of DDS Security (SECURITY.md)
+  libmatio-dev         # run.mat, the run's archive: MATLAB v7.3 (HDF5, brings libhdf5-dev) that MATLAB load reads
+  python3-h5py         # archive_matches_csv: reads run.mat as a Python user does (scipy.io cannot read v7.3)
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).

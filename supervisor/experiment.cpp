@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "supervisor/archive.hpp"
 #include "supervisor/identification.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/reproduction.hpp"
@@ -190,6 +191,7 @@ void Experiment::finish(const std::string& mode, double wall_time_s, const std::
   write_convergence_condition(writer_->dir(), check_convergence(cfg_));
   // Plots and report.md/html from the files just written; a missing gnuplot only warns.
   write_report(writer_->dir(), report_inputs(writer_->dir(), cfg_.thesis, &cfg_));
+  write_archive(writer_->dir());  // run.mat, last: from every file above
 }
 
 }  // namespace iterum::supervisor

@@ -1,5 +1,6 @@
 #include "supervisor/results.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,21 +13,36 @@
 namespace iterum::supervisor {
 namespace fs = std::filesystem;
 
-void write_file_atomically(const std::string& path, const std::string& content) {
+std::string temporary_path(const std::string& path) {
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+  return (target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()))).string();
+}
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string tmp = temporary_path(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0 &&
-                  ::fsync(::fileno(f)) == 0;
+  if (!f) throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
+  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
   const bool closed = std::fclose(f) == 0;
   if (!ok || !closed) {
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+    throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
   }
-  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
+  rename_into_place(tmp, path);
+}
+
+void rename_into_place(const std::string& tmp, const std::string& path) {
+  const int fd = ::open(tmp.c_str(), O_RDONLY);
+  const bool synced = fd >= 0 && ::fsync(fd) == 0;
+  const std::string why = synced ? "" : std::strerror(errno);
+  if (fd >= 0) ::close(fd);
+  if (!synced) {
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename to " + target.string() + ": " + std::strerror(errno));
+    throw std::runtime_error("cannot write " + tmp + ": " + why);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename to " + path + ": " + std::strerror(errno));
   }
 }
 

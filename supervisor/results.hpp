@@ -32,6 +32,11 @@ struct GuardEvent {
 
 // Writes `content` to `path` atomically (temp file + rename). Throws std::runtime_error.
 void write_file_atomically(const std::string& path, const std::string& content);
+// The same in two steps, for a file a library writes by name (archive.hpp's run.mat): the
+// temporary name to write `path` under (same directory, hidden, this process'), then,
+// once it is closed, make it durable and rename it to `path` (on failure it is removed).
+std::string temporary_path(const std::string& path);
+void rename_into_place(const std::string& tmp, const std::string& path);
 
 class ResultsWriter {
  public:

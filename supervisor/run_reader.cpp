@@ -1,6 +1,7 @@
 #include "supervisor/run_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,29 @@ CsvShape scan_csv(const std::string& path) {
     }
   }
   return s;
+}
+
+std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<int>& cols, long step) {
+  std::vector<std::vector<double>> out(cols.size());
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return out;  // header
+  const int widest = cols.empty() ? 0 : *std::max_element(cols.begin(), cols.end());
+  std::vector<double> row(static_cast<std::size_t>(widest) + 1, NAN);
+  for (long k = 0; std::getline(in, line); ++k) {
+    if (k % step) continue;
+    const char* p = line.c_str();
+    for (int c = 1; c <= widest; ++c) {
+      char* end = nullptr;
+      row[static_cast<std::size_t>(c)] = std::strtod(p, &end);
+      if (end == p) row[static_cast<std::size_t>(c)] = NAN;
+      p = end;
+      while (*p && *p != ',') ++p;
+      if (*p == ',') ++p;
+    }
+    for (std::size_t i = 0; i < cols.size(); ++i) out[i].push_back(row[static_cast<std::size_t>(cols[i])]);
+  }
+  return out;
 }
 
 RunData read_run(const std::string& dir) {

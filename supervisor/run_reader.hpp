@@ -60,6 +60,10 @@ std::string read_text_file(const std::string& path);
 
 CsvShape scan_csv(const std::string& path);
 
+// Columns `cols` (1-based) of a per-sample file, every `step`th sample from the first; a
+// field that is not a number (or is missing) is NaN.
+std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<int>& cols, long step);
+
 RunData read_run(const std::string& dir);
 
 }  // namespace iterum::supervisor

@@ -55,8 +55,9 @@ add_executable(unit_tests
   monitor_test.cpp
   child_process_test.cpp
   text_test.cpp
-  run_reader_test.cpp)
-target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main)
+  run_reader_test.cpp
+  archive_test.cpp)
+target_link_libraries(unit_tests PRIVATE iterum_components GTest::gtest_main PkgConfig::MATIO)  # matio: reads run.mat back
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 
@@ -98,6 +99,8 @@ iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
 iterum_process_test(security 120)
 iterum_process_test(reproduce_and_version 125)
+# run.mat read back by Debian's Python (h5py) against the CSVs: domains 140-141.
+iterum_process_test(archive_matches_csv 140)
 add_subdirectory(tools)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
 set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
