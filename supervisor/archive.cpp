@@ -137,7 +137,7 @@ class MatFile {
   void write(const std::string& name, Var v) {
     if (!v) throw std::runtime_error("cannot write " + path_ + ": matio cannot make " + name);
     v->name = strdup(name.c_str());  // freed by Mat_VarFree
-    // Uncompressed: compression halves the file at several times the write time (README).
+    // Uncompressed: zlib saves 40 % of the file at 3-4 times the write time (README).
     if (Mat_VarWrite(mat_, v.get(), MAT_COMPRESSION_NONE) != 0) {
       throw std::runtime_error("cannot write " + path_ + ": variable " + name);
     }

@@ -1,6 +1,7 @@
 #include "supervisor/run_reader.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -128,13 +129,16 @@ std::vector<std::vector<double>> read_columns(const std::string& path, const std
   for (long k = 0; std::getline(in, line); ++k) {
     if (k % step) continue;
     const char* p = line.c_str();
+    const char* const stop = p + line.size();
     for (int c = 1; c <= widest; ++c) {
-      char* end = nullptr;
-      row[static_cast<std::size_t>(c)] = std::strtod(p, &end);
-      if (end == p) row[static_cast<std::size_t>(c)] = NAN;
+      // from_chars, not strtod: the same correctly rounded double, several times faster
+      // (run.mat reads every sample of every trial).
+      while (p < stop && *p == ' ') ++p;
+      const auto [end, ec] = std::from_chars(p, stop, row[static_cast<std::size_t>(c)]);
+      if (ec != std::errc()) row[static_cast<std::size_t>(c)] = NAN;
       p = end;
-      while (*p && *p != ',') ++p;
-      if (*p == ',') ++p;
+      while (p < stop && *p != ',') ++p;
+      if (p < stop) ++p;
     }
     for (std::size_t i = 0; i < cols.size(); ++i) out[i].push_back(row[static_cast<std::size_t>(cols[i])]);
   }

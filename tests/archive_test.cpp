@@ -122,8 +122,9 @@ TEST(Archive, HoldsEveryTrialsSignalsTheTablesTheConfigAndTheGuardEvents) {
   EXPECT_EQ(char_row(field(columns, "signals"), 1), u"position_um");
   EXPECT_EQ(char_row(field(columns, "trials"), 3), u"rollout ");
   matvar_t* units = r.read("units");
-  EXPECT_EQ(char_row(field(units, "signals"), 0), u"s");
-  EXPECT_EQ(char_row(field(units, "signals"), 2), u"V");
+  EXPECT_EQ(char_row(field(units, "signals"), 0), u"s ");  // padded to "um"
+  EXPECT_EQ(char_row(field(units, "signals"), 2), u"V ");
+  EXPECT_EQ(char_row(field(units, "signals"), 1), u"um");
   EXPECT_EQ(char_row(field(units, "estimates"), 1), u"m_per_V_s2");
   EXPECT_EQ(char_row(field(units, "trials"), 0), u"  ");  // "trial": no unit (padded to "um")
 }

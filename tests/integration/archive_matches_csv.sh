@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # run.mat (supervisor/archive.hpp) is written by every run, in process and over DDS, by
-# iterum tune and identify, by an interrupted run and for a run whose supervisor died, and
+# iterum tune and identify, by an interrupted run and a failed one (the launcher's verdict), and
 # Debian's Python (h5py) reads in it every CSV's numbers, the config, the JSON files and the
 # learning guard's events (archive_matches_csv.py). Domains: $ITERUM_DOMAIN and the next.
 source "$(dirname "$0")/lib.sh"
@@ -46,22 +46,23 @@ set +e; wait "$pid"; rc=$?; set -e
 grep -q '"status": "interrupted"' "$WORK/int/summary.json" || fail "not interrupted"
 check "$WORK/int" "$(tail -n +2 "$WORK/int/trials.csv" | wc -l)"
 
-# The supervisor node killed mid-run: it writes nothing more; the launcher archives what
-# finished, with its verdict in summary_json.
+# The plant killed mid-run: the supervisor archives what finished, then the launcher again
+# with its verdict, which only it writes into summary.json.
 domain=$((ITERUM_DOMAIN + 1))
 "$ITERUM_BIN" run "$cfgs/ch3_ilc_pmlm.yaml" --out "$WORK/dead" --domain "$domain" > "$WORK/dead.log" 2>&1 &
 pid=$!
 wait_trials "$WORK/dead" 1
-sup="$(pgrep -f -- "iterum node supervisor .*--domain $domain( |\$)" || true)"
-[ -n "$sup" ] || fail "supervisor node not found"
-kill -KILL "$sup"
+plant="$(pgrep -f -- "iterum node plant .*--domain $domain( |\$)" || true)"
+[ -n "$plant" ] || fail "plant node not found"
+kill -KILL "$plant"
 set +e; wait "$pid"; rc=$?; set -e
-[ $rc -eq 1 ] || fail "exit $rc after the supervisor died: $(cat "$WORK/dead.log")"
-[ -f "$WORK/dead/run.mat" ] || fail "no run.mat after the supervisor died: $(cat "$WORK/dead.log")"
-"$PY" - "$WORK/dead/run.mat" <<'EOF' || fail "run.mat of the dead supervisor's run"
-import sys, h5py
+[ $rc -eq 1 ] || fail "exit $rc after the plant died: $(cat "$WORK/dead.log")"
+check "$WORK/dead" "$(tail -n +2 "$WORK/dead/trials.csv" | wc -l)"
+"$PY" - "$WORK/dead/run.mat" <<'EOF' || fail "run.mat of the failed run has not the launcher's verdict"
+import json, sys, h5py
 with h5py.File(sys.argv[1], "r") as f:
-    assert "signals" in f and f["signals/position_um"].shape[0] >= 1, "no trial archived"
+    status = json.loads(f["summary_json"][()].tobytes().decode("utf-16-le"))["status"]
+    assert status == "failed: plant died (signal 9)", status
 EOF
 ls -a "$WORK"/* | grep -q '\.tmp' && fail "temporary file left behind"
 pass "run.mat of every kind of run reads in Python as its CSVs say"
