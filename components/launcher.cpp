@@ -117,10 +117,27 @@ std::string verdict_of(const Child& c) {
   return "failed: " + c.role + " exited with status " + std::to_string(WEXITSTATUS(c.status));
 }
 
+// run.mat after the nodes stopped, when the supervisor's is missing or older than
+// summary.json: a supervisor killed (or stopped past its grace period) before it wrote
+// its archive, or a verdict written into the summary since.
+void archive_if_stale(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec, ec_summary;
+  if (!fs::exists(out_dir + "/config.yaml", ec)) return;  // the run never started its results
+  const auto archived = fs::last_write_time(out_dir + "/" + supervisor::kArchiveFile, ec);
+  const auto summarised = fs::last_write_time(out_dir + "/summary.json", ec_summary);
+  if (!ec && (ec_summary || archived > summarised)) return;  // a tie (a coarse clock): written again
+  try {
+    supervisor::write_archive(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
+  }
+}
+
 // The verdict where a person looks: summary.json's status (the supervisor, stopped by the
 // launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
 // silence, where the OS knows that peer died) and a closing line in every node's log.
-// The supervisor's own reason, when it had one, is kept beside it. The archive follows.
+// The supervisor's own reason, when it had one, is kept beside it.
 void record_verdict(const std::string& out_dir, const std::string& verdict, bool by_os,
                     const std::vector<std::string>& logs) {
   const std::string path = out_dir + "/summary.json";
@@ -138,12 +155,6 @@ void record_verdict(const std::string& out_dir, const std::string& verdict, bool
     } catch (const std::exception& e) {
       std::fprintf(stderr, "iterum: cannot record the verdict in %s: %s\n", path.c_str(), e.what());
     }
-  }
-  // run.mat again, with this verdict, or for the first time: a supervisor that died wrote none.
-  try {
-    if (std::filesystem::exists(out_dir + "/config.yaml")) supervisor::write_archive(out_dir);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
   }
   for (const auto& log : logs) {
     if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
@@ -350,6 +361,7 @@ int launch_local(const LaunchOptions& opt) {
         record_verdict(opt.out_dir, verdict, by_os, {log_of("supervisor"), log_of("controller"), log_of("plant")});
         std::fprintf(stderr, "iterum: %s\n", verdict.c_str());
       }
+      archive_if_stale(opt.out_dir);
       return interrupted ? 130 : 1;
     }
     if (!any_running(children)) {
@@ -364,6 +376,7 @@ int launch_local(const LaunchOptions& opt) {
       if (progress) progress->finish("");
       std::fprintf(stderr, "iterum: interrupted; stopping every node\n");
       stop_all(children);
+      archive_if_stale(opt.out_dir);
       return 130;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
