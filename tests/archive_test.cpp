@@ -14,17 +14,7 @@ namespace iterum::supervisor {
 namespace {
 namespace fs = std::filesystem;
 
-struct Scratch {
-  std::string dir;
-  explicit Scratch(const std::string& name) : dir(test::scratch_dir(name)) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using Scratch = test::ScratchDir;
 
 // A MAT-file open for reading, and its variables, freed at the end of the test.
 struct Reader {

@@ -14,17 +14,7 @@ namespace iterum::supervisor {
 namespace {
 namespace fs = std::filesystem;
 
-struct Scratch {
-  std::string dir;
-  explicit Scratch(const std::string& name) : dir(test::scratch_dir(name)) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using Scratch = test::ScratchDir;
 
 TEST(RunReader, ReadsSummaryTrialsTimingAndTheLastTrialsShape) {
   const Scratch s("run-reader");

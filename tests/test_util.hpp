@@ -1,5 +1,6 @@
 #pragma once
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
@@ -19,6 +20,19 @@ inline std::string read_text(const std::string& path) {
 inline std::string scratch_dir(const std::string& name) {
   return "/tmp/iterum-test-" + std::to_string(::getpid()) + "-" + name;
 }
+
+// A fresh scratch directory (scratch_dir), removed with everything in it at the end.
+struct ScratchDir {
+  std::string dir;
+  explicit ScratchDir(const std::string& name) : dir(scratch_dir(name)) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
 
 inline std::string write_text(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;

@@ -30,13 +30,6 @@ iterum tune "$cfgs/ch4_pid_tune_lpm.yaml" --mode inprocess --out "$WORK/tune" --
 check "$WORK/tune" 5
 
 # Interrupted in process after its second trial: the archive holds the trials that finished.
-wait_trials() {  # until trials.csv has $2 rows, at most 120 s
-  for _ in $(seq 1200); do
-    [ -f "$1/trials.csv" ] && [ "$(tail -n +2 "$1/trials.csv" | wc -l)" -ge "$2" ] && return 0
-    sleep 0.1
-  done
-  fail "no $2 trials in $1"
-}
 "$ITERUM_BIN" run "$cfgs/ch3_ilc_pmlm.yaml" --mode inprocess --out "$WORK/int" > "$WORK/int.log" 2>&1 &
 pid=$!
 wait_trials "$WORK/int" 2

@@ -4,13 +4,6 @@
 source "$(dirname "$0")/lib.sh"
 # Own process group (as a shell job would be), so a group signal is what Ctrl-C sends.
 run_bg() { setsid "$ITERUM_BIN" run "$CONFIG" --out "$1" --domain "$ITERUM_DOMAIN" > "$1.log" 2>&1 & pid=$!; }
-wait_trials() {  # until trials.csv has $2 rows, at most 120 s
-  for _ in $(seq 1200); do
-    [ -f "$1/trials.csv" ] && [ "$(tail -n +2 "$1/trials.csv" | wc -l)" -ge "$2" ] && return 0
-    sleep 0.1
-  done
-  fail "no $2 trials in $1"
-}
 
 # 1. SIGINT (what Ctrl-C sends) to the launcher's process group, mid-trial.
 run_bg "$WORK/int"

@@ -23,6 +23,15 @@ iterum() { "$ITERUM_BIN" "$@"; }
 # Nodes of this test still alive (matched by their --domain argument).
 nodes_alive() { pgrep -f -- "iterum node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
 
+# Until trials.csv in directory $1 has $2 rows, at most 120 s.
+wait_trials() {
+  for _ in $(seq 1200); do
+    [ -f "$1/trials.csv" ] && [ "$(tail -n +2 "$1/trials.csv" | wc -l)" -ge "$2" ] && return 0
+    sleep 0.1
+  done
+  fail "no $2 trials in $1"
+}
+
 # column N of trials.csv (1-based), data rows only
 column() { tail -n +2 "$1" | cut -d, -f"$2"; }
 
