@@ -25,6 +25,7 @@
 #include "core/child_process.hpp"
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
+#include "supervisor/archive.hpp"
 #include "supervisor/progress.hpp"
 #include "supervisor/results.hpp"
 
@@ -112,6 +113,23 @@ double stopped_s(const Child& c) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - c.proc.stopped_since()).count();
 }
 bool failed_by_os(const Child& c) { return !c.running && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0); }
+
+// run.mat after the nodes stopped, when the supervisor's is missing or older than
+// summary.json: a supervisor killed (or stopped past its grace period) before it wrote
+// its archive, or a verdict written into the summary since.
+void archive_if_stale(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec, ec_summary;
+  if (!fs::exists(out_dir + "/config.yaml", ec)) return;  // the run never started its results
+  const auto archived = fs::last_write_time(out_dir + "/" + supervisor::kArchiveFile, ec);
+  const auto summarised = fs::last_write_time(out_dir + "/summary.json", ec_summary);
+  if (!ec && (ec_summary || archived > summarised)) return;  // a tie (a coarse clock): written again
+  try {
+    supervisor::write_archive(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iterum: %s\n", e.what());
+  }
+}
 
 // The verdict where a person looks: summary.json's status (the supervisor, stopped by the
 // launcher, wrote "interrupted", the word for the user's Ctrl-C; or it named a peer's
@@ -395,6 +413,7 @@ int launch_local(const LaunchOptions& opt) {
       if (opt.stop->load()) {
         if (progress) progress->finish("");
         stop_all(children);
+        archive_if_stale(opt.out_dir);
         return 130;
       }
       // The others usually fail within moments of the first (each names what it lost):
@@ -411,6 +430,7 @@ int launch_local(const LaunchOptions& opt) {
       stop_all(children);
       record_verdict(opt.out_dir, v.text, v.by_evidence, {log_of("supervisor"), log_of("controller"), log_of("plant")});
       std::fprintf(stderr, "iterum: %s\n", v.text.c_str());
+      archive_if_stale(opt.out_dir);
       return 1;
     }
     if (external && follower && !follower->peers().latest("plant") &&
@@ -423,6 +443,7 @@ int launch_local(const LaunchOptions& opt) {
       stop_all(children);
       record_verdict(opt.out_dir, why, false, {log_of("supervisor"), log_of("controller")});
       std::fprintf(stderr, "iterum: %s\n", why);
+      archive_if_stale(opt.out_dir);
       return 1;
     }
     if (!any_running(children)) {
@@ -437,6 +458,7 @@ int launch_local(const LaunchOptions& opt) {
       if (progress) progress->finish("");
       std::fprintf(stderr, "iterum: interrupted; stopping every node\n");
       stop_all(children);
+      archive_if_stale(opt.out_dir);
       return 130;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

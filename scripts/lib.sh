@@ -36,6 +36,8 @@ ITERUM_PACKAGES=(
   chromium             # the web monitor's browser test (headless Chromium opens the live page)
   python3              # that test's driver of Chromium (tests/tools/browser_check.py, DevTools protocol)
   jq                   # scripts/examples: the PID-tuning table from each run's pid_tuning.json
+  libmatio-dev         # run.mat, the run's archive: MATLAB v7.3 (HDF5, brings libhdf5-dev) that MATLAB load reads
+  python3-h5py         # archive_matches_csv: reads run.mat as a Python user does (scipy.io cannot read v7.3)
 )
 
 # Installs those of the given packages that are missing (as root; apt-get).

@@ -1,6 +1,8 @@
 #include "supervisor/run_reader.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -124,6 +126,32 @@ CsvShape scan_csv(const std::string& path) {
     }
   }
   return s;
+}
+
+std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<int>& cols, long step) {
+  std::vector<std::vector<double>> out(cols.size());
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return out;  // header
+  const int widest = cols.empty() ? 0 : *std::max_element(cols.begin(), cols.end());
+  std::vector<double> row(static_cast<std::size_t>(widest) + 1, NAN);
+  for (long k = 0; std::getline(in, line); ++k) {
+    if (k % step) continue;
+    const char* p = line.c_str();
+    const char* const stop = p + line.size();
+    for (int c = 1; c <= widest; ++c) {
+      // from_chars, not strtod: the same correctly rounded double, several times faster
+      // (run.mat reads every sample of every trial).
+      while (p < stop && *p == ' ') ++p;
+      const auto [end, ec] = std::from_chars(p, stop, row[static_cast<std::size_t>(c)]);
+      if (ec != std::errc()) row[static_cast<std::size_t>(c)] = NAN;
+      p = end;
+      while (p < stop && *p != ',') ++p;
+      if (p < stop) ++p;
+    }
+    for (std::size_t i = 0; i < cols.size(); ++i) out[i].push_back(row[static_cast<std::size_t>(cols[i])]);
+  }
+  return out;
 }
 
 RunData read_run(const std::string& dir) {

@@ -61,8 +61,9 @@ add_executable(unit_tests
   run_reader_test.cpp
   web_monitor_test.cpp
   recorded_trial_test.cpp
-  learn_series_test.cpp)
-target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main)
+  learn_series_test.cpp
+  archive_test.cpp)
+target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main PkgConfig::MATIO)  # matio: reads run.mat back
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 
@@ -121,6 +122,8 @@ target_link_libraries(learn_cli_tests PRIVATE iterum_supervisor GTest::gtest_mai
 target_compile_definitions(learn_cli_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME learn_matches_inprocess COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN=${ITERUM_BIN} $<TARGET_FILE:learn_cli_tests>)
 set_tests_properties(learn_matches_inprocess PROPERTIES TIMEOUT 600 LABELS integration)
+# run.mat read back by Debian's Python (h5py) against the CSVs: domains 140-141.
+iterum_process_test(archive_matches_csv 140)
 add_subdirectory(tools)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
