@@ -142,17 +142,20 @@ std::uint64_t experiment_digest(const YAML::Node& root) {
 namespace sections {
 const SectionSpec& axis_spec() {
   using namespace schema;
+  // The overrides are the top-level sections' own keys, read by their readers once merged:
+  // declared here as mappings, documented there.
+  static const SectionSpec overrides{"keys of the top-level section of that name, for this axis", {}};
   static const SectionSpec spec{
       "one axis: its name and the sections it overrides (merged into the top level's)",
       {
           text("name", std::nullopt, "the axis' name (CSV columns NAME_AXIS_UNIT, plots, reports)"),
-          text("plant", std::nullopt, "keys of plant: that differ for this axis").typed("mapping").if_absent("the top level's"),
-          text("controller", std::nullopt, "keys of controller: for this axis").typed("mapping").if_absent("the top level's"),
-          text("trajectory", std::nullopt, "keys of trajectory: for this axis (the trial's length is every axis'"
-               " own)").typed("mapping").if_absent("the top level's"),
-          text("signals", std::nullopt, "keys of signals: for this axis").typed("mapping").if_absent("the top level's"),
-          text("learning", std::nullopt, "keys of learning: for this axis (the law is every axis')")
-              .typed("mapping").if_absent("the top level's"),
+          section("plant", overrides, "keys of plant: that differ for this axis").if_absent("the top level's"),
+          section("controller", overrides, "keys of controller: for this axis").if_absent("the top level's"),
+          section("trajectory", overrides, "keys of trajectory: for this axis (every axis runs the same trial length)")
+              .if_absent("the top level's"),
+          section("signals", overrides, "keys of signals: for this axis").if_absent("the top level's"),
+          section("learning", overrides, "keys of learning: for this axis (every axis learns with the same law)")
+              .if_absent("the top level's"),
       }};
   return spec;
 }

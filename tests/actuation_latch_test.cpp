@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <thread>
 
 using iterum::components::ActuationLatch;
@@ -21,7 +22,7 @@ TEST(ActuationLatch, TheAwaitedActuationReceivedByTheDeadlineCountsOnce) {
   latch.consider(kRun, 2, 5, 0.75, kDeadline - 1);  // a duplicate: the step is latched already
   const auto c = latch.close();
   EXPECT_TRUE(c.got);
-  EXPECT_EQ(c.u, 0.25);
+  EXPECT_EQ(c.u[0], 0.25);
   EXPECT_GE(c.at, before);
   EXPECT_EQ(c.late, 1u);
   // The next close counts only what came since.
@@ -66,6 +67,23 @@ TEST(ActuationLatch, OffersFromTheCallbackAndTheClockThreadAtOnce) {
   callback.join();
   const auto c = latch.close();
   EXPECT_TRUE(c.got);
-  EXPECT_EQ(c.u, 3.0);
+  EXPECT_EQ(c.u[0], 3.0);
   EXPECT_EQ(c.late, 2000u);
+}
+
+// Several axes: an actuation counts only whole, with a finite value for every axis.
+TEST(ActuationLatch, SeveralAxesCountOnlyWhole) {
+  ActuationLatch latch(2);
+  latch.open(1, 1, 0, std::numeric_limits<std::int64_t>::max());
+  const double one[1] = {1.0};
+  latch.consider(1, 1, 0, one, 1, 0);  // one value for two axes
+  const double bad[2] = {1.0, std::nan("")};
+  latch.consider(1, 1, 0, bad, 2, 0);
+  const double good[2] = {1.0, -2.0};
+  latch.consider(1, 1, 0, good, 2, 0);
+  const auto c = latch.close();
+  EXPECT_TRUE(c.got);
+  EXPECT_EQ(c.u[0], 1.0);
+  EXPECT_EQ(c.u[1], -2.0);
+  EXPECT_EQ(c.late, 2u);
 }

@@ -66,15 +66,17 @@ TEST(Axes, BadAxesNameFileLineAndKey) {
                 .find("axes[1].experiment: not a section an axis overrides"),
             std::string::npos);
   // A trial of another length on one axis.
-  const std::string e = error_of(replaced(base, "      phase_rad: 0\n", "      phase_rad: 0\n      period_s: 3.0\n"));
+  const std::string e = error_of(replaced(base, "      phase_rad: -1.5707963267948966\n", "      phase_rad: -1.5707963267948966\n      period_s: 3.0\n"));
   EXPECT_NE(e.find("bad.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("every axis runs the same trial"), std::string::npos) << e;
   // An override's own error names the override's line.
   const std::string bad_tf = error_of(replaced(base, "        numerator: [8100]", "        numerator: [abc]"));
   const auto line = std::to_string(std::count(base.begin(), base.begin() + static_cast<long>(base.find("numerator: [8100]")), '\n') + 1);
   EXPECT_NE(bad_tf.find("bad.yaml:" + line + ":"), std::string::npos) << bad_tf;
+  // An axis' learning override merges into the top level's: another law's keys stay and are
+  // refused as unknown for it, naming the line.
   EXPECT_NE(error_of(replaced(base, "  - name: x\n", "  - name: x\n    learning: {law: gradient_ilc, gradient: {beta: 1}}\n"))
-                .find("every axis learns with the same law"),
+                .find("learning.norm_optimal: unknown key"),
             std::string::npos);
 }
 
@@ -197,7 +199,7 @@ TEST(Axes, AReferenceFromAFileRunsAsTheSameReferenceComputed) {
   EXPECT_NE(error_with("time_s,x,y\n0,1,2\n0.003,1,2\n").find("circle.csv:3: time 0.003 s, expected 0.002 s"),
             std::string::npos);
   EXPECT_NE(error_with("time_s,x,y\n0,1,2\n0.002,1\n").find("circle.csv:3: 2 values, the header has 3"), std::string::npos);
-  EXPECT_NE(error_with("time_s,x,y\n0,1,abc\n").find("circle.csv:2: 'abc' is not a finite number"), std::string::npos);
+  EXPECT_NE(error_with("time_s,x,y\n0,1,2\n0.002,abc,2\n0.004,1,2\n").find("circle.csv:3: 'abc' is not a finite number"), std::string::npos);
   EXPECT_NE(error_with("t,x,y\n").find("circle.csv:1: the header must begin with time_s"), std::string::npos);
-  EXPECT_NE(error_with("time_s,x\n0,1\n0.002,1\n").find("no value column 2"), std::string::npos);
+  EXPECT_NE(error_with("time_s,x\n0,1\n0.002,1\n0.004,1\n").find("no value column 2"), std::string::npos);
 }

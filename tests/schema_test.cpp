@@ -24,6 +24,9 @@ std::map<std::string, YAML::Node> shipped_configs() {
   for (const auto& e : std::filesystem::directory_iterator(source_dir() + "/configs")) {
     out[e.path().filename().string()] = YAML::LoadFile(e.path().string());
   }
+  // The examples' configs: the ones shipped with plant.type external.
+  out["drive.yaml"] = YAML::LoadFile(source_dir() + "/examples/cyclone_drive/drive.yaml");
+  out["external_drive.yaml"] = YAML::LoadFile(source_dir() + "/examples/external_drive.yaml");
   return out;
 }
 
@@ -43,6 +46,12 @@ void expect_declared(const YAML::Node& map, const schema::SectionSpec& spec, con
     EXPECT_FALSE(k->type.empty()) << key_path;
     if (!k->section) continue;
     const std::string inner = k->is_list ? key_path + "[]" : key_path;
+    // An axis' override holds keys of the top-level section of its name.
+    const schema::Key* top = path == "axes[]" ? sections::config_spec().find(name) : nullptr;
+    if (kv.second.IsMap() && top && top->section) {
+      expect_declared(kv.second, *top->section, inner, file, seen);
+      continue;
+    }
     if (kv.second.IsMap()) expect_declared(kv.second, *k->section, inner, file, seen);
     if (kv.second.IsSequence()) {
       for (const auto& e : kv.second) {
