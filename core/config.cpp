@@ -310,7 +310,11 @@ std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Nod
                 "experiment, DDS and deployment sections are the run's");
       }
       if (!kv.second.IsMap()) fail_at(path, kv.second, where + "." + k, "a mapping of the keys this axis changes");
-      r[k] = merged(root[k], kv.second);
+      // A law of its own is refused below by name; merged, the top level's law section would
+      // come along and be refused first as an unknown key.
+      const bool own_law = k == "learning" && kv.second["law"] && root[k] && root[k]["law"] &&
+                           kv.second["law"].Scalar() != root[k]["law"].Scalar();
+      r[k] = own_law ? kv.second : merged(root[k], kv.second);
     }
     if (name.empty()) fail_at(path, e, where + ".name", "required value is missing (each axis is named, e.g. name: x)");
     out.push_back(read_sections(path, r, static_cast<int>(i)));

@@ -73,10 +73,8 @@ TEST(Axes, BadAxesNameFileLineAndKey) {
   const std::string bad_tf = error_of(replaced(base, "        numerator: [8100]", "        numerator: [abc]"));
   const auto line = std::to_string(std::count(base.begin(), base.begin() + static_cast<long>(base.find("numerator: [8100]")), '\n') + 1);
   EXPECT_NE(bad_tf.find("bad.yaml:" + line + ":"), std::string::npos) << bad_tf;
-  // An axis' learning override merges into the top level's: another law's keys stay and are
-  // refused as unknown for it, naming the line.
   EXPECT_NE(error_of(replaced(base, "  - name: x\n", "  - name: x\n    learning: {law: gradient_ilc, gradient: {beta: 1}}\n"))
-                .find("learning.norm_optimal: unknown key"),
+                .find("every axis learns with the same law"),
             std::string::npos);
 }
 
