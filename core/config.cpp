@@ -271,8 +271,6 @@ YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
   return m;
 }
 
-constexpr const char* kAxisSections[] = {"plant", "controller", "trajectory", "signals", "learning"};
-
 [[noreturn]] void fail_at(const std::string& path, const YAML::Node& n, const std::string& key, const std::string& what) {
   throw ConfigError(path + ":" + std::to_string(n.Mark().line + 1) + ": " + key + ": " + what);
 }
@@ -304,7 +302,7 @@ std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Nod
         if (!names.insert(name).second) fail_at(path, kv.first, where + ".name", "'" + name + "' names two axes");
         continue;
       }
-      if (std::find(std::begin(kAxisSections), std::end(kAxisSections), k) == std::end(kAxisSections)) {
+      if (!sections::axis_spec().find(k)) {  // the sections an axis may override are axis_spec's
         fail_at(path, kv.first, where + "." + k,
                 "not a section an axis overrides (name, plant, controller, trajectory, signals, learning); the "
                 "experiment, DDS and deployment sections are the run's");

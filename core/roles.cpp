@@ -301,11 +301,7 @@ void ControllerRole::begin_trial(int trial, const LearningUpdate& update) {
   record_.held_actuations = 0;
   record_.wall_time_s = 0.0;
   record_.applied_V.setZero();
-  if (axes() == 1) {
-    axes_[0].begin_trial(update);
-  } else {
-    for (int a = 0; a < axes(); ++a) axes_[static_cast<std::size_t>(a)].begin_trial(axis_slice(update, a, axes()));
-  }
+  for (int a = 0; a < axes(); ++a) axes_[static_cast<std::size_t>(a)].begin_trial(update, a, axes());
 }
 
 void ControllerRole::step(int k, const double* y_m, const double* applied_previous, double* u) {
@@ -321,24 +317,26 @@ int ControllerRole::feedforward_rejections() const {
   return r;
 }
 
-void AxisController::begin_trial(const LearningUpdate& update) {
+void AxisController::begin_trial(const LearningUpdate& update, int axis, int axes) {
+  // This axis' part of the stacked update, in place (no copy at the trial boundary).
   TrialData& r = *record_;
-  if (update.pid_gains.size() == 3) {
-    pid_ = learning::PidController({update.pid_gains[0], update.pid_gains[1], update.pid_gains[2]},
-                                   pid_.sample_time_s());
+  const Eigen::Index all = static_cast<Eigen::Index>(n_) * axes, at = static_cast<Eigen::Index>(axis) * n_;
+  if (update.pid_gains.size() == 3 * axes) {
+    const auto g = update.pid_gains.segment(3 * axis, 3);
+    pid_ = learning::PidController({g[0], g[1], g[2]}, pid_.sample_time_s());
   }
-  if (update.reference_m.size() == n_) {
-    r.reference_m.segment(o_, n_) = update.reference_m;
+  if (update.reference_m.size() == all) {
+    r.reference_m.segment(o_, n_) = update.reference_m.segment(at, n_);
   } else {
     r.reference_m.segment(o_, n_) = desired_position_m_;
   }
-  if (update.reference_offset_m.size() == n_) {
-    r.reference_offset_m.segment(o_, n_) = update.reference_offset_m;
+  if (update.reference_offset_m.size() == all) {
+    r.reference_offset_m.segment(o_, n_) = update.reference_offset_m.segment(at, n_);
   } else {
     r.reference_offset_m.segment(o_, n_).setZero();
   }
-  if (update.feedforward_V.size() == n_) {
-    learned_feedforward_V_ = update.feedforward_V;
+  if (update.feedforward_V.size() == all) {
+    learned_feedforward_V_ = update.feedforward_V.segment(at, n_);
   } else {
     learned_feedforward_V_.setZero();
   }

@@ -139,13 +139,12 @@ class PlantRole {
 class AxisController {
  public:
   AxisController(const config::ExperimentConfig& axis_cfg, TrialData& record, Eigen::Index offset);
-  // The update's vectors are this axis' (n samples, or empty).
-  void begin_trial(const LearningUpdate& update);
+  // `update` is every axis' (stacked, as ControllerRole's); this axis takes its part.
+  void begin_trial(const LearningUpdate& update, int axis, int axes);
   double step(int k, double position_m);  // u_k from y_k; records the sample
   bool has_estimates() const { return adaptive_.has_value(); }
   Eigen::VectorXd current_estimates() const;
   int feedforward_rejections() const { return feedforward_rejections_; }
-  void rebind(TrialData& record) { record_ = &record; }
 
  private:
   int n_;
