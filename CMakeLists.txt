@@ -37,7 +37,7 @@ if(ITERUM_SANITIZE)
 endif()
 
 # --- pure libraries: no DDS, no YAML, no I/O ---------------------------------------
-add_library(iterum_plant plant/pmlm_plant.cpp plant/lti_plant.cpp plant/lpm_plant.cpp plant/two_inertia_plant.cpp)
+add_library(iterum_plant plant/pmlm_plant.cpp plant/gantry_plant.cpp plant/lti_plant.cpp plant/lpm_plant.cpp plant/two_inertia_plant.cpp)
 target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)

@@ -55,6 +55,10 @@ class PmlmPlant {
   double ripple_force_N(double position_m) const;
   double friction_force_N(double velocity_m_s) const;  // thesis (3.55)
   PmlmState derivative(const PmlmState& x, double voltage_V) const;
+  // K_f i, clipped to max_force_N: the current i from the state (electrical dynamics) or
+  // from the voltage at once (3.10).
+  double drive_force_N(const PmlmState& x, double voltage_V) const;
+  const PmlmParameters& parameters() const { return p_; }
 
  private:
   PmlmParameters p_;
@@ -63,7 +67,6 @@ class PmlmPlant {
   double dt_;
   PmlmState state_{};
   bool force_limited_ = false;
-  double drive_force_N(const PmlmState& x, double u) const;
 };
 
 }  // namespace iterum::plant

@@ -4,6 +4,7 @@ include(GoogleTest)
 # Unit tests of the pure libraries and the config loader: fast, no processes.
 add_executable(unit_tests
   pmlm_plant_test.cpp
+  gantry_plant_test.cpp
   trajectory_test.cpp
   inverse_model_feedforward_test.cpp
   pid_controller_test.cpp
