@@ -42,7 +42,7 @@ target_include_directories(iterum_plant PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(iterum_plant PUBLIC Eigen3::Eigen)
 target_compile_options(iterum_plant PRIVATE ${ITERUM_WARNINGS} -Wconversion)
 
-add_library(iterum_learning learning/gradient_ilc.cpp learning/model_inverse_filter.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp learning/lq_tracking.cpp learning/norm_optimal_ilc.cpp
+add_library(iterum_learning learning/gradient_ilc.cpp learning/model_inverse_filter.cpp learning/zero_phase_filter.cpp learning/filtered_ilc.cpp learning/cross_coupled_ilc.cpp learning/ripple_spectrum.cpp learning/lifted_model.cpp learning/predictive_ilc.cpp learning/lq_tracking.cpp learning/norm_optimal_ilc.cpp
                            learning/pid_autotuner.cpp learning/nonlinear_equivalent.cpp
                            learning/model_free_ilc.cpp)
 target_include_directories(iterum_learning PUBLIC ${CMAKE_SOURCE_DIR})
@@ -74,7 +74,7 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- the learning supervisor without DDS: trials, journal, convergence, results, reports ------
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
-                              supervisor/convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
+                              supervisor/convergence.cpp supervisor/mimo_convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
                               supervisor/run_reader.cpp supervisor/archive.cpp supervisor/plots.cpp supervisor/plots_signals.cpp supervisor/render.cpp
                               supervisor/inprocess.cpp supervisor/recorded_trial.cpp supervisor/learn_series.cpp
@@ -82,7 +82,8 @@ add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp s
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp
                               supervisor/laws/pid_tuner_law.cpp supervisor/laws/filtered_ilc_law.cpp
                               supervisor/laws/gradient_ilc_law.cpp supervisor/laws/norm_optimal_ilc_law.cpp
-                              supervisor/laws/model_free_ilc_law.cpp supervisor/laws/per_axis_law.cpp)
+                              supervisor/laws/model_free_ilc_law.cpp supervisor/laws/per_axis_law.cpp
+                              supervisor/laws/cross_coupled_law.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(iterum_supervisor PUBLIC iterum_core Threads::Threads PRIVATE PkgConfig::MATIO)
 target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})

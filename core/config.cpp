@@ -167,6 +167,8 @@ const SectionSpec& config_spec() {
       {
           section("experiment", experiment_spec(), "the experiment").if_absent(""),
           section("plant", plant_spec(), "the plant").if_absent(""),
+          section("gantry", gantry_spec(), "two axes coupled by a cross beam (H-type gantry)")
+              .if_absent("no coupling: the axes move on their own"),
           section("controller", controller_spec(), "the feedback controller").if_absent(""),
           section("trajectory", trajectory_spec(), "the reference of one trial").if_absent(""),
           section("tuning", tuning_spec(), "PID auto-tuning (chapter 4)").if_absent("required with task: tune_pid"),
@@ -231,6 +233,7 @@ ExperimentConfig read_sections(const std::string& path, const YAML::Node& root, 
   Section top(path, root, "", sections::config_spec(), 0);
   sections::read_experiment(top, c);
   sections::read_plant(top, c);
+  sections::read_gantry(top, c);
   sections::read_signals(top, c);
   sections::read_controller(top, c);
   sections::read_trajectory(top, c);
@@ -334,6 +337,37 @@ std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Nod
   }
   return out;
 }
+// What holds the axes together: a gantry couples two PMLM axes that share the integrator;
+// one plant node per axis needs several.
+void check_axes_together(const std::string& path, const YAML::Node& root, const ExperimentConfig& c) {
+  if (c.gantry.enabled) {
+    if (c.axes() != 2) fail_at(path, root["gantry"], "gantry", "couples two axes: give axes: with two entries");
+    const auto &a = c.axis(0).plant, &b = c.axis(1).plant;
+    if (b.type != PlantType::kPmlm) fail_at(path, root["axes"][1], "axes[1].plant.type", "a gantry's axes are PMLMs");
+    if (a.substeps != b.substeps || a.pmlm.electrical_dynamics != b.pmlm.electrical_dynamics) {
+      fail_at(path, root["axes"][1], "axes[1].plant",
+              "the gantry's axes integrate together: the same substeps and electrical_dynamics for both");
+    }
+    if (a.reset_between_trials != b.reset_between_trials) {
+      fail_at(path, root["axes"][1], "axes[1].plant.reset_between_trials", "the gantry resets as one");
+    }
+  }
+  if (c.learning.cross_coupling.enabled) {
+    const YAML::Node at = root["learning"] && root["learning"]["cross_coupling"] ? root["learning"]["cross_coupling"] : root;
+    if (c.axes() != 2) fail_at(path, at, "learning.cross_coupling", "couples two axes: give axes: with two entries");
+    const auto &x = c.axis(0).learning.cross_coupling, &y = c.axis(1).learning.cross_coupling;
+    if (!y.enabled || x.gamma_p != y.gamma_p || x.lead != y.lead || x.q_order != y.q_order ||
+        x.q_cutoff_hz != y.q_cutoff_hz) {
+      fail_at(path, root["axes"][1], "axes[1].learning.cross_coupling", "the coupling is the pair's: set it once, at the top");
+    }
+  }
+  if (c.dds.plant_nodes == PlantNodes::kPerAxis && c.axes() < 2) {
+    fail_at(path, root["dds"]["plant_nodes"], "dds.plant_nodes", "per_axis needs several axes (axes:)");
+  }
+  if (c.dds.plant_nodes == PlantNodes::kPerAxis && c.plant.external) {
+    fail_at(path, root["dds"]["plant_nodes"], "dds.plant_nodes", "an external plant's nodes are its own");
+  }
+}
 }  // namespace
 
 ExperimentConfig load_config(const std::string& path, const Overrides& overrides) {
@@ -355,6 +389,7 @@ ExperimentConfig load_config(const std::string& path, const Overrides& overrides
   } else {
     c = read_sections(path, root);
   }
+  check_axes_together(path, root, c);
 
   if (overrides.empty()) {
     c.as_run_yaml = original;

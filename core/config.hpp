@@ -14,6 +14,7 @@
 #include "learning/adaptive_ripple_feedforward.hpp"
 #include "learning/inverse_model_feedforward.hpp"
 #include "learning/pid_controller.hpp"
+#include "plant/gantry_plant.hpp"
 #include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/measurement_noise.hpp"
@@ -201,6 +202,16 @@ struct ModelFreeIlcConfig {
   double beta = 0.0;   // step size, as the gradient ILC's
 };
 
+// learning.cross_coupling: two axes' synchronisation error e1 - e2 learned besides each axis'
+// own law, with its own L (gain, lead) and Q (learning/cross_coupled_ilc.hpp).
+struct CrossCouplingConfig {
+  bool enabled = false;
+  double gamma_p = 0.0;
+  int lead = 1;
+  int q_order = 0;  // 0: no Q-filter
+  double q_cutoff_hz = 0.0;
+};
+
 struct LearningConfig {
   LearningLaw law = LearningLaw::kNone;
   LearningGuard guard;
@@ -217,6 +228,7 @@ struct LearningConfig {
   GradientIlcConfig gradient;
   NormOptimalIlcConfig norm_optimal;
   ModelFreeIlcConfig model_free;
+  CrossCouplingConfig cross_coupling;
 
   bool has_ilc() const { return law == LearningLaw::kPTypeIlc || law == LearningLaw::kRbfIlc; }
   bool has_rbf() const { return law == LearningLaw::kRbf || law == LearningLaw::kRbfIlc; }
@@ -278,6 +290,17 @@ struct RealtimeConfig {
   int servo_receive_port = -1;
 };
 
+// gantry: the two axes coupled by a cross beam (plant/gantry_plant.hpp); each axis' plant
+// section is its motor and carriage.
+struct GantryConfig {
+  bool enabled = false;
+  plant::GantryParameters beam;
+};
+
+// How the plant runs distributed: one node for every axis, or one node per axis (one per
+// drive, as a gantry's two amplifiers), each publishing its own axis' measurement.
+enum class PlantNodes { kOne, kPerAxis };
+
 struct DdsConfig {
   int domain_id = 0;
   Transport transport = Transport::kSharedMemoryAndUdp;
@@ -297,6 +320,7 @@ struct DdsConfig {
   double controller_resume_s = 0.0;
   std::string profiles_file;       // optional Fast DDS XML profiles
   int participant_id = -1;         // RTPS participant id (ports); -1: the first free one
+  PlantNodes plant_nodes = PlantNodes::kOne;
 };
 
 // A figure the thesis gives for this experiment, and how to read ours from the results
@@ -346,6 +370,7 @@ struct ExperimentConfig {
   OutputConfig output;
   SignalNames signals;
   PlantConfig plant;
+  GantryConfig gantry;
   ControllerConfig controller;
   TrajectoryConfig trajectory;
   IdentificationConfig identification;
@@ -371,6 +396,9 @@ struct ExperimentConfig {
   double period_s() const;
   int axes() const { return axis_configs.empty() ? 1 : static_cast<int>(axis_configs.size()); }
   const ExperimentConfig& axis(int a) const { return axis_configs.empty() ? *this : axis_configs[static_cast<std::size_t>(a)]; }
+  // Two axes that move together (a gantry, or a law that learns their skew): their
+  // synchronisation error e1 - e2 is reported beside each axis' error.
+  bool synchronised() const { return axes() == 2 && (gantry.enabled || learning.cross_coupling.enabled); }
 };
 
 // "a.b.c=value" overrides, applied before validation (value parsed as YAML).

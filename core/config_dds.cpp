@@ -88,6 +88,9 @@ const SectionSpec& dds_spec() {
           whole("participant_id", d.participant_id, "", "RTPS participant id (ports); -1: the first free one",
                 rule("-1 or 0 to 119", [](double v) { return v >= -1 && v <= 119; },
                      "must be -1 (automatic) or 0-119")),
+          choice("plant_nodes", {"one", "per_axis"}, "one",
+                 "several axes: one plant node for all, or one per axis (one per drive), each publishing its own "
+                 "axis' measurement"),
           texts("interfaces", "addresses UDP may use").if_absent("[127.0.0.1]").typed("list of IPv4 addresses"),
           choice("discovery", {"multicast", "unicast", "server"}, "multicast",
                  "SPDP multicast; unicast: initial peers only; server: a Discovery Server's client"),
@@ -113,6 +116,7 @@ void read_dds(Section& top, ExperimentConfig& c) {
   dds.controller_resume_s = s.number("controller_resume_s");
   dds.profiles_file = s.text("profiles_file");
   dds.participant_id = s.whole("participant_id");
+  dds.plant_nodes = s.choice("plant_nodes") == "per_axis" ? PlantNodes::kPerAxis : PlantNodes::kOne;
   if (s.has("interfaces")) {
     dds.interfaces = addresses(s, "interfaces");
   } else {

@@ -137,6 +137,43 @@ void read_filtered(Section& s, ExperimentConfig& c) {
   r.done();
 }
 
+const SectionSpec& cross_coupling_spec() {
+  static const SectionSpec spec{
+      "cross-coupled ILC on two axes: c = Q_c (gamma_p e_skew(t + lead)), e_skew = e1 - e2, added to the first axis' "
+      "learned signal and subtracted from the second's, besides each axis' own law",
+      {
+          number("gamma_p", std::nullopt, "", "L_c's gain on the synchronisation error"),
+          whole("lead", 1, "samples", "L_c's phase lead", at_least(0)),
+          section("q_filter", q_filter_spec(), "the coupling's robustness filter Q_c").if_absent("none (Q_c = 1)"),
+      }};
+  return spec;
+}
+
+void read_cross_coupling(Section& s, ExperimentConfig& c) {
+  if (!s.has_child("cross_coupling")) return;
+  Section r = s.child("cross_coupling");
+  auto& x = c.learning.cross_coupling;
+  x.enabled = true;
+  x.gamma_p = r.number("gamma_p");
+  x.lead = r.whole("lead");
+  if (r.has_child("q_filter")) {
+    Section q = r.child("q_filter");
+    x.q_order = q.whole("order");
+    x.q_cutoff_hz = q.number("cutoff_hz");
+    if (!(x.q_cutoff_hz < 0.5 / c.sample_time_s)) q.fail("cutoff_hz", "must be below the Nyquist frequency 1/(2 h)");
+    q.done();
+  } else {
+    r.mark_used("q_filter");
+  }
+  const auto law = c.learning.law;
+  if (law != LearningLaw::kPTypeIlc && law != LearningLaw::kFilteredIlc && law != LearningLaw::kGradientIlc &&
+      law != LearningLaw::kNormOptimalIlc) {
+    s.fail("cross_coupling", "couples the axes' learned signals: each axis learns with p_type_ilc, filtered_ilc, "
+           "gradient_ilc or norm_optimal_ilc");
+  }
+  r.done();
+}
+
 const SectionSpec& gradient_spec() {
   static const SectionSpec spec{
       "gradient ILC u_{i+1} = u_i + beta G^T e_i (G^T by the adjoint model run backwards, O(N))",
@@ -367,6 +404,8 @@ const SectionSpec& learning_spec() {
           section("model_free", model_free_spec(), "the model-free gradient ILC")
               .if_absent("required with law: model_free_ilc")
               .only_when("learning.law: model_free_ilc"),
+          section("cross_coupling", cross_coupling_spec(), "two axes' synchronisation learned (cross-coupled ILC)")
+              .if_absent("none: each axis learns on its own"),
       }};
   return spec;
 }
@@ -388,6 +427,7 @@ void read_learning(Section& top, ExperimentConfig& c) {
     l.law = entry.law;
     if (entry.read) entry.read(s, c);
   }
+  read_cross_coupling(s, c);
   // Phase 1's learner: chapter 4's P-type ILC (on the reference or the input), or chapter 5's
   // RC (tuning a PID on the delay plant); the fit reads whatever part of the control it learned.
   if (c.task == Task::kTunePid && l.law != LearningLaw::kPTypeIlc && l.law != LearningLaw::kRepetitiveControl) {

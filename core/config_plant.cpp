@@ -506,3 +506,52 @@ void read_plant(Section& top, ExperimentConfig& c) {
 }
 
 }  // namespace iterum::config::sections
+
+namespace iterum::config::sections {
+using namespace schema;
+
+const SectionSpec& gantry_spec() {
+  static const plant::GantryParameters d{};
+  static const SectionSpec spec{
+      "an H-type gantry: the two axes' carriages carry a cross beam with a load, joined by flexures that let it yaw "
+      "(plant/gantry_plant.hpp); each axis' plant section is its motor and carriage",
+      {
+          number("beam_length_m", std::nullopt, "m", "L, the distance between the two rails", positive()),
+          number("beam_mass_kg", std::nullopt, "kg", "m_b, the cross beam", non_negative()),
+          number("beam_inertia_kg_m2", std::nullopt, "kg m^2", "J_b about the beam's centre", non_negative())
+              .if_absent("a uniform beam's m_b L^2 / 12"),
+          number("load_mass_kg", d.load_mass_kg, "kg", "m_l, the cross carriage and its tool", non_negative()),
+          number("load_position_m", d.load_position_m, "m",
+                 "c, the load's place from the beam's centre towards the first axis, |c| <= L / 2"),
+          number("yaw_stiffness_N_m_per_rad", std::nullopt, "N m/rad", "k_theta, the flexures' rotational stiffness",
+                 non_negative()),
+          number("yaw_damping_N_m_s_per_rad", d.yaw_damping_N_m_s_per_rad, "N m s/rad", "c_theta", non_negative()),
+      }};
+  return spec;
+}
+
+void read_gantry(Section& top, ExperimentConfig& c) {
+  if (!top.has_child("gantry")) return;
+  Section s = top.child("gantry");
+  auto& g = c.gantry.beam;
+  c.gantry.enabled = true;
+  g.beam_length_m = s.number("beam_length_m");
+  g.beam_mass_kg = s.number("beam_mass_kg");
+  g.beam_inertia_kg_m2 = s.has("beam_inertia_kg_m2") ? s.number("beam_inertia_kg_m2")
+                                                     : g.beam_mass_kg * g.beam_length_m * g.beam_length_m / 12.0;
+  s.mark_used("beam_inertia_kg_m2");
+  g.load_mass_kg = s.number("load_mass_kg");
+  g.load_position_m = s.number("load_position_m");
+  if (std::abs(g.load_position_m) > g.beam_length_m / 2) {
+    s.fail("load_position_m", "the load sits on the beam: |load_position_m| <= beam_length_m / 2");
+  }
+  g.yaw_stiffness_N_m_per_rad = s.number("yaw_stiffness_N_m_per_rad");
+  g.yaw_damping_N_m_s_per_rad = s.number("yaw_damping_N_m_s_per_rad");
+  if (c.plant.type != PlantType::kPmlm || c.plant.external) {
+    Section p = top.child("plant");
+    p.fail("type", "a gantry's axes are PMLMs (plant.type: pmlm)");
+  }
+  s.done();
+}
+
+}  // namespace iterum::config::sections

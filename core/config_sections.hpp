@@ -35,6 +35,9 @@ void read_plant(Section& top, ExperimentConfig& c);
 std::vector<schema::Key> lti_keys(const std::string& when);
 void read_lti(Section& s, LtiConfig& lti, double sample_time_s);
 
+const SectionSpec& gantry_spec();  // gantry:, after the plant
+void read_gantry(Section& top, ExperimentConfig& c);
+
 const SectionSpec& controller_spec();  // config_controller.cpp
 void read_controller(Section& top, ExperimentConfig& c);
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "plant/gantry_plant.hpp"
 #include "plant/lpm_plant.hpp"
 #include "plant/lti_plant.hpp"
 #include "plant/pmlm_plant.hpp"
@@ -142,7 +143,93 @@ const Entry kPlants[] = {
      }},
 };
 
+// Axes on their own: one model each.
+class IndependentAxes final : public plant::MultiAxisPlant {
+ public:
+  explicit IndependentAxes(const config::ExperimentConfig& cfg) {
+    for (int a = 0; a < cfg.axes(); ++a) axes_.push_back(make_plant(cfg.axis(a)));
+  }
+  IndependentAxes(const IndependentAxes& o) {
+    for (const auto& a : o.axes_) axes_.push_back(a->clone());
+  }
+  std::unique_ptr<MultiAxisPlant> clone() const override { return std::make_unique<IndependentAxes>(*this); }
+  int axes() const override { return static_cast<int>(axes_.size()); }
+  double output(int a) const override { return at(a).output(); }
+  void step(const double* u) override {
+    for (std::size_t a = 0; a < axes_.size(); ++a) axes_[a]->step(u[a]);
+  }
+  bool drive_limited(int a) const override { return at(a).drive_limited(); }
+  void reset(int a, plant::MeasurementNoise& e) override { at(a).reset(e); }
+  bool motion(int a, double& x, double& v) const override { return at(a).motion(x, v); }
+  void stop_at(int a, double x) override { at(a).stop_at(x); }
+  std::unique_ptr<MultiAxisPlant> linear_part() const override {
+    auto out = std::unique_ptr<IndependentAxes>(new IndependentAxes());
+    for (const auto& a : axes_) {
+      out->axes_.push_back(a->linear_part());
+      if (!out->axes_.back()) return nullptr;
+    }
+    return out;
+  }
+
+ private:
+  IndependentAxes() = default;
+  plant::Plant& at(int a) const { return *axes_[static_cast<std::size_t>(a)]; }
+  std::vector<std::unique_ptr<plant::Plant>> axes_;
+};
+
+// The H-gantry: the two axes' motors (each axis' plant section) under one beam.
+class GantryModel final : public plant::MultiAxisPlant {
+ public:
+  explicit GantryModel(const config::ExperimentConfig& cfg)
+      : GantryModel(cfg.axis(0).plant.pmlm, cfg.axis(1).plant.pmlm, cfg.gantry.beam, cfg.sample_time_s,
+                    cfg.plant.substeps, {cfg.axis(0).plant.initial_state, cfg.axis(1).plant.initial_state}) {}
+  GantryModel(const plant::PmlmParameters& a, const plant::PmlmParameters& b, const plant::GantryParameters& g,
+              double h, int substeps, std::array<plant::PmlmState, 2> initial)
+      : model_({a, b}, g, h, substeps), initial_(initial), h_(h), substeps_(substeps) {}
+  std::unique_ptr<MultiAxisPlant> clone() const override { return std::make_unique<GantryModel>(*this); }
+  int axes() const override { return plant::GantryPlant::kAxes; }
+  double output(int a) const override { return model_.position_m(a); }
+  void step(const double* u) override { model_.step({u[0], u[1]}); }
+  bool drive_limited(int a) const override { return model_.force_limited(a); }
+  void reset(int a, plant::MeasurementNoise& e) override {
+    const auto& x0 = initial_[static_cast<std::size_t>(a)];
+    set(a, {e.measure(x0.position_m), x0.velocity_m_s, 0.0});
+  }
+  bool motion(int a, double& x, double& v) const override {
+    x = model_.state(a).position_m;
+    v = model_.state(a).velocity_m_s;
+    return true;
+  }
+  void stop_at(int a, double x) override { set(a, {x, 0.0, 0.0}); }
+  std::unique_ptr<MultiAxisPlant> linear_part() const override {
+    auto lin = [&](int a) {
+      plant::PmlmParameters p = model_.axis_parameters(a);
+      p.coulomb_friction_N = p.viscous_friction_N_s_per_m = 0.0;
+      p.ripple_harmonics = 0;
+      return p;
+    };
+    return std::make_unique<GantryModel>(lin(0), lin(1), model_.parameters(), h_, substeps_,
+                                         std::array<plant::PmlmState, 2>{});
+  }
+
+ private:
+  void set(int a, const plant::PmlmState& s) {
+    plant::GantryPlant::State x{model_.state(0), model_.state(1)};
+    x[static_cast<std::size_t>(a)] = s;
+    model_.reset(x);
+  }
+  plant::GantryPlant model_;
+  std::array<plant::PmlmState, 2> initial_;
+  double h_;
+  int substeps_;
+};
+
 }  // namespace
+
+std::unique_ptr<plant::MultiAxisPlant> make_axes_plant(const config::ExperimentConfig& cfg) {
+  if (cfg.gantry.enabled) return std::make_unique<GantryModel>(cfg);
+  return std::make_unique<IndependentAxes>(cfg);
+}
 
 std::unique_ptr<plant::Plant> make_plant(const config::ExperimentConfig& cfg) {
   if (cfg.plant.external && !cfg.plant.has_model) {

@@ -14,4 +14,8 @@ namespace iterum::plants {
 // Throws std::invalid_argument when the type has no entry.
 std::unique_ptr<plant::Plant> make_plant(const config::ExperimentConfig& cfg);
 
+// Every axis of the configured drive in one model: a gantry's coupled axes, or each axis'
+// own model (make_plant of cfg.axis(a)).
+std::unique_ptr<plant::MultiAxisPlant> make_axes_plant(const config::ExperimentConfig& cfg);
+
 }  // namespace iterum::plants

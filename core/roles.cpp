@@ -18,44 +18,24 @@ const config::ExperimentConfig& simulated(const config::ExperimentConfig& cfg) {
 }
 }  // namespace
 
-AxisPlant::AxisPlant(const config::ExperimentConfig& cfg)
-    : limits_(simulated(cfg).plant.limits),
-      plant_(plants::make_plant(cfg)),
+AxisPlant::AxisPlant(const config::ExperimentConfig& cfg, int axis)
+    : axis_(axis),
+      limits_(simulated(cfg).plant.limits),
       noise_(cfg.plant.noise),
       initial_error_(cfg.plant.initial_state_error),
       output_disturbance_(cfg.plant.output_disturbance),
       input_disturbance_(cfg.plant.input_disturbance),
       sample_time_s_(cfg.sample_time_s),
-      reset_(cfg.plant.reset_between_trials) {
-  reset_state();
-}
+      reset_(cfg.plant.reset_between_trials) {}
 
-AxisPlant::AxisPlant(const AxisPlant& o)
-    : limits_(o.limits_),
-      counts_(o.counts_),
-      plant_(o.plant_->clone()),
-      noise_(o.noise_),
-      initial_error_(o.initial_error_),
-      output_disturbance_(o.output_disturbance_),
-      input_disturbance_(o.input_disturbance_),
-      sample_time_s_(o.sample_time_s_),
-      sample_(o.sample_),
-      reset_(o.reset_),
-      started_(o.started_) {}
-
-AxisPlant& AxisPlant::operator=(const AxisPlant& o) {
-  if (this != &o) *this = AxisPlant(o);
-  return *this;
-}
-
-void AxisPlant::reset_state() {
+void AxisPlant::reset(plant::MultiAxisPlant& model) {
   // initial_error_.measure(x) is x plus the configured spread (x itself when none).
-  plant_->reset(initial_error_);
+  model.reset(axis_, initial_error_);
   sample_ = 0;  // a repetitive disturbance repeats with the trial when the plant does
 }
 
-void AxisPlant::begin_trial(int /*trial*/) {
-  if (reset_ && started_) reset_state();
+void AxisPlant::begin_trial(plant::MultiAxisPlant& model) {
+  if (reset_ && started_) reset(model);
   started_ = true;
   counts_ = {};
 }
@@ -66,35 +46,33 @@ double sinusoid(const config::Disturbance& d, long sample, double h) {
 }
 }  // namespace
 
-double AxisPlant::measure_m() {
-  return noise_.measure(plant_->output() + sinusoid(output_disturbance_, sample_, sample_time_s_));
+double AxisPlant::measure_m(const plant::MultiAxisPlant& model) {
+  return noise_.measure(model.output(axis_) + sinusoid(output_disturbance_, sample_, sample_time_s_));
 }
 
-double AxisPlant::apply(double control_V) {
+double AxisPlant::limit(double control_V, double& applied) {
   const double d = sinusoid(input_disturbance_, sample_, sample_time_s_);
   double u = control_V + d;
-  bool saturated = false;
-  double applied = control_V;
+  saturated_ = false;
+  applied = control_V;
   if (std::abs(u) > limits_.input_max) {  // the amplifier's rail
     u = std::copysign(limits_.input_max, u);
-    saturated = true;
+    saturated_ = true;
     applied = u - d;  // the command as clipped (the disturbance is the world's, not the amplifier's)
   }
-  plant_->step(u);
-  if (saturated || plant_->drive_limited()) ++counts_.saturated;
-  if (limits_.end_stops) enforce_end_stops();
-  ++sample_;
-  return applied;
+  return u;
 }
 
 // A hard stop: the axis halts where the stop is (no bounce), and pushing on stays there.
-void AxisPlant::enforce_end_stops() {
+void AxisPlant::after_step(plant::MultiAxisPlant& model) {
+  if (saturated_ || model.drive_limited(axis_)) ++counts_.saturated;
+  ++sample_;
   double x = 0.0, v = 0.0;
-  if (!plant_->motion(x, v)) return;
+  if (!limits_.end_stops || !model.motion(axis_, x, v)) return;
   if (x <= limits_.end_stop_low_m && v <= 0.0) {
-    plant_->stop_at(limits_.end_stop_low_m);
+    model.stop_at(axis_, limits_.end_stop_low_m);
   } else if (x >= limits_.end_stop_high_m && v >= 0.0) {
-    plant_->stop_at(limits_.end_stop_high_m);
+    model.stop_at(axis_, limits_.end_stop_high_m);
   } else {
     return;
   }
@@ -104,23 +82,35 @@ void AxisPlant::enforce_end_stops() {
 namespace {
 std::vector<AxisPlant> axis_plants(const config::ExperimentConfig& cfg) {
   std::vector<AxisPlant> out;
-  for (int a = 0; a < cfg.axes(); ++a) out.emplace_back(cfg.axis(a));
+  for (int a = 0; a < cfg.axes(); ++a) out.emplace_back(cfg.axis(a), a);
   return out;
 }
 }  // namespace
 
-PlantRole::PlantRole(const config::ExperimentConfig& cfg) : axes_(axis_plants(cfg)) {}
+PlantRole::PlantRole(const config::ExperimentConfig& cfg)
+    : model_(plants::make_axes_plant(cfg)), axes_(axis_plants(cfg)), input_(axes_.size()) {
+  for (auto& a : axes_) a.reset(*model_);
+}
 
-void PlantRole::begin_trial(int trial) {
-  for (auto& a : axes_) a.begin_trial(trial);
+PlantRole::PlantRole(const PlantRole& o) : model_(o.model_->clone()), axes_(o.axes_), input_(o.input_) {}
+
+PlantRole& PlantRole::operator=(const PlantRole& o) {
+  if (this != &o) *this = PlantRole(o);
+  return *this;
+}
+
+void PlantRole::begin_trial(int /*trial*/) {
+  for (auto& a : axes_) a.begin_trial(*model_);
 }
 
 void PlantRole::measure(double* y_m) {
-  for (std::size_t a = 0; a < axes_.size(); ++a) y_m[a] = axes_[a].measure_m();
+  for (std::size_t a = 0; a < axes_.size(); ++a) y_m[a] = axes_[a].measure_m(*model_);
 }
 
 void PlantRole::apply(const double* u, double* applied) {
-  for (std::size_t a = 0; a < axes_.size(); ++a) applied[a] = axes_[a].apply(u[a]);
+  for (std::size_t a = 0; a < axes_.size(); ++a) input_[a] = axes_[a].limit(u[a], applied[a]);
+  model_->step(input_.data());
+  for (auto& a : axes_) a.after_step(*model_);
 }
 
 LimitCounts PlantRole::limit_counts() const {

@@ -76,33 +76,29 @@ LearningUpdate axis_slice(const LearningUpdate& u, int a, int axes);
 // becomes zeros where another axis has values).
 LearningUpdate stacked(const std::vector<LearningUpdate>& per_axis, Eigen::Index samples_per_axis);
 
-// One simulated axis (a PMLM, or an LTI plant whose output is in its own unit; the "_m"
-// names below then mean that unit): the model behind the plant's limits, noise and
-// disturbances. PlantRole drives one per axis.
+// One simulated axis' signal chain around its axis of the drive's model (a PMLM, or an LTI
+// plant whose output is in its own unit; the "_m" names below then mean that unit): its
+// limits, sensor noise, disturbances and initial-state error. PlantRole drives one per axis.
 class AxisPlant {
  public:
-  explicit AxisPlant(const config::ExperimentConfig& axis_cfg);
-  AxisPlant(const AxisPlant& other);  // a snapshot: the model's whole state is cloned
-  AxisPlant& operator=(const AxisPlant& other);
-  AxisPlant(AxisPlant&&) noexcept = default;
-  AxisPlant& operator=(AxisPlant&&) noexcept = default;
-  ~AxisPlant() = default;
+  AxisPlant(const config::ExperimentConfig& axis_cfg, int axis);
 
-  void begin_trial(int trial);  // resets the state when the config asks for it
+  // Resets the axis when the config asks for it (not before the first trial).
+  void begin_trial(plant::MultiAxisPlant& model);
+  void reset(plant::MultiAxisPlant& model);  // back to the initial state, one error draw
   // The sensor's reading of the output: call once per sample (noise draws advance).
-  double measure_m();
-  // Applies u through the plant's limits (input saturation, force limit, end stops);
-  // returns the input the amplifier applied (u, or its limit).
-  double apply(double control_V);
+  double measure_m(const plant::MultiAxisPlant& model);
+  // The input the model gets for the command (the rail's clipping); `applied` is what the
+  // amplifier applied (u, or its limit).
+  double limit(double control_V, double& applied);
+  // After the model's step: the limits counted, the end stops enforced.
+  void after_step(plant::MultiAxisPlant& model);
   const LimitCounts& limit_counts() const { return counts_; }  // since begin_trial
 
  private:
-  void enforce_end_stops();
-  void reset_state();
+  int axis_;
   config::PlantLimits limits_;
   LimitCounts counts_;
-  std::unique_ptr<plant::Plant> plant_;  // the configured model (core/plants.hpp)
-
   plant::MeasurementNoise noise_;
   plant::MeasurementNoise initial_error_;  // initial-state error drawn at each reset
   config::Disturbance output_disturbance_, input_disturbance_;
@@ -110,19 +106,34 @@ class AxisPlant {
   long sample_ = 0;  // samples since the plant was last reset, for the disturbances
   bool reset_;
   bool started_ = false;
+  bool saturated_ = false;  // the last limit() clipped
 };
 
-// Hardware-interface role: owns the simulated drive, every axis of it.
+// Hardware-interface role: owns the simulated drive, every axis of it: the model of all
+// axes (core/plants.hpp: independent, or coupled as a gantry) and each axis' signal chain.
 class PlantRole {
  public:
   explicit PlantRole(const config::ExperimentConfig& cfg);
+  PlantRole(const PlantRole& other);  // a snapshot: the model's whole state is cloned
+  PlantRole& operator=(const PlantRole& other);
+  PlantRole(PlantRole&&) noexcept = default;
+  PlantRole& operator=(PlantRole&&) noexcept = default;
+  ~PlantRole() = default;
   int axes() const { return static_cast<int>(axes_.size()); }
 
   void begin_trial(int trial);
   // One axis (axes() == 1): the sensor's reading; the input through the limits, returning
   // what was applied.
-  double measure_m() { return axes_[0].measure_m(); }
-  double apply(double control_V) { return axes_[0].apply(control_V); }
+  double measure_m() {
+    double y;
+    measure(&y);
+    return y;
+  }
+  double apply(double control_V) {
+    double applied;
+    apply(&control_V, &applied);
+    return applied;
+  }
   // Every axis: y[a], and u[a] applied (applied[a] what the amplifier put out).
   void measure(double* y_m);
   void apply(const double* u, double* applied);
@@ -130,7 +141,9 @@ class PlantRole {
   LimitCounts limit_counts() const;
 
  private:
+  std::unique_ptr<plant::MultiAxisPlant> model_;
   std::vector<AxisPlant> axes_;
+  std::vector<double> input_;  // the model's inputs of one step, sized once
 };
 
 // One axis' controller: standard controller of section 3.4 with the learned reference

@@ -1,6 +1,7 @@
-// The one interface the plant role, the convergence check and the in-process runner see
-// a model through (Drake's LeafSystem in small): one input u held over a sample (zero-order
-// hold), one output y, a state it can be put back to. The models (PmlmPlant, LpmPlant,
+// The interfaces the plant role, the convergence check and the in-process runner see a
+// model through (Drake's LeafSystem in small): an input u held over a sample (zero-order
+// hold), an output y, a state it can be put back to; Plant for one axis, MultiAxisPlant for
+// all of a drive's. The models (PmlmPlant, LpmPlant,
 // LtiPlant) stay plain classes with their own typed API; core/plants.cpp adapts each to
 // this interface with its configured initial state. Pure: no I/O, no clocks.
 #pragma once
@@ -38,6 +39,25 @@ class Plant {
   // when the model has no such part separate from itself (an LTI plant: the check uses its
   // lifted model).
   virtual std::unique_ptr<Plant> linear_part() const = 0;
+};
+
+// Every axis of a drive in one model, u and y one per axis: independent axes (one Plant
+// each), or axes coupled by their mechanics (a gantry's beam). Axis a's methods are Plant's.
+class MultiAxisPlant {
+ public:
+  virtual ~MultiAxisPlant() = default;
+  virtual std::unique_ptr<MultiAxisPlant> clone() const = 0;
+  virtual int axes() const = 0;
+  virtual double output(int axis) const = 0;
+  virtual void step(const double* u) = 0;  // u[0..axes()), held over one sample period
+  virtual bool drive_limited(int axis) const = 0;
+  // Axis `axis` back to its configured initial state, moved by one draw of initial_error.
+  virtual void reset(int axis, MeasurementNoise& initial_error) = 0;
+  virtual bool motion(int axis, double& position_m, double& velocity_m_s) const = 0;
+  virtual void stop_at(int axis, double position_m) = 0;
+  // Every axis' linear part (as Plant's), coupled as the model is, at rest; nullptr when an
+  // axis has none.
+  virtual std::unique_ptr<MultiAxisPlant> linear_part() const = 0;
 };
 
 }  // namespace iterum::plant

@@ -17,10 +17,7 @@
 #include "plant/lti_plant.hpp"
 
 namespace iterum::supervisor {
-namespace {
 
-// Monotonic, asymptotic only or divergent from the lifted spectral radius rho and the
-// frequency condition; the worst growth over `trials` is bounded by sup f^(trials - 1).
 void classify(ConvergenceReport& r, double rho, const FrequencyCondition& fc, int trials) {
   r.monotonic_factor = fc.sup;
   if (!(rho < 1.0)) {
@@ -42,6 +39,7 @@ void classify(ConvergenceReport& r, double rho, const FrequencyCondition& fc, in
   r.converges = r.verdict != Verdict::kDivergent;
 }
 
+namespace {
 
 // Chapter 5: Theorem 5.1's lifted figure |1 - γ CG| (5.4) with the shift applied, and the
 // per-two-cycle factor of a harmonic ω of the reference, |1 - γ e^{jω(T-N̄+1)h} P(e^{jωh})|,

@@ -65,6 +65,13 @@ void write_convergence_condition(const std::string& dir, const ConvergenceReport
 bool learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g);
 // A report that applies with g filled by learned_response, or one that does not apply.
 ConvergenceReport report_on_learned_response(const config::ExperimentConfig& cfg, Eigen::VectorXd& g);
+// Monotonic, asymptotic only or divergent from the lifted spectral radius rho and the
+// frequency condition fc (the worst growth over the run bounded by sup f^(trials - 1)).
+void classify(ConvergenceReport& r, double rho, const FrequencyCondition& fc, int trials);
+// Two synchronised axes (ExperimentConfig::synchronised: a gantry, or cross-coupled ILC):
+// the coupled loops' 2x2 map and the laws on both axes with the coupling, as one MIMO
+// condition (supervisor/mimo_convergence.cpp).
+ConvergenceReport check_synchronised(const config::ExperimentConfig& cfg);
 // Fills verdict, factor, growth, band, curve and (not monotonic) a Q-filter cutoff
 // suggestion from the lifted spectral radius rho and u_{i+1} = Q (u_i + L e_i) on g.
 void classify_learning(ConvergenceReport& r, const Eigen::VectorXd& g, double rho, const config::ExperimentConfig& cfg,

@@ -67,6 +67,10 @@ TrialSummary Experiment::record(const roles::TrialData& d) {
       s.axis_metrics.push_back(learning::tracking_metrics(
           (d.reference_m.segment(a * n, n) - d.position_m.segment(a * n, n)) * cfg_.output.scale));
     }
+    if (cfg_.synchronised()) {  // e1 - e2 = y2 - y1 less the references' difference
+      const Eigen::VectorXd e = d.error_m();
+      s.sync_metrics = learning::tracking_metrics((e.head(n) - e.tail(n)) * cfg_.output.scale);
+    }
   }
   s.lag_trials = d.trial - 1 - d.applied_update_trial;  // 0 when learning keeps up
   s.held_actuations = d.held_actuations;

@@ -53,6 +53,37 @@ FrequencyCondition frequency_condition(const Eigen::VectorXd& g, double h, const
   return c;
 }
 
+FrequencyCondition mimo_frequency_condition(const ImpulseMatrix& g, double h, const MatrixSymbol& q,
+                                            const MatrixSymbol& k, const MatrixSymbol& l, int points) {
+  FrequencyCondition c;
+  Eigen::Index len[2][2];
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) len[i][j] = significant_length(g.g[i][j]);
+  }
+  auto sigma_max = [](const Eigen::Matrix2cd& m) { return Eigen::JacobiSVD<Eigen::Matrix2cd>(m).singularValues()[0]; };
+  c.curve.reserve(static_cast<std::size_t>(points));
+  for (int p = 1; p <= points; ++p) {
+    const double w = kPi / h * p / points;
+    Eigen::Matrix2cd G;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) G(i, j) = symbol(g.g[i][j], len[i][j], h, w);
+    }
+    const double f = sigma_max(q(w) - k(w) * G);
+    const double unfiltered = sigma_max(Eigen::Matrix2cd::Identity() - l(w) * G);
+    c.curve.push_back({w, f, unfiltered});
+    if (f > c.sup) {
+      c.sup = f;
+      c.sup_w_rad_s = w;
+    }
+    c.unfiltered_sup = std::max(c.unfiltered_sup, unfiltered);
+    if (f > 1.0) {
+      if (c.band_low_rad_s == 0.0) c.band_low_rad_s = w;
+      c.band_high_rad_s = w;
+    }
+  }
+  return c;
+}
+
 double largest_monotonic_gain(const Eigen::VectorXd& g, double h, int lead, int points) {
   // |1 - K phi| < 1  <=>  0 < K < 2 Re(phi) / |phi|^2, for every w where phi != 0.
   const Eigen::Index len = significant_length(g);

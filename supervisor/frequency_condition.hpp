@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SVD>
 
 namespace iterum::supervisor {
 
@@ -41,6 +42,17 @@ std::complex<double> impulse_response_symbol(const Eigen::VectorXd& g, double h,
 // f(w) on `points` frequencies up to Nyquist. q may be empty (Q = 1).
 FrequencyCondition frequency_condition(const Eigen::VectorXd& g, double h, const Response& l, const Gain& q,
                                        int points = 1024);
+
+// Two coupled axes (a gantry, a cross-coupled law): u_{i+1} = Q u_i + K e_i with e_i = r - G u_i
+// makes the trial-to-trial map of u the 2x2 symbol T(w) = Q(w) - K(w) G(w); its largest
+// singular value is the factor f(w) (the 2-norm's gain at w, which bounds the growth over
+// trials as |.| does for one axis). `unfiltered` is sigma_max(I - L G), the law without Q.
+struct ImpulseMatrix {
+  Eigen::VectorXd g[2][2];  // g[i][j]: output i, j samples... after a unit input on j (as g above)
+};
+using MatrixSymbol = std::function<Eigen::Matrix2cd(double w_rad_s)>;
+FrequencyCondition mimo_frequency_condition(const ImpulseMatrix& g, double h, const MatrixSymbol& q,
+                                            const MatrixSymbol& k, const MatrixSymbol& l, int points = 1024);
 
 // The largest P-type gain K with sup_w |1 - K e^{jw lead h} G| < 1 (monotonic), or 0 when
 // no gain is (the loop's phase passes ±90° where |G| is not negligible).

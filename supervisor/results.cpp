@@ -160,6 +160,7 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
   for (int a = 0; cfg_.axes() > 1 && a < cfg_.axes(); ++a) {
     table += ",e_max_" + cfg_.axis(a).axis_name + u + ",e_rms_" + cfg_.axis(a).axis_name + u;
   }
+  if (cfg_.synchronised()) table += ",e_max_sync" + u + ",e_rms_sync" + u;  // e1 - e2
   table += rollouts ? ",rollout\n" : "\n";
   std::string timing = "trial,wall_time_s\n";
   for (const auto& t : trials_) {
@@ -175,6 +176,12 @@ void ResultsWriter::write_trial(const roles::TrialData& d, const TrialSummary& s
       append_number(table, "%.17g", m.e_max);
       table += ',';
       append_number(table, "%.17g", m.e_rms);
+    }
+    if (t.sync_metrics) {
+      table += ',';
+      append_number(table, "%.17g", t.sync_metrics->e_max);
+      table += ',';
+      append_number(table, "%.17g", t.sync_metrics->e_rms);
     }
     table += rollouts ? "," + t.rollout + '\n' : "\n";
     timing += std::to_string(t.trial) + ',';
@@ -222,6 +229,7 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
       rows.back()["axes"][cfg_.axis(static_cast<int>(a)).axis_name] = {{"e_max", t.axis_metrics[a].e_max},
                                                                       {"e_rms", t.axis_metrics[a].e_rms}};
     }
+    if (t.sync_metrics) rows.back()["sync"] = {{"e_max", t.sync_metrics->e_max}, {"e_rms", t.sync_metrics->e_rms}};
   }
   j["per_trial"] = rows;
   if (!trials_.empty()) {

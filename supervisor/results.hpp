@@ -2,6 +2,7 @@
 // same directory, then renamed, so an interrupted run leaves only complete files.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@ struct TrialSummary {
   int trial = 0;
   learning::TrackingMetrics metrics;  // in the config's output unit, over every axis
   std::vector<learning::TrackingMetrics> axis_metrics;  // each axis' (several axes only)
+  std::optional<learning::TrackingMetrics> sync_metrics;  // e1 - e2 of two synchronised axes
   int lag_trials = 0;                 // trials between the record learned from and this one, minus one
   int held_actuations = 0;
   roles::LimitCounts limits;          // what the plant's limits did in the trial

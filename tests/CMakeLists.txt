@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(unit_tests
   pmlm_plant_test.cpp
   gantry_plant_test.cpp
+  cross_coupled_ilc_test.cpp
   trajectory_test.cpp
   inverse_model_feedforward_test.cpp
   pid_controller_test.cpp
@@ -17,6 +18,7 @@ add_executable(unit_tests
   schema_test.cpp
   roles_test.cpp
   axes_test.cpp
+  gantry_test.cpp
   thesis_ch2_test.cpp
   thesis_ch3_test.cpp
   thesis_ch4_test.cpp

@@ -26,6 +26,9 @@ ConvergenceReport check_model_free_ilc(const config::ExperimentConfig& cfg);
 // updates stacked (supervisor/laws/per_axis_law.cpp).
 std::unique_ptr<LearningLaw> make_per_axis(const config::ExperimentConfig& cfg,
                                            std::unique_ptr<LearningLaw> (*make_one)(const config::ExperimentConfig&));
+// Two axes' laws (make_per_axis) and learning.cross_coupling on their synchronisation error
+// (supervisor/laws/cross_coupled_law.cpp).
+std::unique_ptr<LearningLaw> make_cross_coupled(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> per_axis);
 std::unique_ptr<LearningLaw> make_pid_tuner(const config::ExperimentConfig& cfg, std::unique_ptr<LearningLaw> inner);
 
 // An algorithm's status as a law's outcome, with the reason the supervisor logs.

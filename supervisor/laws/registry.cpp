@@ -39,7 +39,12 @@ const LawEntry& entry(const config::ExperimentConfig& cfg) {
 
 std::unique_ptr<LearningLaw> make_learning_law(const config::ExperimentConfig& cfg) {
   const LawEntry& e = entry(cfg);
-  if (cfg.axes() > 1) return e.make ? laws::make_per_axis(cfg, e.make) : nullptr;  // config: task track
+  if (cfg.axes() > 1) {  // config: task track
+    if (!e.make) return nullptr;
+    std::unique_ptr<LearningLaw> axes = laws::make_per_axis(cfg, e.make);
+    if (cfg.learning.cross_coupling.enabled) return laws::make_cross_coupled(cfg, std::move(axes));
+    return axes;
+  }
   std::unique_ptr<LearningLaw> law = e.make ? e.make(cfg) : nullptr;
   if (cfg.task == config::Task::kTunePid) return laws::make_pid_tuner(cfg, std::move(law));
   return law;
@@ -61,6 +66,7 @@ ConvergenceReport law_convergence(const config::ExperimentConfig& cfg) {
     return r;
   }
   if (cfg.axes() == 1) return e.check(cfg);
+  if (cfg.synchronised()) return check_synchronised(cfg);  // the coupled map, not one axis at a time
   // Independent axes: the run is as good as its worst axis; that one's report, with every
   // axis' verdict among the warnings.
   ConvergenceReport worst;
