@@ -15,6 +15,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)  # core/log: one log line format for every process
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Debian ships no CMake config for it
@@ -68,8 +69,8 @@ target_link_libraries(iterum_idl PUBLIC fastrtps fastcdr)
 add_library(iterum_core core/schema.cpp core/config.cpp core/config_experiment.cpp core/config_plant.cpp
                        core/config_controller.cpp core/config_trajectory.cpp core/config_task.cpp
                        core/config_learning.cpp core/config_dds.cpp core/config_thesis.cpp core/config_files.cpp
-                       core/roles.cpp core/plants.cpp core/child_process.cpp)
-target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json)
+                       core/roles.cpp core/plants.cpp core/child_process.cpp core/log.cpp)
+target_link_libraries(iterum_core PUBLIC iterum_plant iterum_learning yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 
 # --- the learning supervisor without DDS: trials, journal, convergence, results, reports ------

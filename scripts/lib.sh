@@ -19,6 +19,7 @@ ITERUM_PACKAGES=(
   pkg-config           # finds FFTW3 (no CMake package in Debian)
   libyaml-cpp-dev      # experiment configs (with line numbers for errors)
   libcli11-dev         # command line of the iterum binary
+  libspdlog-dev        # core/log: every process' log lines in one format (time, role@host, level); brings libfmt-dev
   nlohmann-json3-dev   # summary.json
   gnuplot-nox          # the plots of every run's report (a run without it only warns)
   libgtest-dev         # unit and integration tests

@@ -16,10 +16,10 @@ declare -A allowed=(
   [apps]="apps components supervisor core learning plant"
   [bench]="bench components supervisor core learning plant"
 )
-# Third-party headers a layer must not see (the pure layers: no DDS, no YAML, no JSON).
+# Third-party headers a layer must not see (the pure layers: no DDS, no YAML, no JSON, no log).
 declare -A forbidden=(
-  [plant]="fastdds fastrtps yaml-cpp nlohmann"
-  [learning]="fastdds fastrtps yaml-cpp nlohmann"
+  [plant]="fastdds fastrtps yaml-cpp nlohmann spdlog"
+  [learning]="fastdds fastrtps yaml-cpp nlohmann spdlog"
   [core]="fastdds fastrtps"
   [supervisor]="fastdds fastrtps"
 )
