@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <optional>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "core/log.hpp"
 #include "components/launcher.hpp"
 #include "components/monitor.hpp"
 #include "components/web_monitor.hpp"
@@ -64,7 +66,7 @@ bool plot_convergence(const iterum::config::ExperimentConfig& cfg, const std::st
   namespace sv = iterum::supervisor;
   const auto r = sv::check_convergence(cfg);
   if (r.curve.empty()) {
-    std::fprintf(stderr, "iterum: this learning law has no frequency-domain condition to plot\n");
+    iterum::log::error("this learning law has no frequency-domain condition to plot");
     return false;
   }
   std::filesystem::create_directories(dir);
@@ -75,9 +77,22 @@ bool plot_convergence(const iterum::config::ExperimentConfig& cfg, const std::st
   for (auto& f : sv::plan_figures(run).figures) {
     if (f.name == "convergence_condition") figs.push_back(f);
   }
-  const auto d = sv::draw_figures(dir, figs, "gnuplot", [](const std::string& w) { std::fprintf(stderr, "%s\n", w.c_str()); });
+  const auto d = sv::draw_figures(dir, figs, "gnuplot", [](const std::string& w) { iterum::log::warn("{}", w); });
   std::printf("  plot: %s/convergence_condition.csv%s\n", dir.c_str(), d.all_drawn ? " (.png, .svg)" : "");
   return true;
+}
+
+// The convergence figures and verdict as print_convergence() prints them, for the log.
+std::string convergence_text(const iterum::config::ExperimentConfig& cfg) {
+  char* buf = nullptr;
+  std::size_t n = 0;
+  std::FILE* f = ::open_memstream(&buf, &n);
+  if (!f) return "";
+  print_convergence(cfg, f);
+  std::fclose(f);
+  std::string text(buf, n);
+  std::free(buf);
+  return text;
 }
 
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -112,6 +127,26 @@ struct Common {
   int domain = -1;
 };
 
+// --verbose and --log-level, on every command: one of them parses (commands are exclusive).
+struct LogArgs {
+  bool verbose = false;
+  std::string level;  // "": not given
+  iterum::log::Level effective() const {
+    if (!level.empty()) return *iterum::log::parse_level(level);  // checked by the validator
+    return verbose ? iterum::log::Level::kDebug : iterum::log::Level::kInfo;
+  }
+};
+
+void add_log_options(CLI::App* app, LogArgs& l, const char* verbose_help = "debug lines too (--log-level debug)") {
+  app->add_flag("--verbose,-v", l.verbose, verbose_help);
+  app->add_option("--log-level", l.level,
+                  "trace, debug, info, warn, error or off: the lowest level logged on stderr (default info; "
+                  "--verbose: debug); iterum run passes it to the nodes")
+      ->check(CLI::Validator(
+          [](std::string& v) { return iterum::log::parse_level(v) ? std::string() : iterum::log::level_error(v); },
+          "LEVEL"));
+}
+
 void add_common(CLI::App* app, Common& c) {
   app->add_option("--set", c.sets, "override a config value, e.g. --set learning.gain=0.1 (repeatable)");
   app->add_option("--domain", c.domain, "DDS domain id (overrides dds.domain_id)")->check(CLI::Range(0, 232));
@@ -141,6 +176,7 @@ struct RunCommand {
   std::string file, out, mode;
   bool verbose = false, allow_divergent = false;
   const char* task = nullptr;  // identify/tune: the task the config must have
+  iterum::log::Level log_level = iterum::log::Level::kInfo;  // the nodes' too
 };
 
 int run_command(const RunCommand& c, const Common& common) {
@@ -151,18 +187,18 @@ int run_command(const RunCommand& c, const Common& common) {
                            ? "tune_pid"
                            : nullptr;
   if (needed) {
-    std::fprintf(stderr, "iterum: %s: experiment.task: this command needs task: %s\n", c.file.c_str(), needed);
+    iterum::log::error("{}: experiment.task: this command needs task: {}", c.file, needed);
     return iterum::nodes::kExitUsage;
   }
   if (cfg.plant.external && c.mode == "inprocess") {
-    std::fprintf(stderr, "iterum: %s: plant.type: external: the plant is a drive node of its own "
-                 "(docs/PLANT-PROTOCOL.md); it runs only distributed\n", c.file.c_str());
+    iterum::log::error("{}: plant.type: external: the plant is a drive node of its own (docs/PLANT-PROTOCOL.md); "
+                       "it runs only distributed", c.file);
     return iterum::nodes::kExitUsage;
   }
   if (!c.allow_divergent && !iterum::supervisor::refusal(iterum::supervisor::check_convergence(cfg), cfg).empty()) {
-    std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", c.file.c_str());
-    print_convergence(cfg, stderr);
-    std::fprintf(stderr, "iterum: refusing to run (--allow-divergent runs it anyway)\n");
+    iterum::log::error("{}: the learning law's convergence condition fails:", c.file);
+    iterum::log::write(iterum::log::Level::kError, convergence_text(cfg));
+    iterum::log::error("refusing to run (--allow-divergent runs it anyway)");
     return iterum::nodes::kExitUsage;
   }
   const std::string out = c.out.empty() ? default_out_dir(cfg.name) : c.out;
@@ -177,6 +213,7 @@ int run_command(const RunCommand& c, const Common& common) {
     opt.executable = self_exe();
     opt.config_path = c.file;
     opt.node_args = forwarded_args(common);
+    opt.node_args.insert(opt.node_args.end(), {"--log-level", iterum::log::level_name(c.log_level)});
     opt.out_dir = out;
     std::random_device rd;
     opt.run_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1;
@@ -196,9 +233,9 @@ int learn_command(const std::string& file, const Common& common, const iterum::s
   namespace sv = iterum::supervisor;
   const auto cfg = load(file, common);
   if (step.init && !allow_divergent && !sv::refusal(sv::check_convergence(cfg), cfg).empty()) {
-    std::fprintf(stderr, "iterum: %s: the learning law's convergence condition fails:\n", file.c_str());
-    print_convergence(cfg, stderr);
-    std::fprintf(stderr, "iterum: refusing to start the series (--allow-divergent starts it anyway)\n");
+    iterum::log::error("{}: the learning law's convergence condition fails:", file);
+    iterum::log::write(iterum::log::Level::kError, convergence_text(cfg));
+    iterum::log::error("refusing to start the series (--allow-divergent starts it anyway)");
     return iterum::nodes::kExitUsage;
   }
   const sv::LearnReport r = sv::learn_step(cfg, step);
@@ -287,9 +324,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("iterum ") + ITERUM_VERSION + " (git " + ITERUM_GIT_REVISION + ")");
   app.require_subcommand(1);
 
+  LogArgs log_args;  // every command's
   Common run_common;
   std::string run_file, run_out, run_mode = "distributed";
-  bool run_verbose = false;
   // run, identify and tune take the same options; identify and tune also demand the task.
   auto experiment_command = [&](const char* name, const char* what) {
     auto* sub = app.add_subcommand(name, what);
@@ -298,7 +335,9 @@ int main(int argc, char** argv) {
     sub->add_option("--mode", run_mode, "distributed: three processes over DDS; inprocess: one process, no DDS")
         ->check(CLI::IsMember({"distributed", "inprocess"}))
         ->capture_default_str();
-    sub->add_flag("--verbose,-v", run_verbose, "node output on the terminal instead of <out>/logs/*.log and the progress line");
+    add_log_options(sub, log_args,
+                    "node output on the terminal instead of <out>/logs/*.log and the progress line, with debug lines "
+                    "(--log-level debug)");
     add_common(sub, run_common);
     return sub;
   };
@@ -321,6 +360,7 @@ int main(int argc, char** argv) {
                    "supervisor: results directory (default results/<date>-<time>-<name>); controller: where its "
                    "journal goes (<out>/state/controller), so that a restarted controller can resume the run");
   add_common(node, node_common);
+  add_log_options(node, log_args);
 
   Common check_common;
   std::string check_file;
@@ -334,10 +374,12 @@ int main(int argc, char** argv) {
                     "write the convergence condition |Q(1 - L G)| against frequency to DIR "
                     "(convergence_condition.csv, .png, .svg)");
   add_common(check, check_common);
+  add_log_options(check, log_args);
 
   std::string report_dir;
   auto* report = app.add_subcommand("report", "rewrite report.md, report.html and the plots of a results directory");
   report->add_option("dir", report_dir, "results directory of a run")->required()->check(CLI::ExistingDirectory);
+  add_log_options(report, log_args);
 
   std::string repro_configs = "configs", repro_out, repro_file, repro_mode = "inprocess";
   int repro_domain = -1;
@@ -355,6 +397,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   reproduce->add_option("--domain", repro_domain, "DDS domain id of every run (overrides each config's dds.domain_id)")
       ->check(CLI::Range(0, 232));
+  add_log_options(reproduce, log_args);
 
   Common learn_common;
   std::string learn_file;
@@ -374,6 +417,7 @@ int main(int argc, char** argv) {
   learn->add_flag("--allow-divergent", learn_allow_divergent,
                   "--init: start even when the learning law's convergence condition fails");
   add_common(learn, learn_common);
+  add_log_options(learn, log_args);
 
   Common monitor_common;
   std::string monitor_file;
@@ -398,6 +442,7 @@ int main(int argc, char** argv) {
       ->needs(web_flag)
       ->capture_default_str();
   add_common(mon, monitor_common);
+  add_log_options(mon, log_args);
 
   try {
     app.parse(argc, argv);
@@ -406,6 +451,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : iterum::nodes::kExitUsage;
   }
+  // The role in every log line: a node's own; the launcher of a distributed run; iterum else.
+  const bool launches = (*run || *identify || *tune) && run_mode == "distributed";
+  iterum::log::init(*node ? node_role : *mon ? "monitor" : launches ? "launcher" : "iterum", log_args.effective());
   install_signal_handlers();
 
   try {
@@ -425,7 +473,8 @@ int main(int argc, char** argv) {
     if (*learn) return learn_command(learn_file, learn_common, learn_step, learn_allow_divergent);
     if (*reproduce) {
       return iterum::apps::reproduce({self_exe(), repro_configs, repro_out.empty() ? default_out_dir("reproduce") : repro_out,
-                                      repro_file, repro_notes, repro_mode, repro_domain},
+                                      repro_file, repro_notes, repro_mode, repro_domain,
+                                      iterum::log::level_name(log_args.effective())},
                                      g_stop);
     }
     if (*mon) return monitor_command(monitor_file, monitor_common, monitor_duration, monitor_once, monitor_web);
@@ -436,8 +485,8 @@ int main(int argc, char** argv) {
       opt.run_id = node_run_id;
       opt.stop = &g_stop;
       if (node_role == "plant" && cfg.plant.external) {
-        std::fprintf(stderr, "iterum: %s: plant.type: external: the plant is your drive node (docs/PLANT-PROTOCOL.md), "
-                     "not iterum node plant\n", node_file.c_str());
+        iterum::log::error("{}: plant.type: external: the plant is your drive node (docs/PLANT-PROTOCOL.md), "
+                           "not iterum node plant", node_file);
         return iterum::nodes::kExitUsage;
       }
       if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
@@ -448,15 +497,16 @@ int main(int argc, char** argv) {
     }
     // run, identify or tune: identify and tune are runs whose config has their task
     const char* task = *identify ? "identify_ripple" : *tune ? "tune_pid" : nullptr;
-    return run_command({run_file, run_out, run_mode, run_verbose, allow_divergent, task}, run_common);
+    return run_command({run_file, run_out, run_mode, log_args.verbose, allow_divergent, task, log_args.effective()},
+                       run_common);
   } catch (const iterum::supervisor::LearnInputError& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
+    iterum::log::error("{}", e.what());
     return iterum::nodes::kExitUsage;
   } catch (const iterum::config::ConfigError& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
+    iterum::log::error("{}", e.what());
     return iterum::nodes::kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
+    iterum::log::error("{}", e.what());
     return iterum::nodes::kExitFailure;
   }
 }

@@ -15,6 +15,7 @@
 
 #include "core/config.hpp"
 #include "core/child_process.hpp"
+#include "core/log.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/reproduction.hpp"
 #include "supervisor/results.hpp"
@@ -36,7 +37,7 @@ int run_logged(const std::vector<std::string>& args, const std::string& log, con
   child_process::Child child = child_process::spawn(args, o);
   if (!child.started()) {
     if (std::FILE* f = std::fopen(log.c_str(), "a")) {
-      std::fprintf(f, "iterum: %s\n", child.error().c_str());
+      std::fprintf(f, "%s\n", log::format_line(log::Level::kError, child.error()).c_str());
       std::fclose(f);
     }
     return 127 << 8;  // as a shell reports a command it cannot run
@@ -68,7 +69,7 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   }
   if (ec) {
-    std::fprintf(stderr, "iterum: %s: %s\n", opt.configs_dir.c_str(), ec.message().c_str());
+    log::error("{}: {}", opt.configs_dir, ec.message());
     return 2;
   }
   std::sort(files.begin(), files.end());
@@ -77,17 +78,17 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
       auto cfg = config::load_config(f.string());
       if (cfg.thesis.chapter > 0) runs.emplace_back(f.string(), std::move(cfg));
     } catch (const config::ConfigError& e) {
-      std::fprintf(stderr, "iterum: %s\n", e.what());
+      log::error("{}", e.what());
       return 2;
     }
   }
   if (runs.empty()) {
-    std::fprintf(stderr, "iterum: %s: no config has a thesis: section\n", opt.configs_dir.c_str());
+    log::error("{}: no config has a thesis: section", opt.configs_dir);
     return 2;
   }
   fs::create_directories(opt.out_root, ec);
   if (ec) {
-    std::fprintf(stderr, "iterum: cannot create %s: %s\n", opt.out_root.c_str(), ec.message().c_str());
+    log::error("cannot create {}: {}", opt.out_root, ec.message());
     return 1;
   }
   // Into the results folder unless asked: the tracked REPRODUCTION.md changes only on purpose.
@@ -108,11 +109,11 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     o.results_dir = (fs::path(opt.out_root) / cfg.name).string();
     const auto t = Clock::now();
     std::vector<std::string> args{opt.executable, "run", file, "--mode", opt.mode, "--out", o.results_dir,
-                                  "--allow-divergent"};
+                                  "--allow-divergent", "--log-level", opt.log_level};
     if (opt.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(opt.domain)});
     const int st = run_logged(args, o.results_dir + ".log", stop);
     if (st < 0) {
-      std::fprintf(stderr, "iterum reproduce: interrupted; %s not written\n", write_file.c_str());
+      log::warn("reproduce: interrupted; {} not written", write_file);
       return 130;
     }
     o.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
@@ -134,7 +135,7 @@ int reproduce(const ReproduceOptions& opt, const std::atomic<bool>& stop) {
     // The run's own report gets the cross-experiment figures too.
     const auto& cfg = runs[static_cast<std::size_t>(&o - outcomes.data())].second;
     supervisor::ReportInputs in = supervisor::report_inputs(o.results_dir, o.thesis, &cfg);
-    in.warnings = nullptr;
+    in.log_warnings = false;
     supervisor::write_report(o.results_dir, in);
   }
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -14,6 +14,7 @@ struct ReproduceOptions {
   std::string notes_file;   // appended analysis (optional)
   std::string mode;         // inprocess or distributed
   int domain = -1;          // distributed: the DDS domain of every run (-1: each config's own)
+  std::string log_level = "info";  // each run's --log-level
 };
 
 // 0 when every experiment ran (whatever the verdicts), 1 when one failed, 2 on bad

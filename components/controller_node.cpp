@@ -166,7 +166,7 @@ class ControllerNode {
         cfg_(*opt.config),
         stop_(*opt.stop),
         realtime_(cfg_.timing == config::TimingMode::kRealtime),
-        prepared_((prepare_realtime_process(cfg_, "controller"), true)),
+        prepared_((prepare_realtime_process(cfg_), true)),
         d_(cfg_, "controller"),
         meas_r_(measurement_reader(d_.part, cfg_)),
         act_w_(d_.part.writer<msg::ActuationPubSubType>(dds::kActuationTopic, TopicKind::kServo)),
@@ -229,7 +229,7 @@ Outcome ControllerNode::join_and_match() {
   d_.status.waiting("supervisor");  // its run start, its status, the first update
   d_.status.publish(opt_.run_id, msg::NODE_STARTING, 0, "");
   msg::RunControl rc;
-  if (auto o = join_run("controller", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
+  if (auto o = join_run(rc_r_, opt_, dropped_, rc); !o.ok()) return o;
   run_ = rc.run_id();
   peers_.emplace(d_.part, run_);
   return require_matched([&] { return act_w_.matched() > 0 && meas_r_.matched() > 0 && rec_w_.matched() > 0; }, cfg_,
@@ -289,8 +289,8 @@ Outcome ControllerNode::replay_journal(roles::ControllerRole& ctl) {
       ctl.step(k, yk.data(), unknown.data(), u.data());
     }
   }
-  std::fprintf(stderr, "iterum controller: resuming run %llu at trial %d (replayed trials 1-%d from %s)\n",
-               static_cast<unsigned long long>(run_), first_trial_, first_trial_ - 1, journal_->dir().c_str());
+  log::info("resuming run {} at trial {} (replayed trials 1-{} from {})", run_, first_trial_, first_trial_ - 1,
+            journal_->dir());
   return {};
 }
 
@@ -356,12 +356,11 @@ Outcome ControllerNode::run() {
   std::optional<realtime::CpuWakeGuard> awake;  // see the plant's
   if (realtime_ && cfg_.realtime.keep_cpus_awake) {
     awake.emplace();
-    std::fprintf(stderr, "iterum controller: %s\n", awake->description().c_str());
+    log::info("{}", awake->description());
   }
   if (auto o = reach_plant(); !o.ok()) return o;
   if (realtime_) {
-    std::fprintf(stderr, "iterum controller: records and journal off the servo path: %s\n",
-                 realtime::leave_servo_path(cfg_.realtime.fifo_priority).c_str());
+    log::info("records and journal off the servo path: {}", realtime::leave_servo_path(cfg_.realtime.fifo_priority));
   }
   const auto o = realtime_ ? run_realtime_trials(ctl, servo) : run_lockstep_trials(ctl, servo);
   if (!o.ok()) return o;
@@ -486,6 +485,6 @@ Outcome ControllerNode::finish(ControllerServo& servo) {
 
 }  // namespace
 
-int run_controller_node(const NodeOptions& opt) { return run_node<ControllerNode>("controller", opt); }
+int run_controller_node(const NodeOptions& opt) { return run_node<ControllerNode>(opt); }
 
 }  // namespace iterum::nodes

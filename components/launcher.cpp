@@ -23,6 +23,7 @@
 #include "components/node_support.hpp"
 #include "components/verdict.hpp"
 #include "core/child_process.hpp"
+#include "core/log.hpp"
 #include "components/messages.hpp"
 #include "iterumPubSubTypes.h"
 #include "supervisor/archive.hpp"
@@ -33,6 +34,14 @@
 
 namespace iterum::launcher {
 namespace {
+
+// A line of the launcher's own at the end of a node's log, in the log's format.
+void append_line(const std::string& log, log::Level level, const std::string& text) {
+  if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
+    std::fprintf(f, "%s\n", log::format_line(level, text).c_str());
+    std::fclose(f);
+  }
+}
 
 struct Child {
   std::string role;
@@ -51,13 +60,15 @@ child_process::Child spawn(const std::vector<std::string>& args, const std::stri
     o.stdout_to = o.stderr_to = child_process::Output::kAppendToFile;
     o.output_file = log;
   }
+  if (log::enabled(log::Level::kDebug)) {
+    std::string line;
+    for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
+    log::debug("starting {}{}", line, log.empty() ? "" : " (output to " + log + ")");
+  }
   child_process::Child c = child_process::spawn(args, o);
   if (!c.started()) {
-    std::fprintf(stderr, "iterum: %s\n", c.error().c_str());
-    if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
-      std::fprintf(f, "iterum: %s\n", c.error().c_str());
-      std::fclose(f);
-    }
+    log::error("{}", c.error());
+    append_line(log, log::Level::kError, c.error());
   }
   return c;
 }
@@ -101,7 +112,7 @@ void stop_all(std::vector<Child>& children) {
   }
   for (auto& c : children) {
     if (c.running) {
-      std::fprintf(stderr, "iterum: node %s did not stop, killing it\n", c.role.c_str());
+      log::warn("node {} did not stop, killing it", c.role);
       c.proc.signal(SIGKILL);
     }
   }
@@ -127,7 +138,7 @@ void archive_if_stale(const std::string& out_dir) {
   try {
     supervisor::write_archive(out_dir);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
+    log::error("{}", e.what());
   }
 }
 
@@ -150,15 +161,10 @@ void record_verdict(const std::string& out_dir, const std::string& verdict, bool
         supervisor::write_file_atomically(path, j.dump(2) + "\n");
       }
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "iterum: cannot record the verdict in %s: %s\n", path.c_str(), e.what());
+      log::error("cannot record the verdict in {}: {}", path, e.what());
     }
   }
-  for (const auto& log : logs) {
-    if (std::FILE* f = log.empty() ? nullptr : std::fopen(log.c_str(), "a")) {
-      std::fprintf(f, "iterum: --- the launcher's verdict: %s ---\n", verdict.c_str());
-      std::fclose(f);
-    }
-  }
+  for (const auto& l : logs) append_line(l, log::Level::kInfo, "--- the launcher's verdict: " + verdict + " ---");
 }
 
 }  // namespace
@@ -278,6 +284,7 @@ struct Takeover {
   std::function<std::string(const std::string&)> log_of;
   std::function<void(const std::string&, const std::string&)> append_log;
   std::function<std::vector<std::string>(const std::string&)> args_of;
+  bool progress_shown;  // a progress line on the terminal: a line break before a message
   std::map<std::string, int> restarts{};
 
   bool restartable(const Child& c) const {
@@ -299,10 +306,10 @@ struct Takeover {
       if (c.running || !WIFSIGNALED(c.status)) continue;
       const int r = ++restarts[c.role];
       const std::string how = c.killed_frozen.empty() ? "died (" + describe(c.status) + ")" : c.killed_frozen;
-      std::fprintf(stderr, "\niterum: %s %s; restarting it (%d of %d), it resumes from its journal\n", c.role.c_str(),
-                   how.c_str(), r, opt.supervisor_restarts);
-      append_log(c.role, "iterum: --- " + c.role + " " + how + "; restarted by the launcher (" + std::to_string(r) +
-                             " of " + std::to_string(opt.supervisor_restarts) + ") ---");
+      if (progress_shown) std::fputc('\n', stdout);  // past the progress line
+      log::warn("{} {}; restarting it ({} of {}), it resumes from its journal", c.role, how, r, opt.supervisor_restarts);
+      append_log(c.role, "--- " + c.role + " " + how + "; restarted by the launcher (" + std::to_string(r) + " of " +
+                             std::to_string(opt.supervisor_restarts) + ") ---");
       // Not the dead node's participant id (its ports): see dds.participant_id.
       auto args = args_of(c.role);
       args.push_back("--set");
@@ -323,13 +330,13 @@ void report(const Verdict& v, const std::vector<Child>& children,
     const std::string how = frozen(c)   ? "frozen: stopped by signal " + std::to_string(c.proc.stop_signal())
                             : !c.running ? describe(c.status)
                                          : v.text.substr(std::min(v.text.size(), ("failed: " + c.role + " ").size()));
-    std::fprintf(stderr, "iterum: node %s failed (%s); stopping the others\n", c.role.c_str(), how.c_str());
-    if (!verbose) std::fprintf(stderr, "iterum: the end of %s:\n%s", log_of(c.role).c_str(), tail(log_of(c.role), 8).c_str());
+    log::error("node {} failed ({}); stopping the others", c.role, how);
+    if (!verbose) log::write(log::Level::kError, "the end of " + log_of(c.role) + ":\n" + tail(log_of(c.role), 8));
   }
   for (const auto& c : children) {
     if (c.role == v.role || !failed_by_os(c)) continue;
-    std::fprintf(stderr, "iterum: node %s failed too (%s):\n%s", c.role.c_str(), describe(c.status).c_str(),
-                 verbose ? "" : tail(log_of(c.role), 2).c_str());
+    log::write(log::Level::kError, "node " + c.role + " failed too (" + describe(c.status) + ")" +
+                                       (verbose ? "" : ":\n" + tail(log_of(c.role), 2)));
   }
 }
 }  // namespace
@@ -343,7 +350,7 @@ int launch_local(const LaunchOptions& opt) {
     std::error_code ec;
     std::filesystem::create_directories(log_dir, ec);
     if (ec) {
-      std::fprintf(stderr, "iterum: cannot create %s: %s\n", log_dir.c_str(), ec.message().c_str());
+      log::error("cannot create {}: {}", log_dir, ec.message());
       return 1;
     }
   }
@@ -381,23 +388,20 @@ int launch_local(const LaunchOptions& opt) {
     try {
       follower.emplace(opt.config->dds, opt.run_id, opt.config->timing == config::TimingMode::kRealtime);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "iterum: cannot follow the run on DDS (%s): no progress shown\n", e.what());
+      log::warn("cannot follow the run on DDS ({}): no progress shown", e.what());
     }
   }
   auto show_progress = [&] {
     if (follower) follower->poll(progress ? &*progress : nullptr);
   };
   auto append_log = [&](const std::string& role, const std::string& line) {
-    if (std::FILE* f = opt.verbose ? nullptr : std::fopen(log_of(role).c_str(), "a")) {
-      std::fprintf(f, "%s\n", line.c_str());
-      std::fclose(f);
-    }
+    append_line(log_of(role), log::Level::kInfo, line);  // verbose: no log file
   };
-  Takeover takeover{opt, children, log_of, append_log, args_of};
+  Takeover takeover{opt, children, log_of, append_log, args_of, progress && progress->interactive()};
   const auto started = std::chrono::steady_clock::now();
   if (external) {
-    std::fprintf(stderr, "iterum: plant.type external: waiting up to %.0f s for a drive node (docs/PLANT-PROTOCOL.md) "
-                 "on DDS domain %d\n", opt.config->plant.join_timeout_s, opt.config->dds.domain_id);
+    log::info("plant.type external: waiting up to {:.0f} s for a drive node (docs/PLANT-PROTOCOL.md) on DDS domain {}",
+              opt.config->plant.join_timeout_s, opt.config->dds.domain_id);
   }
   for (;;) {
     reap(children, false);
@@ -429,7 +433,7 @@ int launch_local(const LaunchOptions& opt) {
       report(v, children, log_of, opt.verbose);
       stop_all(children);
       record_verdict(opt.out_dir, v.text, v.by_evidence, {log_of("supervisor"), log_of("controller"), log_of("plant")});
-      std::fprintf(stderr, "iterum: %s\n", v.text.c_str());
+      std::fprintf(stderr, "iterum: %s\n", v.text.c_str());  // the run's verdict: its answer (as "done"), not a log line
       archive_if_stale(opt.out_dir);
       return 1;
     }
@@ -456,7 +460,7 @@ int launch_local(const LaunchOptions& opt) {
     }
     if (opt.stop->load()) {
       if (progress) progress->finish("");
-      std::fprintf(stderr, "iterum: interrupted; stopping every node\n");
+      log::info("interrupted; stopping every node");
       stop_all(children);
       archive_if_stale(opt.out_dir);
       return 130;

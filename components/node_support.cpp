@@ -82,7 +82,7 @@ EventPublisher::EventPublisher(dds::Participant& p, std::string role)
 void EventPublisher::publish(std::uint64_t run, int trial, msg::RunEventKind kind, const std::string& text) {
   msg::RunEvent e = run_event(run, role_, trial, kind, text);
   // An event no one acknowledges (no launcher) is not worth failing the run for.
-  if (!w_.write(e)) std::fprintf(stderr, "iterum %s: cannot publish the run event \"%s\"\n", role_.c_str(), text.c_str());
+  if (!w_.write(e)) log::warn("cannot publish the run event \"{}\"", text);
 }
 
 Every::Every(double period_s, std::function<void()> f)
@@ -211,7 +211,7 @@ std::string PeerTable::check(Clock::time_point now) const {
   return presumed_dead_text(*worst, longest, p.trial, p.step);
 }
 
-Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
+Outcome join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
                  msg::RunControl& joined) {
   const auto& cfg = *opt.config;
   const std::string digest = std::to_string(cfg.digest);
@@ -228,23 +228,21 @@ Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeO
           return false;
         }
         if (s.config_digest() != digest) {
-          std::fprintf(stderr, "iterum: ignoring run %llu: configured differently (digest %s, ours %s)\n",
-                       static_cast<unsigned long long>(s.run_id()), s.config_digest().c_str(), digest.c_str());
+          log::warn("ignoring run {}: configured differently (digest {}, ours {})", s.run_id(), s.config_digest(), digest);
           return false;
         }
         return true;
       },
       cfg.dds.trial_timeout_s, *opt.stop, "run start from the supervisor", dropped, [&] { return refused; });
   if (!o.ok()) return o;
-  std::fprintf(stderr, "iterum %s: joined run %llu on DDS domain %d\n", role,
-               static_cast<unsigned long long>(joined.run_id()), cfg.dds.domain_id);
+  log::info("joined run {} on DDS domain {}", joined.run_id(), cfg.dds.domain_id);
   return {};
 }
 
 namespace {
 template <class PubSub>
 dds::Reader<typename PubSub::type> servo_reader(dds::Participant& part, const config::ExperimentConfig& cfg,
-                                                const char* role, const char* topic, int port_offset) {
+                                                const char* topic, int port_offset) {
   if (cfg.timing != config::TimingMode::kRealtime || cfg.realtime.servo_receive_port < 0) {
     return part.reader<PubSub>(topic, TopicKind::kServo);
   }
@@ -252,26 +250,24 @@ dds::Reader<typename PubSub::type> servo_reader(dds::Participant& part, const co
   const std::string& address = cfg.dds.interfaces.front();
   const int port = cfg.realtime.servo_receive_port + port_offset;
   auto r = part.servo_reader<PubSub>(topic, address, port);
-  std::fprintf(stderr, "iterum %s: servo samples on a receive thread of their own (UDP %s:%d, %s)\n", role,
-               address.c_str(), port,
-               above.raised() ? ("SCHED_FIFO " + std::to_string(cfg.realtime.fifo_priority + 1)).c_str()
-                              : "priority unchanged: not permitted");
+  log::info("servo samples on a receive thread of their own (UDP {}:{}, {})", address, port,
+            above.raised() ? "SCHED_FIFO " + std::to_string(cfg.realtime.fifo_priority + 1)
+                           : std::string("priority unchanged: not permitted"));
   return r;
 }
 }  // namespace
 
 dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const config::ExperimentConfig& cfg) {
-  return servo_reader<msg::MeasurementPubSubType>(part, cfg, "controller", dds::kMeasurementTopic, 1);
+  return servo_reader<msg::MeasurementPubSubType>(part, cfg, dds::kMeasurementTopic, 1);
 }
 
 dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg) {
-  return servo_reader<msg::ActuationPubSubType>(part, cfg, "plant", dds::kActuationTopic, 0);
+  return servo_reader<msg::ActuationPubSubType>(part, cfg, dds::kActuationTopic, 0);
 }
 
-void prepare_realtime_process(const config::ExperimentConfig& cfg, const char* role) {
+void prepare_realtime_process(const config::ExperimentConfig& cfg) {
   if (cfg.timing != config::TimingMode::kRealtime) return;
-  std::fprintf(stderr, "iterum %s: %s\n", role,
-               realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu).c_str());
+  log::info("{}", realtime::prepare_process(cfg.realtime.fifo_priority, cfg.realtime.servo_cpu));
 }
 
 }  // namespace iterum::nodes

@@ -26,6 +26,7 @@
 #include "components/loop_stats.hpp"
 #include "components/nodes.hpp"
 #include "components/teardown_watchdog.hpp"
+#include "core/log.hpp"
 #include "iterumPubSubTypes.h"
 
 namespace iterum::nodes {
@@ -111,7 +112,10 @@ class EventPublisher {
 // What every node has on the domain: its participant and its status.
 struct NodeDomain {
   NodeDomain(const config::ExperimentConfig& cfg, const std::string& role)
-      : part(cfg.dds, role), status(part, role, cfg) {}
+      : part(cfg.dds, role), status(part, role, cfg) {
+    log::debug("on DDS domain {} as the {}: {} (config digest {}), {} trials of {} samples", cfg.dds.domain_id, role,
+               cfg.name, cfg.digest, cfg.trials, cfg.samples_per_trial());
+  }
   dds::Participant part;
   StatusPublisher status;
 };
@@ -354,7 +358,7 @@ class PeerWatch {
 };
 
 // Join the supervisor's run: the RunControl must carry our config's digest.
-Outcome join_run(const char* role, dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
+Outcome join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,
                  msg::RunControl& joined);
 
 // DDS discovery matched what `ready` asks for within the trial timeout: ok.
@@ -373,15 +377,15 @@ Outcome require_matched(Pred ready, const config::ExperimentConfig& cfg, const s
 dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
 dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
 
-// Real time: locks memory, moves to the servo CPU, SCHED_FIFO; says so on stderr.
-void prepare_realtime_process(const config::ExperimentConfig& cfg, const char* role);
+// Real time: locks memory, moves to the servo CPU, SCHED_FIFO; says so in the log.
+void prepare_realtime_process(const config::ExperimentConfig& cfg);
 
-// Runs node.run() (which returns its Outcome; a std::exception is a failure too), says
-// how it ended on stderr, leaves a NODE_FAILED status naming the reason once the node had
+// Runs node.run() (which returns its Outcome; a std::exception is a failure too), logs
+// how it ended, leaves a NODE_FAILED status naming the reason once the node had
 // joined a run, and returns the exit status. A DDS teardown that hangs then ends the
 // process with that status (TeardownWatchdog).
 template <class Node>
-int run_node(const char* role, const NodeOptions& opt) {
+int run_node(const NodeOptions& opt) {
   try {
     Node node(opt);
     Outcome o;
@@ -392,17 +396,16 @@ int run_node(const char* role, const NodeOptions& opt) {
     }
     if (o.kind() == Outcome::Kind::kFailed) node.leave_failure_status(o.why());
     if (o.ok() && node.dropped()) {
-      std::fprintf(stderr, "iterum %s: dropped %llu invalid or stale samples\n", role,
-                   static_cast<unsigned long long>(node.dropped()));
+      log::warn("dropped {} invalid or stale samples", node.dropped());
     } else if (o.kind() == Outcome::Kind::kInterrupted) {
-      std::fprintf(stderr, "iterum %s: interrupted, stopping\n", role);
+      log::info("interrupted, stopping");
     } else if (!o.ok()) {
-      std::fprintf(stderr, "iterum %s: %s\n", role, o.why().c_str());
+      log::error("{}", o.why());
     }
-    const TeardownWatchdog teardown(role, o.exit_code(), o.ok() ? "" : o.why().empty() ? "interrupted" : o.why());
+    const TeardownWatchdog teardown(o.exit_code(), o.ok() ? "" : o.why().empty() ? "interrupted" : o.why());
     return o.exit_code();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum %s: %s\n", role, e.what());
+    log::error("{}", e.what());
     return kExitFailure;
   }
 }

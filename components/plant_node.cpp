@@ -295,7 +295,7 @@ class PlantNode {
       : opt_(opt),
         cfg_(*opt.config),
         stop_(*opt.stop),
-        prepared_((prepare_realtime_process(cfg_, "plant"), true)),
+        prepared_((prepare_realtime_process(cfg_), true)),
         d_(cfg_, "plant"),
         meas_w_(d_.part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo)),
         act_r_(actuation_reader(d_.part, cfg_)),
@@ -348,7 +348,7 @@ Outcome PlantNode::join_and_match() {
   d_.status.publish(opt_.run_id, msg::NODE_STARTING, 0, "");
   status_r_ = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
   msg::RunControl rc;
-  if (auto o = join_run("plant", rc_r_, opt_, dropped_, rc); !o.ok()) return o;
+  if (auto o = join_run(rc_r_, opt_, dropped_, rc); !o.ok()) return o;
   run_ = rc.run_id();
   d_.status.waiting("controller");
   if (auto o = require_matched([&] { return meas_w_.matched() > 0 && act_r_.matched() > 0; }, cfg_, stop_,
@@ -387,7 +387,7 @@ Outcome PlantNode::run() {
   std::optional<realtime::CpuWakeGuard> awake;
   if (realtime && cfg_.realtime.keep_cpus_awake) {
     awake.emplace();
-    std::fprintf(stderr, "iterum plant: %s\n", awake->description().c_str());
+    log::info("{}", awake->description());
   }
   if (!realtime) {
     LockstepPlantLoop loop(d_.part, io, step_now_);
@@ -429,8 +429,7 @@ Outcome PlantNode::run_trials(PlantIo& io, Loop& loop) {
 // The controller was lost in `trial`: waits for one to resume the run, and sets the plant
 // and `trial` back to where it resumes (the loop then goes on with ++trial).
 Outcome PlantNode::resume_after(const std::string& what, int& trial, roles::PlantRole& plant) {
-  std::fprintf(stderr, "iterum plant: %s; waiting up to %.0f s for a controller to resume the run\n", what.c_str(),
-               cfg_.dds.controller_resume_s);
+  log::warn("{}; waiting up to {:.0f} s for a controller to resume the run", what, cfg_.dds.controller_resume_s);
   d_.status.publish(run_, msg::NODE_RUNNING, trial,
                     "controller lost in trial " + std::to_string(trial) + ": safe state, waiting for a controller to resume");
   const std::function<std::string()> alive = [this] { return this->alive(); };
@@ -467,7 +466,7 @@ Outcome PlantNode::resume_after(const std::string& what, int& trial, roles::Plan
   plant = from->second;
   msg::Actuation stale;
   while (act_r_.take(stale)) ++dropped_;  // the dead controller's, still queued
-  std::fprintf(stderr, "iterum plant: a controller resumed the run at trial %d\n", resume);
+  log::info("a controller resumed the run at trial {}", resume);
   d_.status.publish(run_, msg::NODE_RUNNING, resume, "controller resumed at trial " + std::to_string(resume));
   trial = resume - 1;
   return {};
@@ -477,12 +476,12 @@ Outcome PlantNode::resume_after(const std::string& what, int& trial, roles::Plan
 // the final status.
 void PlantNode::finish(RealtimePlantLoop* rt, std::uint64_t lockstep_dropped) {
   if (rt) {
-    const std::string held = "iterum plant: " + rt->held_summary();
-    std::fprintf(stderr, "%s\n", held.c_str());
-    events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, held);
+    const std::string held = rt->held_summary();
+    log::info("{}", held);
+    events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + held);
   }
   const std::string line = loop_summary_text(loop_.run());
-  std::fprintf(stderr, "iterum plant: %s\n", line.c_str());
+  log::info("{}", line);
   events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + line);
   if (rt) rt->stop_heartbeat();
   d_.status.waiting("");
@@ -500,6 +499,6 @@ void PlantNode::finish(RealtimePlantLoop* rt, std::uint64_t lockstep_dropped) {
 
 }  // namespace
 
-int run_plant_node(const NodeOptions& opt) { return run_node<PlantNode>("plant", opt); }
+int run_plant_node(const NodeOptions& opt) { return run_node<PlantNode>(opt); }
 
 }  // namespace iterum::nodes

@@ -22,8 +22,7 @@ supervisor::JournalReplay replay(supervisor::Experiment& exp, supervisor::Superv
                                  const std::string& out_dir) {
   supervisor::JournalReplay r = supervisor::replay_journal(exp, journal);
   if (journal.resumed()) {
-    std::fprintf(stderr, "iterum supervisor: resuming run %llu after trial %d from %s/state\n",
-                 static_cast<unsigned long long>(journal.run_id()), r.last_recorded, out_dir.c_str());
+    log::info("resuming run {} after trial {} from {}/state", journal.run_id(), r.last_recorded, out_dir);
   }
   return r;
 }
@@ -41,12 +40,12 @@ struct Finish {
     try {
       exp.finish("distributed", seconds_since(t0), status);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "iterum supervisor: cannot write the summary: %s\n", e.what());
+      log::error("cannot write the summary: {}", e.what());
     }
   }
 };
 
-// The experiment's reports: its log lines (stdout, the node's log) and each learning-guard
+// The experiment's reports: its log lines (the node's log) and each learning-guard
 // event as a RunEvent sample, with the very sentence the log has, once the run is joined
 // (events of replayed trials went out from the supervisor that recorded them).
 class SupervisorObserver final : public supervisor::LogObserver {
@@ -77,7 +76,7 @@ class SupervisorNode {
         cfg_(*opt.config),
         stop_(*opt.stop),
         t_start_(Clock::now()),
-        observer_(cfg_, stdout),
+        observer_(cfg_),
         exp_(cfg_, opt.out_dir, &observer_),
         journal_(opt.out_dir, cfg_.digest, opt.run_id, fresh_run_id()),
         run_(journal_.run_id()),
@@ -149,14 +148,14 @@ Outcome SupervisorNode::learn_and_publish(const roles::TrialData& from) {
   if (!u) {
     // Never leave the loop without an update for the next trial: the last good one again.
     if (why != last_why_) {
-      std::fprintf(stderr, "iterum supervisor: trial %d not learned from (%s); the last good update stays\n",
-                   from.trial, why.c_str());
+      log::warn("trial {} not learned from ({}); the last good update stays", from.trial, why);
     }
     last_why_ = why;
     u = exp_.last_good_update(from.trial + 1);
   }
   to_message(*u, run_, um_);
   if (!upd_w_.write_within(um_, cfg_.dds.trial_timeout_s)) return Outcome::failed("cannot publish the learning update");
+  log::debug("the update for trial {} published (learned from trial {})", from.trial + 1, from.trial);
   journal_.learned(from.trial, exp_.law_state());
   return {};
 }
@@ -252,6 +251,6 @@ Outcome SupervisorNode::run() {
 
 }  // namespace
 
-int run_supervisor_node(const NodeOptions& opt) { return run_node<SupervisorNode>("supervisor", opt); }
+int run_supervisor_node(const NodeOptions& opt) { return run_node<SupervisorNode>(opt); }
 
 }  // namespace iterum::nodes

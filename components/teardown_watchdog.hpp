@@ -3,7 +3,7 @@
 // periodic heartbeat (StatefulWriter::add_gaps_for_holes_in_history_) while the main thread
 // deleted that writer. Made right after a node's participant, so destroyed just before it:
 // from then on the teardown gets timeout_s, past which the process exits at once with the
-// outcome it had, its failure printed first. Only for a process whose last work is the
+// outcome it had, its failure logged first. Only for a process whose last work is the
 // node (`iterum node` returns the node's code from main).
 #pragma once
 
@@ -18,23 +18,22 @@
 #include <utility>
 
 #include "components/nodes.hpp"
+#include "core/log.hpp"
 
 namespace iterum::nodes {
 
 class TeardownWatchdog {
  public:
   // failure(): the reason of the failure being thrown ("" if unknown), asked on unwinding.
-  TeardownWatchdog(std::string role, const std::atomic<bool>& stop, std::function<std::string()> failure,
-                   double timeout_s = 5.0)
-      : role_(std::move(role)),
-        stop_(stop),
+  TeardownWatchdog(const std::atomic<bool>& stop, std::function<std::string()> failure, double timeout_s = 5.0)
+      : stop_(stop),
         failure_(std::move(failure)),
         timeout_s_(timeout_s),
         exceptions_(std::uncaught_exceptions()) {}
   // The outcome known (a node whose body returned it): made once the body is done, just
   // before the teardown; exits with `code`, naming `why` when the code is not kExitOk.
-  TeardownWatchdog(std::string role, int code, std::string why, double timeout_s = 5.0)
-      : role_(std::move(role)), stop_(unused_stop_), known_code_(code), known_why_(std::move(why)), timeout_s_(timeout_s),
+  TeardownWatchdog(int code, std::string why, double timeout_s = 5.0)
+      : stop_(unused_stop_), known_code_(code), known_why_(std::move(why)), timeout_s_(timeout_s),
         exceptions_(std::uncaught_exceptions()) {}
   ~TeardownWatchdog() {
     const bool failed = known_code_ >= 0 ? known_code_ != kExitOk : std::uncaught_exceptions() > exceptions_;
@@ -46,11 +45,10 @@ class TeardownWatchdog {
     }
     try {
       // Detached: when the teardown finishes, the process ends as the node returns.
-      std::thread([role = role_, code, why = std::move(why), timeout_s = timeout_s_] {
+      std::thread([code, why = std::move(why), timeout_s = timeout_s_] {
         std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
-        std::fprintf(stderr, "iterum %s: %s%sits DDS participant did not shut down within %.1f s; exiting\n",
-                     role.c_str(), why.c_str(), why.empty() ? "" : "; ", timeout_s);
-        std::fflush(stderr);
+        log::error("{}{}its DDS participant did not shut down within {:.1f} s; exiting", why, why.empty() ? "" : "; ",
+                   timeout_s);
         std::_Exit(code);
       }).detach();
     } catch (...) {
@@ -60,7 +58,6 @@ class TeardownWatchdog {
   TeardownWatchdog& operator=(const TeardownWatchdog&) = delete;
 
  private:
-  std::string role_;
   std::atomic<bool> unused_stop_{false};
   const std::atomic<bool>& stop_;
   std::function<std::string()> failure_;

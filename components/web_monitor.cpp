@@ -1,5 +1,7 @@
 #include "components/web_monitor.hpp"
 
+#include "core/log.hpp"
+
 #include <httplib.h>
 #include <sys/socket.h>
 
@@ -246,7 +248,7 @@ int run_web_monitor(const config::DdsConfig& dds, const WebOptions& opt, const s
   try {
     server = std::make_unique<WebServer>(opt.bind, opt.port);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum: monitor --web: %s\n", e.what());
+    log::error("monitor --web: {}", e.what());
     return 1;
   }
   const std::string host = opt.bind.find(':') != std::string::npos ? "[" + opt.bind + "]" : opt.bind;

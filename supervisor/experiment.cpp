@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/log.hpp"
 #include "supervisor/archive.hpp"
 #include "supervisor/identification.hpp"
 #include "supervisor/report.hpp"
@@ -13,35 +14,25 @@
 namespace iterum::supervisor {
 
 void LogObserver::trial_recorded(const TrialSummary& s) {
-  if (!out_) return;
+  if (!log::enabled(log::Level::kInfo)) return;
   const char* unit = cfg_.output.unit == "1" ? "" : cfg_.output.unit.c_str();  // "1": the plant's own unit
-  std::fprintf(out_, "trial %3d/%d  e_max = %9.4f %s  e_rms = %9.4f %s", s.trial, cfg_.trials, s.metrics.e_max, unit,
-               s.metrics.e_rms, unit);
-  if (cfg_.timing == config::TimingMode::kRealtime) {
-    std::fprintf(out_, "  lag = %d  held = %d", s.lag_trials, s.held_actuations);
+  char b[200];
+  int n = std::snprintf(b, sizeof b, "trial %3d/%d  e_max = %9.4f %s  e_rms = %9.4f %s", s.trial, cfg_.trials,
+                        s.metrics.e_max, unit, s.metrics.e_rms, unit);
+  if (cfg_.timing == config::TimingMode::kRealtime && n > 0 && static_cast<std::size_t>(n) < sizeof b) {
+    std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "  lag = %d  held = %d", s.lag_trials, s.held_actuations);
   }
-  std::fprintf(out_, "\n");
-  std::fflush(out_);
+  log::info("{}", b);
 }
 
 void LogObserver::guard_event(const GuardEvent&, const std::string& text) { result(text); }
 
-void LogObserver::result(const std::string& text) {
-  if (!out_) return;
-  std::fprintf(out_, "%s\n", text.c_str());
-  std::fflush(out_);
-}
+void LogObserver::result(const std::string& text) { log::info("{}", text); }
 
 Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, ExperimentObserver* observer)
     : cfg_(cfg), observer_(observer), law_(make_learning_law(cfg)) {
   if (!out_dir.empty()) writer_ = std::make_unique<ResultsWriter>(out_dir, cfg);
   issued_[0] = initial_update();
-}
-
-Experiment::Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* log)
-    : Experiment(cfg, out_dir, static_cast<ExperimentObserver*>(nullptr)) {
-  own_observer_ = std::make_unique<LogObserver>(cfg, log);
-  observer_ = own_observer_.get();
 }
 
 roles::LearningUpdate Experiment::initial_update() const {

@@ -29,18 +29,17 @@ class ExperimentObserver {
   virtual void result(const std::string& /*text*/) {}
 };
 
-// The log lines of a run, as the supervisor has always written them: one line per trial,
-// each guard event and each result line, to `out` (nullptr: nothing).
+// The log lines of a run (core/log, info), as the supervisor has always written them: one
+// line per trial, each guard event and each result line.
 class LogObserver : public ExperimentObserver {
  public:
-  LogObserver(const config::ExperimentConfig& cfg, std::FILE* out) : cfg_(cfg), out_(out) {}
+  explicit LogObserver(const config::ExperimentConfig& cfg) : cfg_(cfg) {}
   void trial_recorded(const TrialSummary& s) override;
   void guard_event(const GuardEvent& e, const std::string& text) override;
   void result(const std::string& text) override;
 
  private:
   const config::ExperimentConfig& cfg_;
-  std::FILE* out_;
 };
 
 class Experiment {
@@ -48,8 +47,6 @@ class Experiment {
   // out_dir empty: no files (used by tests that only need the figures). observer may be
   // nullptr; it must outlive the Experiment.
   Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, ExperimentObserver* observer);
-  // The same, reporting as LogObserver to `log` (nullptr: nowhere).
-  Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::FILE* log);
   Experiment(const config::ExperimentConfig& cfg, const std::string& out_dir, std::nullptr_t)  // reports nowhere
       : Experiment(cfg, out_dir, static_cast<ExperimentObserver*>(nullptr)) {}
 
@@ -77,7 +74,6 @@ class Experiment {
  private:
   const config::ExperimentConfig& cfg_;
   std::unique_ptr<ResultsWriter> writer_;
-  std::unique_ptr<LogObserver> own_observer_;
   ExperimentObserver* observer_;
   std::unique_ptr<LearningLaw> law_;  // nullptr: nothing learned between trials
   // The learned feedforward applied in a trial: what this supervisor sent for it.

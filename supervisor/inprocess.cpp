@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 
+#include "core/log.hpp"
+
 namespace iterum::supervisor {
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -17,8 +19,8 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // trial's figures, and each guard event as a line of its own on the terminal.
 class InprocessObserver final : public LogObserver {
  public:
-  InprocessObserver(const config::ExperimentConfig& cfg, std::FILE* log, ProgressLine* progress)
-      : LogObserver(cfg, log), cfg_(cfg), progress_(progress) {}
+  InprocessObserver(const config::ExperimentConfig& cfg, ProgressLine* progress)
+      : LogObserver(cfg), cfg_(cfg), progress_(progress) {}
   void trial_recorded(const TrialSummary& s) override {
     LogObserver::trial_recorded(s);
     if (progress_) progress_->trial_done(s.trial, s.metrics.e_max, s.metrics.e_rms, cfg_.output.unit);
@@ -71,7 +73,7 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
         update = std::move(*next);
       } else {
         if (why != last_why) {
-          std::fprintf(stderr, "iterum: trial %d not learned from (%s); the last good update stays\n", trial, why.c_str());
+          log::warn("trial {} not learned from ({}); the last good update stays", trial, why);
         }
         last_why = why;
         update = exp.last_good_update(trial + 1);
@@ -85,29 +87,26 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
 int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop,
                   bool verbose) {
   const auto t_start = Clock::now();
-  std::FILE* log = stdout;
   try {
-    if (!verbose) {
+    if (!verbose) {  // the log in its file, the terminal shows the progress line and warnings
       std::filesystem::create_directories(out_dir + "/logs");
-      log = std::fopen((out_dir + "/logs/inprocess.log").c_str(), "a");
-      if (!log) throw std::runtime_error("cannot write " + out_dir + "/logs/inprocess.log");
+      log::also_to_file(out_dir + "/logs/inprocess.log");
     }
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(log == stdout ? nullptr : log, &std::fclose);
     std::optional<ProgressLine> progress;
     if (!verbose) progress.emplace(stdout, cfg.name, cfg.trials);
-    InprocessObserver observer(cfg, log, progress ? &*progress : nullptr);
+    InprocessObserver observer(cfg, progress ? &*progress : nullptr);
     Experiment exp(cfg, out_dir, &observer);
     const int done = run_trials(cfg, exp, &stop, nullptr, progress ? &*progress : nullptr);
     if (progress) progress->finish("");
     if (done < cfg.trials) {
       exp.finish("inprocess", seconds_since(t_start), "interrupted");
-      std::fprintf(stderr, "iterum: interrupted after %d trials\n", done);
+      log::warn("interrupted after {} trials", done);
       return 130;
     }
     exp.finish("inprocess", seconds_since(t_start), "complete");
     return 0;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "iterum: %s\n", e.what());
+    log::error("{}", e.what());
     return 1;
   }
 }

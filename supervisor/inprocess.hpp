@@ -18,7 +18,8 @@ int run_trials(const config::ExperimentConfig& cfg, Experiment& exp, const std::
                roles::TrialData* last = nullptr, ProgressLine* progress = nullptr);  // progress: the running fraction (figures reach it through exp's observer)
 
 // run_trials with results in out_dir, a progress line on stdout and the experiment's log
-// in out_dir/logs/inprocess.log (verbose: the log on stdout instead). Returns a process
+// in out_dir/logs/inprocess.log, warnings and errors also on stderr (verbose: the whole log
+// on stderr instead, no file). Returns a process
 // exit status (0 ok, 1 failure, 130 interrupted).
 int run_inprocess(const config::ExperimentConfig& cfg, const std::string& out_dir, const std::atomic<bool>& stop,
                   bool verbose = false);

@@ -106,7 +106,7 @@ using namespace plots_detail;
 using text::format;
 using text::pretty_unit;
 
-constexpr const char* kMissingGnuplot = "iterum: gnuplot not found: no plots (apt-get install gnuplot-nox)";
+constexpr const char* kMissingGnuplot = "gnuplot not found: no plots (apt-get install gnuplot-nox)";
 constexpr int kGnuplotTimeoutS = 60;  // per figure; a hung gnuplot is killed, the report goes on
 
 // Style every figure starts from.
@@ -557,7 +557,7 @@ Drawing draw_figures(const std::string& dir, const std::vector<Figure>& figures,
       d.files.push_back(f.name + ".svg");
     } else {
       d.all_drawn = false;
-      warn("iterum: report: plot " + f.name + " not drawn: " + (why.empty() ? "gnuplot wrote no file" : why));
+      warn("report: plot " + f.name + " not drawn: " + (why.empty() ? "gnuplot wrote no file" : why));
     }
   }
   return d;

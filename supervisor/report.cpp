@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "supervisor/plots.hpp"
 #include "supervisor/render.hpp"
@@ -161,17 +162,17 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
   ReportStatus st;
   auto warn = [&](const std::string& w) {
     st.warnings.push_back(w);
-    if (in.warnings) std::fprintf(in.warnings, "%s\n", w.c_str());
+    if (in.log_warnings) log::warn("{}", w);
   };
   try {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
-      warn("iterum: report: no results directory " + dir);
+      warn("report: no results directory " + dir);
       return st;
     }
     // What the run was: summary.json, unless the caller says otherwise.
     RunData run = read_run(dir);
-    if (!run.summary_error.empty()) warn("iterum: report: unreadable summary.json: " + run.summary_error);
+    if (!run.summary_error.empty()) warn("report: unreadable summary.json: " + run.summary_error);
     for (auto [given, field] : {std::pair{&in.experiment, &run.experiment}, {&in.config_file, &run.config_file},
                                 {&in.mode, &run.mode}, {&in.timing, &run.timing}, {&in.unit, &run.unit}}) {
       if (!given->empty()) *field = *given;
@@ -185,9 +186,9 @@ ReportStatus write_report(const std::string& dir, const ReportInputs& in) {
     write_file_atomically(dir + "/report.html", render_html(view));
     st.written = true;
   } catch (const std::exception& e) {
-    warn(std::string("iterum: report not written: ") + e.what());
+    warn(std::string("report not written: ") + e.what());
   } catch (...) {
-    warn("iterum: report not written");
+    warn("report not written");
   }
   return st;
 }

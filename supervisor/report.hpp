@@ -41,14 +41,14 @@ struct ReportInputs {
   PlotConfig plots;  // the config's part in the plots (limits, tune_pid's trials); unknown: from the data alone
   // A name looked up on PATH, or a path. Never passed to a shell.
   std::string gnuplot_executable = "gnuplot";
-  std::FILE* warnings = stderr;  // one line per warning; nullptr: silent
+  bool log_warnings = true;  // each warning a line of the log (core/log); false: only in ReportStatus
 };
 
 struct ReportStatus {
   bool written = false;               // report.md and report.html are on disk
   bool plotted = false;               // gnuplot ran and produced every plot it was asked for
   std::vector<std::string> plots;     // plot files written, relative to the results directory
-  std::vector<std::string> warnings;  // also printed, one line each, on ReportInputs::warnings
+  std::vector<std::string> warnings;  // also logged, one line each, unless ReportInputs::log_warnings is false
 };
 
 // Writes into `results_dir`: report.gp (the gnuplot script; `cd DIR && gnuplot report.gp`

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -90,7 +91,7 @@ TEST(Report, WritesTablesAndPlots) {
   const Scratch scratch{make_results(test::scratch_dir("report"))};
   const std::string& dir = scratch.dir;
   ReportInputs in;
-  in.warnings = nullptr;
+  in.log_warnings = false;
   const ReportStatus st = write_report(dir, in);
   ASSERT_TRUE(st.written);
   const std::string md = read_text(dir + "/report.md");
@@ -142,17 +143,15 @@ TEST(Report, WithoutGnuplotWarnsOnceAndStillWritesTheReport) {
   const std::string& dir = scratch.dir;
   ReportInputs in;
   in.gnuplot_executable = "/nonexistent/gnuplot";
-  std::FILE* err = std::tmpfile();
-  ASSERT_NE(err, nullptr);
-  in.warnings = err;
   ReportStatus st;
+  testing::internal::CaptureStderr();
   ASSERT_NO_THROW(st = write_report(dir, in));
-  std::rewind(err);
-  char line[256] = {};
-  ASSERT_NE(std::fgets(line, sizeof line, err), nullptr);
-  EXPECT_STREQ(line, "iterum: gnuplot not found: no plots (apt-get install gnuplot-nox)\n");
-  EXPECT_EQ(std::fgets(line, sizeof line, err), nullptr);  // one line only
-  std::fclose(err);
+  const std::string err = testing::internal::GetCapturedStderr();
+  ASSERT_EQ(st.warnings.size(), 1u);
+  EXPECT_EQ(st.warnings.front(), "gnuplot not found: no plots (apt-get install gnuplot-nox)");
+  // One log line, a warning.
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("] warn: gnuplot not found: no plots (apt-get install gnuplot-nox)\n"), std::string::npos) << err;
   EXPECT_TRUE(st.written);
   EXPECT_FALSE(st.plotted);
   EXPECT_TRUE(st.plots.empty());
@@ -175,7 +174,7 @@ TEST(Report, FailingGnuplotIsAWarningNotAFailure) {
   const std::string& dir = scratch.dir;
   ReportInputs in;
   in.gnuplot_executable = false_exe;  // runs, exits 1, writes nothing
-  in.warnings = nullptr;
+  in.log_warnings = false;
   const ReportStatus st = write_report(dir, in);
   EXPECT_TRUE(st.written);
   EXPECT_FALSE(st.plotted);
@@ -190,7 +189,7 @@ TEST(Report, ThesisFiguresSideBySide) {
   const std::string& dir = scratch.dir;
   ReportInputs in;
   in.gnuplot_executable = "/nonexistent/gnuplot";
-  in.warnings = nullptr;
+  in.log_warnings = false;
   in.experiment = "given name";  // overrides summary.json
   in.thesis_figures = {{"e_max, trial 3", 0.0625, 0.065, "um"}, {"A2", 0.0, 1e-7, "m/s^2"}};
   ASSERT_TRUE(write_report(dir, in).written);
@@ -209,7 +208,7 @@ TEST(Report, DirectoryNameIsNeverInterpreted) {
   fs::create_directories(dir);
   write_text(dir + "/trials.csv", "trial,e_max,e_rms,lag_trials,held_actuations\n1,8,4,0,0\n2,0.5,0.25,0,0\n");
   ReportInputs in;
-  in.warnings = nullptr;
+  in.log_warnings = false;
   const ReportStatus st = write_report(dir, in);
   EXPECT_TRUE(st.written);
   EXPECT_TRUE(st.plotted);
@@ -219,7 +218,7 @@ TEST(Report, DirectoryNameIsNeverInterpreted) {
 
 TEST(Report, MissingDirectoryIsReportedNotThrown) {
   ReportInputs in;
-  in.warnings = nullptr;
+  in.log_warnings = false;
   ReportStatus st;
   ASSERT_NO_THROW(st = write_report(test::scratch_dir("report-none"), in));
   EXPECT_FALSE(st.written);

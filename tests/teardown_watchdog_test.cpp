@@ -1,6 +1,7 @@
 // TeardownWatchdog: a node whose DDS teardown hangs still exits, with its outcome. Each
 // case runs in a child process (the watchdog ends the process it runs in).
 #include "components/teardown_watchdog.hpp"
+#include "core/log.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -38,6 +39,7 @@ ChildResult in_child(const std::function<void()>& body) {
   if (pid == 0) {
     ::close(fds[0]);
     ::dup2(fds[1], 2);
+    iterum::log::init("plant");  // the role in its log lines
     ::alarm(10);  // without a working watchdog the child would hang: SIGALRM fails the case
     body();
     ::_exit(99);  // the body returned: its teardown did not hang
@@ -61,13 +63,14 @@ TEST(TeardownWatchdog, AFailingNodeWhoseTeardownHangsExitsWithItsFailureNamed) {
     std::atomic<bool> stop{false};
     try {
       HangingTeardown participant;
-      const nodes::TeardownWatchdog watchdog("plant", stop, [] { return std::string("no actuation for 1 s"); }, 0.2);
+      const nodes::TeardownWatchdog watchdog(stop, [] { return std::string("no actuation for 1 s"); }, 0.2);
       throw std::runtime_error("no actuation for 1 s");
     } catch (...) {
     }
   });
   EXPECT_EQ(r.code, nodes::kExitFailure);
-  EXPECT_NE(r.err.find("iterum plant: no actuation for 1 s; its DDS participant did not shut down within 0.2 s"),
+  EXPECT_NE(r.err.find("[plant@"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("] error: no actuation for 1 s; its DDS participant did not shut down within 0.2 s"),
             std::string::npos)
       << r.err;
   EXPECT_GE(r.seconds, 0.2);
@@ -78,29 +81,29 @@ TEST(TeardownWatchdog, ASucceededOrInterruptedNodeKeepsItsExitStatus) {
   const auto ok = in_child([] {
     std::atomic<bool> stop{false};
     HangingTeardown participant;
-    const nodes::TeardownWatchdog watchdog("supervisor", stop, [] { return std::string(); }, 0.1);
+    const nodes::TeardownWatchdog watchdog(stop, [] { return std::string(); }, 0.1);
   });
   EXPECT_EQ(ok.code, nodes::kExitOk);
-  EXPECT_NE(ok.err.find("iterum supervisor: its DDS participant did not shut down"), std::string::npos) << ok.err;
+  EXPECT_NE(ok.err.find("] error: its DDS participant did not shut down"), std::string::npos) << ok.err;
 
   const auto interrupted = in_child([] {
     std::atomic<bool> stop{true};
     try {
       HangingTeardown participant;
-      const nodes::TeardownWatchdog watchdog("controller", stop, [] { return std::string(); }, 0.1);
+      const nodes::TeardownWatchdog watchdog(stop, [] { return std::string(); }, 0.1);
       throw 1;  // as Interrupted is thrown
     } catch (...) {
     }
   });
   EXPECT_EQ(interrupted.code, nodes::kExitInterrupted);
-  EXPECT_NE(interrupted.err.find("iterum controller: failed; its DDS participant"), std::string::npos) << interrupted.err;
+  EXPECT_NE(interrupted.err.find("] error: failed; its DDS participant"), std::string::npos) << interrupted.err;
 }
 
 TEST(TeardownWatchdog, ATeardownThatFinishesIsLeftAlone) {
   const auto r = in_child([] {
     std::atomic<bool> stop{false};
     try {
-      const nodes::TeardownWatchdog watchdog("plant", stop, [] { return std::string("x"); }, 5.0);
+      const nodes::TeardownWatchdog watchdog(stop, [] { return std::string("x"); }, 5.0);
       throw std::runtime_error("x");
     } catch (...) {
     }
