@@ -125,6 +125,8 @@ add_test(NAME learn_matches_inprocess COMMAND ${CMAKE_COMMAND} -E env ITERUM_BIN
 set_tests_properties(learn_matches_inprocess PROPERTIES TIMEOUT 600 LABELS integration)
 # run.mat read back by Debian's Python (h5py) against the CSVs: domains 140-141.
 iterum_process_test(archive_matches_csv 140)
+# One log format for every process (core/log), --log-level passed on, --verbose: domain 180.
+iterum_process_test(log_format 180)
 add_subdirectory(tools)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27

@@ -35,7 +35,7 @@ for point in early mid_trial boundary; do
   resumed="$(grep -o "a controller resumed the run at trial [0-9]*" "$out/logs/plant.log")" ||
     fail "$point: the plant did not resume"
   if [ "$point" != early ]; then
-    grep -q "iterum controller: resuming run .* (replayed trials 1-" "$out/logs/controller.log" ||
+    grep -q "$(said controller)resuming run .* (replayed trials 1-" "$out/logs/controller.log" ||
       fail "$point: the new controller did not replay its journal: $(tail -3 "$out/logs/controller.log")"
   fi
   for f in trials.csv $(cd "$WORK/ref" && ls trial_*.csv); do

@@ -74,10 +74,10 @@ run_case() {
     done
   else
     case $role-$fault in
-      controller-kill | supervisor-kill) grep -q "iterum: $role died (killed by signal Killed); restarting it" "$log" ||
+      controller-kill | supervisor-kill) grep -q "$(said launcher)$role died (killed by signal Killed); restarting it" "$log" ||
                                            { bad "no restart of the killed $role"; return 1; } ;;
       controller-stop_long | supervisor-stop_long)
-        grep -Eq "iterum: $role frozen \(stopped by signal 19 for [0-9.]+ s\): killed; restarting it" "$log" ||
+        grep -Eq "$(said launcher)$role frozen \(stopped by signal 19 for [0-9.]+ s\): killed; restarting it" "$log" ||
           { bad "the frozen $role was not killed and replaced"; return 1; } ;;
       *-stop_short) ! grep -q "restarting it" "$log" || { bad "a node frozen within the stall timeout was replaced"; return 1; } ;;
     esac
@@ -144,7 +144,7 @@ by_hand() {
   ! wait $ctl || { echo "FAIL: by hand: the controller did not give up" >&2; return 1; }
   ! wait $plant || { echo "FAIL: by hand: the plant did not stop" >&2; return 1; }
   kill -KILL $sup; wait $sup 2> /dev/null || true
-  grep -Eq "iterum controller: no learning update for trial [0-9]+ within 4.0* s \(the supervisor is silent for [0-9.]+ s\)" "$out-ctl.log" ||
+  grep -Eq "$(said controller)no learning update for trial [0-9]+ within 4.0* s \(the supervisor is silent for [0-9.]+ s\)" "$out-ctl.log" ||
     { echo "FAIL: by hand: the controller does not name the silent supervisor: $(tail -1 "$out-ctl.log")" >&2; return 1; }
   grep -q "no actuation from the controller .*(the controller stopped: no learning update" "$out-plant.log" ||
     { echo "FAIL: by hand: the plant does not say why the controller stopped: $(tail -1 "$out-plant.log")" >&2; return 1; }

@@ -49,13 +49,13 @@ netns_restore "$ctl"
 for role in plant controller supervisor; do
   [ "${MH_RC[$role]}" -eq 1 ] || fail "$role exit status ${MH_RC[$role]} (expected 1): $(mh_logs rtcut)"
 done
-grep -q "iterum plant: no actuation for 1.0* s: controller presumed dead, input set to zero (safe state)" \
+grep -q "$(said plant)no actuation for 1.0* s: controller presumed dead, input set to zero (safe state)" \
   "$WORK/rtcut.plant.log" || fail "plant did not report the outage: $(cat "$WORK/rtcut.plant.log")"
-grep -q "iterum controller: no measurement from the plant (trial [0-9]*, step [0-9]*) within 1.0* s" \
+grep -q "$(said controller)no measurement from the plant (trial [0-9]*, step [0-9]*) within 1.0* s" \
   "$WORK/rtcut.controller.log" || fail "controller did not report the outage: $(cat "$WORK/rtcut.controller.log")"
-grep -Eq "iterum supervisor: (no trial record [0-9]* from the controller within 4.0* s|the controller has sent no status for|the plant stopped: no actuation (from the controller|for 1.0* s: controller presumed dead))" \
+grep -Eq "$(said supervisor)(no trial record [0-9]* from the controller within 4.0* s|the controller has sent no status for|the plant stopped: no actuation (from the controller|for 1.0* s: controller presumed dead))" \
   "$WORK/rtcut.supervisor.log" || fail "supervisor did not report the outage: $(cat "$WORK/rtcut.supervisor.log")"
-for role in plant controller supervisor; do echo "$role: $(grep -m1 "iterum $role: no " "$WORK/rtcut.$role.log")"; done
+for role in plant controller supervisor; do echo "$role: $(grep -m1 "$(said "$role")no " "$WORK/rtcut.$role.log")"; done
 done_trials=$(rows rtcut)
 [ "$done_trials" -ge 2 ] && [ "$done_trials" -lt 12 ] || fail "$done_trials of 12 trials recorded"
 pass "real time: 3 s cut > 1 s stall timeout after $done_trials trials: $(grep -o 'no actuation.*' "$WORK/rtcut.plant.log"); exit status 1 on all three hosts"

@@ -19,9 +19,9 @@ for _ in $(seq 1 100); do
 done
 wait $run || fail "the run failed: $(tail -8 "$WORK/rt.log")"
 [ -n "$seen" ] || fail "no servo receive sockets on 127.0.0.1:$port and :$((port + 1)) while the run ran"
-grep -q "iterum plant: servo samples on a receive thread of their own (UDP 127.0.0.1:$port" "$WORK/rt/logs/plant.log" ||
+grep -q "$(said plant)servo samples on a receive thread of their own (UDP 127.0.0.1:$port" "$WORK/rt/logs/plant.log" ||
   fail "the plant did not report its own servo receive thread: $(head -5 "$WORK/rt/logs/plant.log")"
-grep -q "iterum controller: servo samples on a receive thread of their own (UDP 127.0.0.1:$((port + 1))" "$WORK/rt/logs/controller.log" ||
+grep -q "$(said controller)servo samples on a receive thread of their own (UDP 127.0.0.1:$((port + 1))" "$WORK/rt/logs/controller.log" ||
   fail "the controller did not report its own servo receive thread"
 t="$WORK/rt/trials.csv"
 held="$(realtime_rate_kept "$WORK/rt" 6)"

@@ -23,7 +23,7 @@ for kind in other-run stale-step duplicate-step future-trial non-finite wrong-le
   for f in trials.csv trial_001.csv trial_002.csv trial_003.csv; do
     cmp "$WORK/ref/$f" "$WORK/$kind/$f" || fail "$kind: $f differs from the clean run"
   done
-  dropped="$(grep -o "iterum $target: dropped [0-9]*" "$WORK/$kind/logs/$target.log" | grep -o '[0-9]*$' || echo 0)"
+  dropped="$(grep -o "$(said "$target")dropped [0-9]*" "$WORK/$kind/logs/$target.log" | grep -o '[0-9]*$' || echo 0)"
   [ "${dropped:-0}" -gt 0 ] || fail "$kind: the $target reported no dropped sample: $(tail -3 "$WORK/$kind/logs/$target.log")"
   pass "$kind: $written injected, the $target dropped $dropped, results bit-identical"
 done

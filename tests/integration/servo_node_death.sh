@@ -54,7 +54,7 @@ for victim in controller plant; do
       controller) named="the controller has sent no status for|the plant stopped: no actuation from the controller" ;;
     esac
     if [ "$point" != early ]; then
-      grep -Eq "iterum supervisor: ($named)" "$WORK/$name-supervisor.log" ||
+      grep -Eq "$(said supervisor)($named)" "$WORK/$name-supervisor.log" ||
         fail "$name: supervisor did not name the $victim: $(tail -2 "$WORK/$name-supervisor.log")"
       grep -Eq '"status": "failed: ('"$named"')' "$out/summary.json" || fail "$name: summary does not say why"
     fi
@@ -92,8 +92,8 @@ done
 wait $ctl || true
 took=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 awk -v t="$took" 'BEGIN { exit !(t < 12) }' || fail "$name: the others took $took s to stop"
-grep -Eq "iterum plant: no actuation for 1(\.0*)? s: controller presumed dead, input set to zero \(safe state\)" \
+grep -Eq "$(said plant)no actuation for 1(\.0*)? s: controller presumed dead, input set to zero \(safe state\)" \
   "$WORK/$name-plant.log" || fail "$name: plant did not go to its safe state: $(tail -2 "$WORK/$name-plant.log")"
-grep -Eq "iterum supervisor: (the controller has sent no status for|the plant stopped: no actuation)" \
+grep -Eq "$(said supervisor)(the controller has sent no status for|the plant stopped: no actuation)" \
   "$WORK/$name-supervisor.log" || fail "$name: supervisor did not name the controller: $(tail -2 "$WORK/$name-supervisor.log")"
 pass "$name: plant in its safe state, others stopped in $took s, $(rows "$out") trials kept"
