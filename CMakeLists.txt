@@ -93,7 +93,7 @@ add_library(iterum_components components/realtime.cpp components/qos.cpp compone
                               components/controller_node.cpp components/supervisor_node.cpp components/launcher.cpp
                               components/verdict.cpp
                               components/security.cpp components/monitor.cpp
-                              components/sample_checks.cpp)
+                              components/sample_checks.cpp components/foreign_writers.cpp components/foreign_reports.cpp)
 target_link_libraries(iterum_components PUBLIC iterum_supervisor iterum_idl)
 target_compile_options(iterum_components PRIVATE ${ITERUM_WARNINGS})
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <optional>
 
+#include "components/foreign_reports.hpp"
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
 #include "components/realtime.hpp"
@@ -28,11 +29,13 @@ using dds::TopicKind;
 class ControllerServo {
  public:
   ControllerServo(dds::Participant& part, const config::ExperimentConfig& cfg, std::uint64_t run, roles::ControllerRole& ctl,
-                  dds::Reader<msg::Measurement>& meas_r, dds::Writer<msg::Actuation>& act_w, int answered)
+                  dds::Reader<msg::Measurement>& meas_r, dds::Writer<msg::Actuation>& act_w, int answered,
+                  WriterCensus& census)
       : cfg_(cfg),
         run_(run),
         ctl_(ctl),
         meas_r_(meas_r),
+        census_(census),
         act_w_(act_w),
         n_(ctl.samples_per_trial()),
         axes_(static_cast<std::size_t>(ctl.axes())),
@@ -80,6 +83,14 @@ class ControllerServo {
     if (!failure_.empty()) return Outcome::failed(failure_);
     return {};
   }
+  // Ends the armed trial now, failed (from the node's thread: a foreign writer under
+  // dds.foreign_writers: fail).
+  void fail(const std::string& why) {
+    std::lock_guard<std::mutex> lock(m_);
+    if (failure_.empty()) failure_ = why;
+    trial_ = 0;
+    watch_.finish();
+  }
   // What the plant reported of the trial just answered (read before the next is armed).
   uint32_t held() const { return held_; }
   roles::LimitCounts limits() const { return limits_; }
@@ -123,7 +134,9 @@ class ControllerServo {
     std::lock_guard<std::mutex> lock(m_);
     while (meas_r_.take(sample_)) {
       const auto& s = sample_;
-      if (trial_ != 0 && in_order(s, trial_, static_cast<std::size_t>(next_step_))) {
+      if (!census_.admit(meas_r_.last_sender(), trial_ != 0 ? trial_ : answered_ + 1)) {
+        ++dropped_;  // another participant's: never answered
+      } else if (trial_ != 0 && in_order(s, trial_, static_cast<std::size_t>(next_step_))) {
         answer(s);
       } else if (trial_ == 0 && failure_.empty() && early_.size() < early_.capacity() &&
                  in_order(s, answered_ + 1, early_.size())) {
@@ -138,6 +151,7 @@ class ControllerServo {
   const std::uint64_t run_;
   roles::ControllerRole& ctl_;
   dds::Reader<msg::Measurement>& meas_r_;
+  WriterCensus& census_;  // the measurements' writers: the plant's only
   dds::Writer<msg::Actuation>& act_w_;
   dds::Writer<msg::ParameterEstimates> est_w_;
   msg::ParameterEstimates est_;
@@ -173,10 +187,16 @@ class ControllerNode {
         rec_w_(d_.part.writer<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData)),
         upd_r_(d_.part.reader<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched)),
         rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
+        meas_census_(dds::kMeasurementTopic, "plant", cfg_.dds.foreign_writers),
+        upd_census_(dds::kLearningUpdateTopic, "supervisor", cfg_.dds.foreign_writers),
+        foreign_(d_.part, "controller"),
         heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
-  void leave_failure_status(const std::string& why) { d_.status.publish_failure(run_, why); }
+  void leave_failure_status(const std::string& why) {
+    foreign_.flush();  // what it saw reaches iterum run and the supervisor before it goes
+    d_.status.publish_failure(run_, why);
+  }
 
  private:
   Outcome join_and_match();
@@ -201,6 +221,17 @@ class ControllerNode {
   bool update_ok(const msg::LearningUpdate& s, uint32_t min_trial) const {
     return checks::valid_update(s, run_, min_trial, static_cast<std::size_t>(cfg_.samples_per_trial()), cfg_.axes());
   }
+  // The update just taken came from the supervisor (a restarted one too, by its status).
+  bool from_supervisor(int trial) { return admit_by_status(upd_census_, upd_r_.last_sender(), trial, *peers_, stop_); }
+  // Foreign writers on the topics it reads, told as they appear; under
+  // dds.foreign_writers: fail, why the controller must stop ("" : go on). The node's thread.
+  std::string foreign_writers(int trial) {
+    census_matched(meas_census_, meas_r_, trial, *peers_);
+    census_matched(upd_census_, upd_r_, trial, *peers_);
+    std::string why = foreign_.report(run_, meas_census_);
+    const std::string upd_why = foreign_.report(run_, upd_census_);
+    return why.empty() ? upd_why : why;
+  }
 
   const NodeOptions& opt_;
   const config::ExperimentConfig& cfg_;
@@ -214,6 +245,8 @@ class ControllerNode {
   dds::Writer<msg::TrialRecord> rec_w_;
   dds::Reader<msg::LearningUpdate> upd_r_;
   dds::Reader<msg::RunControl> rc_r_;
+  WriterCensus meas_census_, upd_census_;
+  ForeignReports foreign_;
   std::uint64_t run_ = 0, dropped_ = 0, other_status_ = 0;
   int first_trial_ = 1;
   int trial_now_ = 0;  // as the plant's: alive while blocked
@@ -247,6 +280,7 @@ Outcome ControllerNode::find_first_trial() {
       !o.ok()) {
     return o;
   }
+  upd_census_.expect(sup_r.last_sender());
   int last_recorded = static_cast<int>(sup.trial());
   // The newest: the durable history holds a few, arriving one after the other. Bounded:
   // the reader also hears every other node's status, so it may never fall quiet.
@@ -301,7 +335,8 @@ Outcome ControllerNode::first_update() {
   if (auto o = wait_for(
           upd_r_, um_,
           [&](const msg::LearningUpdate& s) {
-            return update_ok(s, 1) && (realtime_ ? s.apply_to_trial() <= first : s.apply_to_trial() == first);
+            return from_supervisor(first_trial_) && update_ok(s, 1) &&
+                   (realtime_ ? s.apply_to_trial() <= first : s.apply_to_trial() == first);
           },
           cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(first_trial_) + " from the supervisor",
           dropped_);
@@ -310,7 +345,10 @@ Outcome ControllerNode::first_update() {
   }
   update_ = to_update(um_);
   while (realtime_ && upd_r_.take(um_)) {
-    if (update_ok(um_, 1) && um_.apply_to_trial() <= first && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
+    if (!from_supervisor(first_trial_)) {
+      ++dropped_;
+    } else if (update_ok(um_, 1) && um_.apply_to_trial() <= first &&
+               static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
       update_ = to_update(um_);
     }
   }
@@ -342,6 +380,7 @@ Outcome ControllerNode::reach_plant() {
       !o.ok()) {
     return o;
   }
+  meas_census_.expect(plant_node);  // before it is told to start: its first measurement counts
   d_.status.publish(run_, msg::NODE_RUNNING, first_trial_, first_trial_ > 1 ? "resumed" : "");
   return {};
 }
@@ -352,7 +391,7 @@ Outcome ControllerNode::run() {
   if (auto o = find_first_trial(); !o.ok()) return o;
   if (auto o = replay_journal(ctl); !o.ok()) return o;
   if (auto o = first_update(); !o.ok()) return o;
-  ControllerServo servo(d_.part, cfg_, run_, ctl, meas_r_, act_w_, first_trial_ - 1);
+  ControllerServo servo(d_.part, cfg_, run_, ctl, meas_r_, act_w_, first_trial_ - 1, meas_census_);
   std::optional<realtime::CpuWakeGuard> awake;  // see the plant's
   if (realtime_ && cfg_.realtime.keep_cpus_awake) {
     awake.emplace();
@@ -381,7 +420,10 @@ Outcome ControllerNode::serve(int trial, ControllerServo& servo, TrialFacts& fac
   const auto allowed_s = [&](int k) {
     return cfg_.dds.stall_timeout_s + (trial == first_trial_ && k == 0 ? cfg_.dds.controller_resume_s : 0.0);
   };
-  const auto beat = [&](int k, std::uint64_t servo_dropped) { d_.status.tick(trial, k, dropped_ + servo_dropped); };
+  const auto beat = [&](int k, std::uint64_t servo_dropped) {
+    d_.status.tick(trial, k, dropped_ + servo_dropped);
+    if (const std::string why = foreign_writers(trial); !why.empty()) servo.fail(why);
+  };
   if (auto o = servo.watch(trial, beat, allowed_s, stop_); !o.ok()) return o;
   facts = TrialFacts{servo.held(), servo.limits(), seconds_since(trial_start_)};
   return {};
@@ -394,11 +436,13 @@ Outcome ControllerNode::await_update(int trial) {
   const auto next = static_cast<uint32_t>(trial + 1);
   const std::function<std::string()> alive = [&] {
     d_.status.tick(trial_now_, 0, dropped_);
-    return std::string();
+    return foreign_writers(trial);
   };
   d_.status.waiting("supervisor");
   if (auto o = wait_for(upd_r_, um_,
-                        [&](const msg::LearningUpdate& s) { return update_ok(s, next) && s.apply_to_trial() == next; },
+                        [&](const msg::LearningUpdate& s) {
+                          return from_supervisor(trial) && update_ok(s, next) && s.apply_to_trial() == next;
+                        },
                         cfg_.dds.trial_timeout_s, stop_, "learning update for trial " + std::to_string(next), dropped_,
                         alive);
       !o.ok()) {
@@ -440,7 +484,9 @@ Outcome ControllerNode::run_realtime_trials(roles::ControllerRole& ctl, Controll
     // later trial) replaces the update it condemned.
     bool newer = false;  // an update newer than the finished trial's arrived
     while (upd_r_.take(um_)) {
-      if (update_ok(um_, 1) && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
+      if (!from_supervisor(trial)) {
+        ++dropped_;
+      } else if (update_ok(um_, 1) && static_cast<int>(um_.apply_to_trial()) > update_.apply_to_trial) {
         if (!newer) std::swap(applied, update_);  // `applied`: the finished trial's
         newer = true;
         update_ = to_update(um_);
@@ -477,6 +523,10 @@ Outcome ControllerNode::finish(ControllerServo& servo) {
   rec_w_.wait_acked(cfg_.dds.trial_timeout_s);
   act_w_.wait_acked(2.0);
   dropped_ += servo.dropped();
+  if (const std::string why = foreign_writers(cfg_.trials); !why.empty()) return Outcome::failed(why);
+  foreign_.final_counts(run_, meas_census_);
+  foreign_.final_counts(run_, upd_census_);
+  foreign_.flush();
   d_.status.update([&](msg::NodeStatus& st) { st.dropped(dropped_); });
   d_.status.waiting("");
   d_.status.publish(run_, msg::NODE_DONE, cfg_.trials, "");

@@ -4,6 +4,7 @@
 #include <fastdds/rtps/common/InstanceHandle.h>
 
 #include <algorithm>
+#include <cstdio>
 
 namespace iterum::dds {
 using namespace eprosima::fastdds::dds;
@@ -59,18 +60,62 @@ DataWriter* Participant::create_writer(const char* name, TopicDataType* type, To
   return w;
 }
 
-DataReader* Participant::create_reader(const char* name, TopicDataType* type, const DataReaderQos& qos) {
-  DataReader* r = subscriber_->create_datareader(topic(name, type), qos);
+DataReader* Participant::create_reader(const char* name, TopicDataType* type, const DataReaderQos& qos,
+                                       DataCallback* listener) {
+  DataReader* r = subscriber_->create_datareader(topic(name, type), qos, listener, StatusMask::subscription_matched());
   if (!r) throw DdsError(std::string("cannot create a reader for ") + name);
   return r;
 }
 
-DataCallback* Participant::attach(DataReader* r, std::function<void()> on_data) {
-  callbacks_.push_back(std::make_unique<DataCallback>(std::move(on_data)));
-  if (r->set_listener(callbacks_.back().get(), StatusMask::data_available()) != ReturnCode_t::RETCODE_OK) {
+DataCallback* Participant::attach(DataReader* r, DataCallback* listener, std::function<void()> on_data) {
+  listener->set(std::move(on_data));
+  if (r->set_listener(listener, StatusMask::data_available() << StatusMask::subscription_matched()) !=
+      ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot attach a listener to the reader of " + r->get_topicdescription()->get_name());
   }
-  return callbacks_.back().get();
+  return listener;
+}
+
+PeerId Participant::id() const {
+  PeerId p{};
+  const auto& prefix = participant_->guid().guidPrefix.value;
+  std::copy(std::begin(prefix), std::end(prefix), p.begin());
+  return p;
+}
+
+std::string peer_text(const PeerId& p) {
+  std::string out;
+  char b[4];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    std::snprintf(b, sizeof b, i ? ".%02x" : "%02x", p[i]);
+    out += b;
+  }
+  return out;
+}
+
+void DataCallback::on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) {
+  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(s.last_publication_handle);
+  Writer w{};
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), w.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), w.begin() + 12);
+  std::lock_guard<std::mutex> lock(writers_m_);
+  // By the absolute count, as WriterMatches.
+  if (s.current_count > static_cast<int>(writers_.size())) {
+    writers_.insert(w);
+  } else if (s.current_count < static_cast<int>(writers_.size())) {
+    writers_.erase(w);
+  }
+}
+
+std::vector<PeerId> DataCallback::writer_participants() const {
+  std::lock_guard<std::mutex> lock(writers_m_);
+  std::vector<PeerId> out;
+  for (const auto& w : writers_) {
+    PeerId p{};
+    std::copy(w.begin(), w.begin() + 12, p.begin());
+    out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace iterum::dds

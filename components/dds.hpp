@@ -41,6 +41,7 @@ inline constexpr const char* kRunControlTopic = "iterum/run_control";
 inline constexpr const char* kNodeStatusTopic = "iterum/node_status";
 inline constexpr const char* kParameterEstimatesTopic = "iterum/parameter_estimates";
 inline constexpr const char* kRunEventTopic = "iterum/run_event";
+inline constexpr const char* kForeignWriterTopic = "iterum/foreign_writer";
 
 class DdsError : public std::runtime_error {
  public:
@@ -56,6 +57,8 @@ inline eprosima::fastrtps::Duration_t duration(double s) {
 // A DDS participant, by its GUID prefix: which node a sample came from, or an endpoint
 // belongs to.
 using PeerId = std::array<std::uint8_t, 12>;
+// As Fast DDS prints a GUID prefix: twelve hex bytes joined by dots ("01.0f.a3...").
+std::string peer_text(const PeerId& p);
 
 // The participants a writer's matched readers belong to, from Fast DDS' match callbacks
 // (2.9 cannot list them: get_matched_subscriptions is unsupported). Owned by the
@@ -109,20 +112,55 @@ class Writer {
   const WriterMatches* matches_ = nullptr;
 };
 
+// A reader's listener, owned by the Participant (Fast DDS may still hold a pointer to it
+// until the reader is deleted): the participants whose writers are matched (from the match
+// callbacks, as WriterMatches: 2.9 cannot list them), and, once listened to, a
+// data-available callback. stop() returns once no call is running and none will follow,
+// so what the callback uses may then go.
+class DataCallback : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  DataCallback() = default;
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(m_);
+    if (f_) f_();
+  }
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void set(std::function<void()> f) {
+    std::lock_guard<std::mutex> lock(m_);
+    f_ = std::move(f);
+  }
+  void stop() {
+    std::lock_guard<std::mutex> lock(m_);
+    f_ = nullptr;
+  }
+  // The participant of each writer matched now (one entry per writer).
+  std::vector<PeerId> writer_participants() const;
+
+ private:
+  using Writer = std::array<std::uint8_t, 16>;  // a writer's GUID: its participant's prefix, then its entity id
+  std::mutex m_;
+  std::function<void()> f_;
+  mutable std::mutex writers_m_;
+  std::set<Writer> writers_;
+};
+
 template <class Msg>
 class Reader {
  public:
   Reader() = default;
-  explicit Reader(eprosima::fastdds::dds::DataReader* r) : r_(r) {}
+  explicit Reader(eprosima::fastdds::dds::DataReader* r, const DataCallback* listener = nullptr) : r_(r), listener_(listener) {}
   // Takes the next valid sample, if any, without blocking; *received_ns (if given) is when
   // it reached this participant, on the system clock (CLOCK_REALTIME), in nanoseconds.
-  bool take(Msg& m, std::int64_t* received_ns = nullptr) {
+  // Its writer's participant goes to *sender if given (a reader two threads take from),
+  // else to last_sender().
+  bool take(Msg& m, std::int64_t* received_ns = nullptr, PeerId* sender = nullptr) {
     eprosima::fastdds::dds::SampleInfo info;
     while (r_->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) {
         if (received_ns) *received_ns = info.reception_timestamp.to_ns();
         const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
-        std::copy(std::begin(prefix), std::end(prefix), last_sender_.begin());
+        std::copy(std::begin(prefix), std::end(prefix), sender ? sender->begin() : last_sender_.begin());
         return true;
       }
     }
@@ -137,30 +175,14 @@ class Reader {
   eprosima::fastdds::dds::DataReader* native() const { return r_; }
   // The participant whose writer sent the sample take() returned last.
   const PeerId& last_sender() const { return last_sender_; }
+  // The participant of each writer matched now (discovery: before any sample arrives).
+  std::vector<PeerId> writer_participants() const { return listener_ ? listener_->writer_participants() : std::vector<PeerId>{}; }
+  const DataCallback* listener() const { return listener_; }
 
  private:
   eprosima::fastdds::dds::DataReader* r_ = nullptr;
+  const DataCallback* listener_ = nullptr;
   PeerId last_sender_{};
-};
-
-// A reader's data-available callback, owned by the Participant (Fast DDS may still hold
-// a pointer to it until the reader is deleted). stop() returns once no call is running
-// and none will follow, so what the callback uses may then go.
-class DataCallback : public eprosima::fastdds::dds::DataReaderListener {
- public:
-  explicit DataCallback(std::function<void()> f) : f_(std::move(f)) {}
-  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
-    std::lock_guard<std::mutex> lock(m_);
-    if (f_) f_();
-  }
-  void stop() {
-    std::lock_guard<std::mutex> lock(m_);
-    f_ = nullptr;
-  }
-
- private:
-  std::mutex m_;
-  std::function<void()> f_;
 };
 
 // Stops a DataCallback when it goes out of scope: declare it after what the callback uses.
@@ -201,30 +223,38 @@ class Participant {
   }
   template <class PubSubType>
   Reader<typename PubSubType::type> reader(const char* topic, TopicKind kind) {
-    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), reader_qos(kind)));
+    auto* l = new_listener();
+    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), reader_qos(kind), l), l);
   }
   // A servo reader with a receive port, hence a receive thread, of its own (servo_reader_qos);
   // the thread is created now and inherits the calling thread's scheduling.
   template <class PubSubType>
   Reader<typename PubSubType::type> servo_reader(const char* topic, const std::string& address, int port) {
-    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), servo_reader_qos(address, port)));
+    auto* l = new_listener();
+    return Reader<typename PubSubType::type>(create_reader(topic, new PubSubType(), servo_reader_qos(address, port), l), l);
   }
   // Calls on_data on Fast DDS' receive thread whenever samples arrive at `r` (samples that
   // arrived before are left for on_data's owner to take). The servo nodes answer there: a
   // thread hand-off less per step than waiting on the reader (BENCHMARKS.md section 6).
   template <class Msg>
   Listening listen(Reader<Msg>& r, std::function<void()> on_data) {
-    return Listening(attach(r.native(), std::move(on_data)));
+    return Listening(attach(r.native(), const_cast<DataCallback*>(r.listener()), std::move(on_data)));
   }
+  // This participant's GUID prefix (what the others' last_sender() call it).
+  PeerId id() const;
 
  private:
   eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TopicDataType* type);
   eprosima::fastdds::dds::DataWriter* create_writer(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
                                                     TopicKind kind, WriterMatches* matches);
   eprosima::fastdds::dds::DataReader* create_reader(const char* topic, eprosima::fastdds::dds::TopicDataType* type,
-                                                    const eprosima::fastdds::dds::DataReaderQos& qos);
+                                                    const eprosima::fastdds::dds::DataReaderQos& qos, DataCallback* listener);
+  DataCallback* new_listener() {
+    callbacks_.push_back(std::make_unique<DataCallback>());
+    return callbacks_.back().get();
+  }
 
-  DataCallback* attach(eprosima::fastdds::dds::DataReader* r, std::function<void()> on_data);
+  DataCallback* attach(eprosima::fastdds::dds::DataReader* r, DataCallback* listener, std::function<void()> on_data);
 
   std::vector<std::unique_ptr<DataCallback>> callbacks_;  // outlive the readers (see ~Participant)
   std::vector<std::unique_ptr<WriterMatches>> writer_matches_;  // outlive the writers

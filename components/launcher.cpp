@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "components/dds.hpp"
@@ -186,9 +187,11 @@ class RunFollower {
  public:
   RunFollower(const config::DdsConfig& dds, std::uint64_t run, bool realtime)
       : realtime_(realtime),
+        dropped_warn_(dds.dropped_samples_warn),
         part_(dds, "monitor"),
         status_r_(part_.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kFollowed)),
         events_r_(part_.reader<msg::RunEventPubSubType>(dds::kRunEventTopic, dds::TopicKind::kEvents)),
+        foreign_r_(part_.reader<msg::ForeignWriterPubSubType>(dds::kForeignWriterTopic, dds::TopicKind::kLatched)),
         run_(run),
         peers_(run) {}
   // progress: nullptr when the nodes write to the terminal themselves (--verbose); the
@@ -197,6 +200,11 @@ class RunFollower {
     msg::NodeStatus s;
     while (status_r_.take(s)) {
       peers_.saw(s, nodes::Clock::now());  // taken every 20 ms: now is when it arrived
+      if (s.run_id() == run_ && s.dropped() > static_cast<std::uint64_t>(dropped_warn_) && warned_dropped_.insert(s.role()).second) {
+        warn(progress, "warning: the " + s.role() + " dropped " + std::to_string(s.dropped()) +
+                           " samples so far (invalid, stale, foreign or late; above dds.dropped_samples_warn = " +
+                           std::to_string(dropped_warn_) + ")");
+      }
       if (!progress) continue;
       if (const auto f = nodes::finished_trial(s, run_, shown_)) {
         shown_ = f->trial;
@@ -205,6 +213,14 @@ class RunFollower {
                  s.state() == msg::NODE_RUNNING) {
         progress->running(static_cast<int>(s.trial()), static_cast<double>(s.step()) / s.samples_per_trial());
       }
+    }
+    msg::ForeignWriter f;
+    while (foreign_r_.take(f)) {  // each once, when first reported
+      if (f.run_id() != run_ || !warned_foreign_.insert(f.role() + " " + f.topic() + " " + f.writer()).second) continue;
+      warn(progress, "warning: the " + f.role() + " saw a foreign writer on " + f.topic() + ": participant " + f.writer() +
+                         ", not the " + f.expected() + "'s (" +
+                         (f.policy() == "fail" ? "dds.foreign_writers: fail" : "its samples are dropped") +
+                         "); an open domain trusts every participant (SECURITY.md)");
     }
     msg::RunEvent e;
     while (events_r_.take(e)) {
@@ -216,6 +232,14 @@ class RunFollower {
       }
     }
   }
+  // A warning as it happens: on the progress line's terminal, or on stderr with --verbose.
+  static void warn(supervisor::ProgressLine* progress, const std::string& text) {
+    if (progress) {
+      progress->note(text);
+    } else {
+      std::fprintf(stderr, "iterum: %s\n", text.c_str());
+    }
+  }
   // Every node's latest status and when it came: the heartbeats' side of the verdict.
   const nodes::PeerView& peers() const { return peers_; }
   // The plant's loop summary (the network's cost, as the plant measured it).
@@ -223,9 +247,13 @@ class RunFollower {
 
  private:
   bool realtime_;  // the held actuations are shown (none are held in lockstep)
+  int dropped_warn_;
   dds::Participant part_;
   dds::Reader<msg::NodeStatus> status_r_;
   dds::Reader<msg::RunEvent> events_r_;
+  dds::Reader<msg::ForeignWriter> foreign_r_;
+  std::set<std::string> warned_foreign_;  // role topic writer
+  std::set<std::string> warned_dropped_;  // role
   std::uint64_t run_;
   int shown_ = 0;  // the last trial whose figures were shown
   std::vector<std::string> summary_;

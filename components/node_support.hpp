@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -23,6 +24,7 @@
 #include <utility>
 
 #include "components/dds.hpp"
+#include "components/foreign_writers.hpp"
 #include "components/loop_stats.hpp"
 #include "components/nodes.hpp"
 #include "components/teardown_watchdog.hpp"
@@ -281,12 +283,31 @@ class PeerView {
   std::map<std::string, Seen> seen_;
 };
 
+// Which participants published a status as which role in a run: the peers a node's
+// WriterCensus may accept as the expected writer (a restarted supervisor, a resumed
+// controller). No DDS: the node feeds it each status and its sender.
+class StatusSenders {
+ public:
+  explicit StatusSenders(std::uint64_t run) : run_(run) {}
+  void saw(const msg::NodeStatus& s, const dds::PeerId& from) {
+    if (s.run_id() == run_) by_role_[s.role()].insert(from);
+  }
+  bool speaks_as(const std::string& role, const dds::PeerId& p) const {
+    const auto it = by_role_.find(role);
+    return it != by_role_.end() && it->second.count(p) > 0;
+  }
+
+ private:
+  std::uint64_t run_;
+  std::map<std::string, std::set<dds::PeerId>> by_role_;
+};
+
 // A node's own reader of the status topic feeding its PeerView (its durable history gives
 // it each peer's latest status at once).
 class PeerStatuses {
  public:
   PeerStatuses(dds::Participant& p, std::uint64_t run)
-      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kLatched)), view_(run) {}
+      : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kLatched)), view_(run), senders_(run) {}
   // Takes what arrived, each stamped with when it arrived (DDS' reception time), so a
   // view polled seldom still tells how long a peer has been silent.
   const PeerView& poll() {
@@ -297,14 +318,53 @@ class PeerStatuses {
       ::clock_gettime(CLOCK_REALTIME, &now);
       const std::int64_t age_ns = std::max<std::int64_t>(0, now.tv_sec * 1'000'000'000LL + now.tv_nsec - received_ns);
       view_.saw(s, Clock::now() - std::chrono::nanoseconds(age_ns));
+      senders_.saw(s, r_.last_sender());
     }
     return view_;
+  }
+  // Whether p's status says it is the run's `role` (polls first).
+  bool speaks_as(const std::string& role, const dds::PeerId& p) {
+    poll();
+    return senders_.speaks_as(role, p);
   }
 
  private:
   dds::Reader<msg::NodeStatus> r_;
   PeerView view_;
+  StatusSenders senders_;
 };
+
+// A sample of `sender` on a latched or trial topic (LearningUpdate, TrialRecord), from the
+// node's thread: true to use it. A sender the census does not expect yet may be a
+// replaced peer (a restarted supervisor, a resumed controller), whose status can arrive a
+// little after its first sample: it is accepted once its status names it the expected
+// role, within kStatusGraceS; otherwise foreign (and then at once for every later sample).
+inline constexpr double kStatusGraceS = 2 * StatusPublisher::kStatusPeriod + 1.0;
+template <class Statuses>
+bool admit_by_status(WriterCensus& c, const dds::PeerId& sender, int trial, Statuses& statuses,
+                     const std::atomic<bool>& stop) {
+  if (c.policy() == config::ForeignWriterPolicy::kIgnore || c.is_expected(sender)) return true;
+  if (!c.is_foreign(sender)) {
+    const auto t0 = Clock::now();
+    for (;;) {
+      if (statuses.speaks_as(c.expected_role(), sender)) {
+        c.expect(sender);
+        return true;
+      }
+      if (stop.load() || seconds_since(t0) > kStatusGraceS) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  return c.admit(sender, trial);
+}
+
+// The census of a reader's matched writers, from the node's thread (a beat): writers of
+// participants that are neither expected nor the expected role's by their status.
+template <class Msg, class Statuses>
+void census_matched(WriterCensus& c, const dds::Reader<Msg>& r, int trial, Statuses& statuses) {
+  c.matched(r.writer_participants(), seconds_since(Clock::time_point{}), trial,
+            [&](const dds::PeerId& p) { return statuses.speaks_as(c.expected_role(), p); });
+}
 
 // The supervisor's judgement of the servo nodes from their statuses: each publishes its
 // status every StatusPublisher::kStatusPeriod while it runs; one silent for longer than
@@ -341,16 +401,38 @@ class PeerWatch {
  public:
   PeerWatch(dds::Participant& p, std::uint64_t run, double silence_s, double controller_resume_s)
       : r_(p.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, dds::TopicKind::kLatched)),
-        table_(run, silence_s, controller_resume_s) {}
+        table_(run, silence_s, controller_resume_s),
+        senders_(run),
+        run_(run) {}
   std::string check() {
-    msg::NodeStatus s;
-    while (r_.take(s)) table_.saw(s, Clock::now());
+    poll();
     return table_.check(Clock::now());
+  }
+  // Whether p's status says it is the run's `role` (polls first).
+  bool speaks_as(const std::string& role, const dds::PeerId& p) {
+    poll();
+    return senders_.speaks_as(role, p);
+  }
+  // Each servo peer's latest count of dropped samples (NodeStatus.dropped).
+  const std::map<std::string, std::uint64_t>& dropped() {
+    poll();
+    return dropped_;
   }
 
  private:
+  void poll() {
+    msg::NodeStatus s;
+    while (r_.take(s)) {
+      table_.saw(s, Clock::now());
+      senders_.saw(s, r_.last_sender());
+      if (s.run_id() == run_ && s.role() != "supervisor") dropped_[s.role()] = s.dropped();
+    }
+  }
   dds::Reader<msg::NodeStatus> r_;
   PeerTable table_;
+  StatusSenders senders_;
+  std::uint64_t run_;
+  std::map<std::string, std::uint64_t> dropped_;
 };
 
 // Join the supervisor's run: the RunControl must carry our config's digest.

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "components/actuation_latch.hpp"
+#include "components/foreign_reports.hpp"
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
 #include "components/realtime.hpp"
@@ -41,6 +42,10 @@ struct PlantIo {
   components::LoopStats& loop;  // measurement written -> its actuation taken
   std::uint64_t& dropped;
   PeerStatuses& peers;  // the controller's heartbeats: silent, or waiting for the supervisor?
+  WriterCensus& act_census;  // the actuations' writers: the controller's only
+  // From a thread off the servo path, now and then: foreign writers told; under
+  // dds.foreign_writers: fail, why the plant must stop ("" : go on).
+  std::function<std::string()> foreign_writers;
   msg::Measurement m{};
   // What the plant applied over the last period, per axis (Measurement.applied_input).
   std::vector<double> applied;
@@ -100,6 +105,12 @@ class LockstepPlantLoop {
         [&](int k) {
           step_now_ = k;
           io_.status.tick(trial, k, io_.dropped + dropped_);
+          if (const std::string why = io_.foreign_writers(); !why.empty()) {
+            std::lock_guard<std::mutex> lock(m_);
+            if (failure_.empty()) failure_ = why;
+            active_ = false;
+            watch_.finish();
+          }
         },
         [&](int) { return stall_s; },
         [&] {
@@ -143,6 +154,10 @@ class LockstepPlantLoop {
     std::lock_guard<std::mutex> lock(m_);
     while (io_.act_r.take(a_)) {
       const auto& s = a_;
+      if (!io_.act_census.admit(io_.act_r.last_sender(), trial_)) {
+        ++dropped_;  // another participant's: never applied
+        continue;
+      }
       if (!active_ || s.run_id() != io_.run || s.trial() != static_cast<uint32_t>(trial_) ||
           s.step() != static_cast<uint32_t>(k_) || s.input().size() != io_.applied.size() ||
           !checks::all_finite(s.input())) {
@@ -194,11 +209,17 @@ class RealtimePlantLoop {
       const long held = standing_.held.load(std::memory_order_relaxed);
       io_.status.update([&](msg::NodeStatus& st) { st.held_actuations(static_cast<unsigned long long>(held)); });
       io_.status.tick(standing_.trial.load(std::memory_order_relaxed), standing_.step.load(std::memory_order_relaxed),
-                      standing_.dropped.load(std::memory_order_relaxed));
+                      standing_.dropped.load(std::memory_order_relaxed) + foreign_dropped_.load(std::memory_order_relaxed));
+      if (const std::string why = io_.foreign_writers(); !why.empty() && !foreign_failed_.load()) {
+        std::lock_guard<std::mutex> lock(foreign_m_);
+        foreign_why_ = why;
+        foreign_failed_.store(true);
+      }
     });
     listening_ = part.listen(io.act_r, [this] {
       std::int64_t received_ns = 0;
-      while (io_.act_r.take(latched_a_, &received_ns)) consider(latched_a_, received_ns);
+      dds::PeerId sender{};
+      while (io_.act_r.take(latched_a_, &received_ns, &sender)) consider(latched_a_, received_ns, sender);
     });
   }
   void start() { tick_.start(); }
@@ -209,6 +230,8 @@ class RealtimePlantLoop {
     consecutive_late_ = 0;
   }
   void stop_heartbeat() { heartbeat_.reset(); }
+  // Foreign actuations dropped (the loop's own count is io.dropped).
+  std::uint64_t foreign_dropped() const { return foreign_dropped_.load(); }
   long total_held() const { return total_held_; }
   std::string held_summary() const {
     return held_summary_text(total_held_, static_cast<long>(n_) * io_.cfg.trials, held_after_late_start_,
@@ -216,7 +239,11 @@ class RealtimePlantLoop {
   }
 
  private:
-  void consider(const msg::Actuation& s, std::int64_t received_ns) {
+  void consider(const msg::Actuation& s, std::int64_t received_ns, const dds::PeerId& sender) {
+    if (!io_.act_census.admit(sender, static_cast<int>(s.trial()))) {
+      foreign_dropped_.fetch_add(1, std::memory_order_relaxed);  // another participant's: never latched
+      return;
+    }
     latch_.consider(s.run_id(), s.trial(), s.step(), s.input().data(), s.input().size(), received_ns);
   }
   struct Standing {
@@ -238,6 +265,10 @@ class RealtimePlantLoop {
   double step_budget_s_ = 0.0;  // this step's measurement left this long before its deadline
   double worst_wake_late_s_ = 0.0;
   Standing standing_;
+  std::atomic<std::uint64_t> foreign_dropped_{0};  // both threads may drop one
+  std::atomic<bool> foreign_failed_{false};        // the heartbeat says so; the loop stops
+  std::mutex foreign_m_;
+  std::string foreign_why_;
   msg::Actuation latched_a_;  // the callback's sample (the loop thread takes into a_)
   msg::Actuation a_;
   std::optional<Every> heartbeat_;
@@ -265,7 +296,8 @@ TrialEnd RealtimePlantLoop::run_trial(int trial) {
     // A last look: what was received by the deadline counts even if its callback has
     // not run yet.
     std::int64_t received_ns = 0;
-    while (io_.act_r.take(a_, &received_ns)) consider(a_, received_ns);
+    dds::PeerId sender{};
+    while (io_.act_r.take(a_, &received_ns, &sender)) consider(a_, received_ns, sender);
     const auto closed = latch_.close();
     if (closed.got) {
       u_ = closed.u;
@@ -273,6 +305,10 @@ TrialEnd RealtimePlantLoop::run_trial(int trial) {
     }
     io_.dropped += closed.late;
     if (io_.stop.load()) return {Outcome::interrupted(), ""};
+    if (foreign_failed_.load(std::memory_order_relaxed)) {
+      std::lock_guard<std::mutex> lock(foreign_m_);
+      return {Outcome::failed(foreign_why_), ""};
+    }
     if (closed.got) {
       consecutive_late_ = 0;
     } else {
@@ -301,13 +337,25 @@ class PlantNode {
         act_r_(actuation_reader(d_.part, cfg_)),
         rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
         events_(d_.part, "plant"),
+        act_census_(dds::kActuationTopic, "controller", cfg_.dds.foreign_writers),
+        foreign_(d_.part, "plant"),
         heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
-  void leave_failure_status(const std::string& why) { d_.status.publish_failure(run_, why); }
+  void leave_failure_status(const std::string& why) {
+    foreign_.flush();  // what it saw reaches iterum run and the supervisor before it goes
+    d_.status.publish_failure(run_, why);
+  }
 
  private:
   Outcome join_and_match();
+  // Foreign writers on the actuation topic, told as they appear (a thread off the servo
+  // path); under dds.foreign_writers: fail, why the plant must stop.
+  std::string foreign_writers() {
+    std::lock_guard<std::mutex> lock(foreign_m_);  // the lockstep watch or the real-time heartbeat
+    census_matched(act_census_, act_r_, trial_now_, *peers_);
+    return foreign_.report(run_, act_census_);
+  }
   template <class Loop>
   Outcome run_trials(PlantIo& io, Loop& loop);
   Outcome resume_after(const std::string& what, int& trial, roles::PlantRole& plant);
@@ -330,6 +378,9 @@ class PlantNode {
   dds::Reader<msg::Actuation> act_r_;
   dds::Reader<msg::RunControl> rc_r_;
   EventPublisher events_;
+  WriterCensus act_census_;
+  ForeignReports foreign_;
+  std::mutex foreign_m_;  // foreign_writers(): peers_ and foreign_ are not thread-safe
   dds::Reader<msg::NodeStatus> status_r_;
   std::optional<PeerStatuses> peers_;  // once the run is joined
   std::uint64_t run_ = 0, dropped_ = 0, other_status_ = 0;
@@ -371,6 +422,7 @@ Outcome PlantNode::join_and_match() {
   // count another participant's reader (a monitor, a probe), and a sample written before
   // the controller's reader matched would never reach it (the servo topics are volatile).
   if (auto o = reaches(status_r_.last_sender(), "the controller's measurement reader"); !o.ok()) return o;
+  act_census_.expect(status_r_.last_sender());  // its actuations, and no one else's, are applied
   controller_id_ = identity(peer_);
   peers_.emplace(d_.part, run_);
   d_.status.publish(run_, msg::NODE_RUNNING, 0, "");
@@ -380,7 +432,8 @@ Outcome PlantNode::join_and_match() {
 Outcome PlantNode::run() {
   if (auto o = join_and_match(); !o.ok()) return o;
   roles::PlantRole plant(cfg_);
-  PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_, *peers_};
+  PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_, *peers_, act_census_,
+             [this] { return foreign_writers(); }, {}, {}};
   io.size_buffers();
   d_.status.watch_loop(&loop_);
   const bool realtime = cfg_.timing == config::TimingMode::kRealtime;
@@ -463,6 +516,7 @@ Outcome PlantNode::resume_after(const std::string& what, int& trial, roles::Plan
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (auto o = reaches(status_r_.last_sender(), "the new controller's measurement reader"); !o.ok()) return o;
+  act_census_.expect_only(status_r_.last_sender());  // the dead one's queued actuations are foreign now
   controller_id_ = identity(peer_);
   plant = from->second;
   msg::Actuation stale;
@@ -486,7 +540,13 @@ void PlantNode::finish(RealtimePlantLoop* rt, std::uint64_t lockstep_dropped) {
   events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + line);
   if (rt) rt->stop_heartbeat();
   d_.status.waiting("");
-  dropped_ += lockstep_dropped;
+  dropped_ += lockstep_dropped + (rt ? rt->foreign_dropped() : 0);
+  {
+    std::lock_guard<std::mutex> lock(foreign_m_);
+    foreign_.report(run_, act_census_);  // a last sighting, told; the run is done either way
+    foreign_.final_counts(run_, act_census_);
+  }
+  foreign_.flush();
   const long total_held = rt ? rt->total_held() : 0;
   d_.status.update([&](msg::NodeStatus& st) {
     st.dropped(dropped_);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 
+#include "components/foreign_reports.hpp"
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
 #include "components/sample_checks.hpp"
@@ -87,7 +88,10 @@ class SupervisorNode {
         upd_w_(d_.part.writer<msg::LearningUpdatePubSubType>(dds::kLearningUpdateTopic, TopicKind::kLatched)),
         rec_r_(d_.part.reader<msg::TrialRecordPubSubType>(dds::kTrialRecordTopic, TopicKind::kTrialData)),
         peers_(d_.part, run_, cfg_.dds.stall_timeout_s, cfg_.dds.controller_resume_s),
-        events_(d_.part, "supervisor") {}
+        events_(d_.part, "supervisor"),
+        rec_census_(dds::kTrialRecordTopic, "controller", cfg_.dds.foreign_writers),
+        foreign_(d_.part, "supervisor"),
+        foreign_r_(d_.part.reader<msg::ForeignWriterPubSubType>(dds::kForeignWriterTopic, TopicKind::kLatched)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
   // The servo nodes watch no supervisor status for failures: they wait for its updates.
@@ -98,6 +102,16 @@ class SupervisorNode {
   Outcome learn_and_publish(const roles::TrialData& from);
   Outcome record_trials();
   void finish();
+  // Foreign writers on the trial records, told as they appear; under dds.foreign_writers:
+  // fail, why the run must stop ("" : go on).
+  std::string foreign_writers(int trial) {
+    census_matched(rec_census_, rec_r_, trial, peers_);
+    const std::string why = foreign_.report(run_, rec_census_);
+    return why.empty() ? "" : "the supervisor " + why;
+  }
+  // What every node saw of the domain (their ForeignWriter samples, their dropped counts),
+  // for summary.json and the report.
+  supervisor::DomainHealth domain_health();
 
   const NodeOptions& opt_;
   const config::ExperimentConfig& cfg_;
@@ -114,6 +128,10 @@ class SupervisorNode {
   dds::Reader<msg::TrialRecord> rec_r_;
   PeerWatch peers_;
   EventPublisher events_;
+  WriterCensus rec_census_;
+  ForeignReports foreign_;
+  dds::Reader<msg::ForeignWriter> foreign_r_;
+  std::map<std::string, supervisor::ForeignWriterSeen> foreign_seen_;  // by node, topic and writer
   std::unique_ptr<Every> heartbeat_;  // last: stopped before the members above go
   std::uint64_t dropped_ = 0;
   msg::RunControl rc_;
@@ -174,7 +192,14 @@ Outcome SupervisorNode::record_trials() {
   auto already_have = [&](const msg::TrialRecord& s) {
     return s.run_id() == run_ && static_cast<int>(s.trial()) <= last_recorded;
   };
-  const std::function<std::string()> watchdog = [&] { return peers_.check(); };
+  // The controller's (a resumed one too, by its status), or foreign: dropped.
+  auto from_controller = [&] {
+    return admit_by_status(rec_census_, rec_r_.last_sender(), last_recorded + 1, peers_, stop_);
+  };
+  const std::function<std::string()> watchdog = [&] {
+    if (std::string why = foreign_writers(last_recorded + 1); !why.empty()) return why;
+    return peers_.check();
+  };
   msg::TrialRecord rec;
   roles::TrialData d, newest;
   while (last_recorded < cfg_.trials) {
@@ -182,6 +207,7 @@ Outcome SupervisorNode::record_trials() {
     if (auto o = wait_for(
             rec_r_, rec,
             [&](const msg::TrialRecord& s) {
+              if (!from_controller()) return Sample::kDrop;
               if (already_have(s)) return Sample::kSkip;
               // Malformed (wrong length, non-finite): dropped and counted, never learned from.
               return record_ok(s) && checks::to_trial(s, n, cfg_.axes(), d) ? Sample::kUse : Sample::kDrop;
@@ -192,7 +218,13 @@ Outcome SupervisorNode::record_trials() {
       return o;
     }
     bool have_newest = false;
+    bool first = true;  // the record wait_for took: its sender is judged
     do {  // real time: drain every record that has queued up, learn from the newest
+      if (!first && !from_controller()) {
+        ++dropped_;
+        continue;
+      }
+      first = false;
       if (already_have(rec)) continue;
       if (!record_ok(rec) || !checks::to_trial(rec, n, cfg_.axes(), d)) {
         ++dropped_;
@@ -220,7 +252,38 @@ Outcome SupervisorNode::record_trials() {
   return {};
 }
 
+supervisor::DomainHealth SupervisorNode::domain_health() {
+  supervisor::DomainHealth h;
+  h.policy = config::foreign_writer_policy_name(cfg_.dds.foreign_writers);
+  h.dropped_warn = cfg_.dds.dropped_samples_warn;
+  const auto seen = [&](const std::string& node, const std::string& topic, const std::string& writer,
+                        const std::string& expected, int first_trial, std::uint64_t samples) {
+    auto& f = foreign_seen_[node + " " + topic + " " + writer];
+    f.node = node;
+    f.topic = topic;
+    f.writer = writer;
+    f.expected = expected;
+    f.first_trial = first_trial;
+    f.samples = std::max(f.samples, samples);  // each report counts so far
+  };
+  foreign_writers(replayed_.last_recorded);  // its own last sightings, told
+  for (const auto& s : rec_census_.sightings()) {
+    seen("supervisor", rec_census_.topic(), dds::peer_text(s.participant), rec_census_.expected_role(), s.first_trial,
+         s.samples);
+  }
+  msg::ForeignWriter f;
+  while (foreign_r_.take(f)) {
+    if (f.run_id() == run_) seen(f.role(), f.topic(), f.writer(), f.expected(), static_cast<int>(f.first_trial()), f.samples());
+  }
+  for (const auto& [key, f] : foreign_seen_) h.foreign_writers.push_back(f);
+  h.dropped = peers_.dropped();
+  h.dropped["supervisor"] = dropped_;
+  return h;
+}
+
 void SupervisorNode::finish() {
+  foreign_.final_counts(run_, rec_census_);
+  foreign_.flush();
   heartbeat_.reset();
   d_.status.waiting("");
   rc_.command(msg::RUN_STOP);
@@ -241,6 +304,7 @@ Outcome SupervisorNode::run() {
   replayed_.records.clear();
   Finish summary{exp_, t_start_};  // written when this returns, however it does
   const Outcome o = record_trials();
+  exp_.set_domain_health(domain_health());
   switch (o.kind()) {
     case Outcome::Kind::kOk: summary.status = "complete"; break;
     case Outcome::Kind::kFailed: summary.status = "failed: " + o.why(); break;

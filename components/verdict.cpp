@@ -65,15 +65,18 @@ Verdict judge(const std::vector<NodeEvidence>& nodes, double silence_s) {
     }
   }
   if (!at) return {};
+  // Through a node that still runs, waiting in turn (the controller waits for a plant that
+  // stopped: the supervisor, waiting for the controller, gave up because of the plant).
   std::set<std::string> visited{at->role};
-  for (;;) {
+  for (const NodeEvidence* cur = at;;) {
     const NodeEvidence* next = nullptr;
     for (const auto& n : nodes) {
-      if (n.role == at->waiting_for && (exited_failing(n) || n.said_failed) && !visited.count(n.role)) next = &n;
+      if (n.role == cur->waiting_for && !visited.count(n.role)) next = &n;
     }
     if (!next) break;
     visited.insert(next->role);
-    at = next;
+    cur = next;
+    if (exited_failing(*next) || next->said_failed) at = next;
   }
   std::string text = "failed: " + at->role;
   if (exited_failing(*at)) {

@@ -196,6 +196,10 @@ double ExperimentConfig::period_s() const {
 
 const char* timing_name(TimingMode m) { return m == TimingMode::kLockstep ? "lockstep" : "realtime"; }
 
+const char* foreign_writer_policy_name(ForeignWriterPolicy p) {
+  return p == ForeignWriterPolicy::kFail ? "fail" : p == ForeignWriterPolicy::kIgnore ? "ignore" : "warn";
+}
+
 double output_scale(const std::string& unit) { return unit == "um" ? 1e6 : unit == "mm" ? 1e3 : 1.0; }
 
 Overrides parse_overrides(const std::vector<std::string>& assignments) {

@@ -278,6 +278,12 @@ struct RealtimeConfig {
   int servo_receive_port = -1;
 };
 
+// What a node does with a sample whose writer is not the peer it expects on that topic
+// (SECURITY.md, "Foreign writers"): drop it and warn, drop it and fail the run, or use it
+// as any other (no check: e.g. a drive node that writes from a participant of its own).
+enum class ForeignWriterPolicy { kWarn, kFail, kIgnore };
+const char* foreign_writer_policy_name(ForeignWriterPolicy p);
+
 struct DdsConfig {
   int domain_id = 0;
   Transport transport = Transport::kSharedMemoryAndUdp;
@@ -297,6 +303,11 @@ struct DdsConfig {
   double controller_resume_s = 0.0;
   std::string profiles_file;       // optional Fast DDS XML profiles
   int participant_id = -1;         // RTPS participant id (ports); -1: the first free one
+  // Default: warn on an open domain, fail with DDS Security (there a foreign writer holds a
+  // valid identity with the right to write the topic: a deployment mistake to stop at).
+  ForeignWriterPolicy foreign_writers = ForeignWriterPolicy::kWarn;
+  // A node that dropped more samples than this (invalid, stale, foreign, late) is a warning.
+  int dropped_samples_warn = 10;
 };
 
 // A figure the thesis gives for this experiment, and how to read ours from the results

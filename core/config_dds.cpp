@@ -98,6 +98,13 @@ const SectionSpec& dds_spec() {
               .if_absent("required with discovery: server")
               .only_when("dds.discovery: server"),
           section("security", security_spec(), "DDS Security").if_absent("off"),
+          choice("foreign_writers", {"warn", "fail", "ignore"}, std::nullopt,
+                 "a sample on a topic a node reads whose writer is not the expected peer (SECURITY.md): dropped and "
+                 "a warning; dropped and the run fails; or used, unchecked")
+              .if_absent("warn; fail with security enabled"),
+          whole("dropped_samples_warn", d.dropped_samples_warn, "",
+                "a node that dropped more samples than this (invalid, stale, foreign, late) is a warning",
+                at_least(0)),
       }};
   return spec;
 }
@@ -138,6 +145,16 @@ void read_dds(Section& top, ExperimentConfig& c) {
   } else {
     s.mark_used("security");
   }
+  if (s.has("foreign_writers")) {
+    const std::string p = s.choice("foreign_writers");
+    dds.foreign_writers = p == "fail" ? ForeignWriterPolicy::kFail
+                          : p == "ignore" ? ForeignWriterPolicy::kIgnore
+                                          : ForeignWriterPolicy::kWarn;
+  } else {
+    s.mark_used("foreign_writers");
+    dds.foreign_writers = dds.security.enabled ? ForeignWriterPolicy::kFail : ForeignWriterPolicy::kWarn;
+  }
+  dds.dropped_samples_warn = s.whole("dropped_samples_warn");
   s.done();
 }
 

@@ -68,6 +68,10 @@ class Experiment {
   roles::LearningUpdate last_good_update(int apply_to_trial) const;
 
   void finish(const std::string& mode, double wall_time_s, const std::string& status);
+  // A distributed run: what the nodes saw of the domain, for the summary (before finish()).
+  void set_domain_health(DomainHealth h) {
+    if (writer_) writer_->set_domain_health(std::move(h));
+  }
   const std::vector<GuardEvent>& guard_events() const { return guard_events_; }
   const std::vector<TrialSummary>& trials() const { return trials_; }
   // The law's cross-trial state (LearningLaw::save_state; empty without a law).

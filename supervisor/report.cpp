@@ -63,6 +63,47 @@ std::string now_text() {
   return written;
 }
 
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> domain_facts(const nlohmann::json& summary) {
+  std::vector<std::pair<std::string, std::string>> facts;
+  if (summary.contains("foreign_writers") && summary["foreign_writers"].is_object()) {
+    const auto& fw = summary["foreign_writers"];
+    const std::string policy = fw.value("policy", "");
+    std::string line;
+    if (fw.contains("writers") && fw["writers"].is_array()) {
+      for (const auto& w : fw["writers"]) {
+        if (!line.empty()) line += "; ";
+        const auto samples = w.value("samples_dropped", std::uint64_t{0});
+        line += "the " + w.value("node", std::string("?")) + " saw participant " + w.value("writer", std::string("?")) +
+                " on " + w.value("topic", std::string("?")) + " (not the " + w.value("expected", std::string("?")) +
+                "'s; " + (samples ? std::to_string(samples) + " samples dropped" : std::string("matched, wrote nothing")) +
+                ", first in trial " + std::to_string(w.value("first_seen_trial", 0)) + ")";
+      }
+    }
+    facts.emplace_back("foreign writers", (line.empty() ? std::string("none") : line) + " (dds.foreign_writers: " +
+                                              policy + "; an open domain trusts every participant: SECURITY.md)");
+  }
+  if (summary.contains("dropped_samples") && summary["dropped_samples"].is_object()) {
+    const auto& d = summary["dropped_samples"];
+    std::string line;
+    if (d.contains("by_node") && d["by_node"].is_object()) {
+      for (const auto& [node, n] : d["by_node"].items()) {
+        line += (line.empty() ? "" : ", ") + node + " " + std::to_string(n.get<std::uint64_t>());
+      }
+    }
+    std::string above;
+    if (d.contains("above_threshold") && d["above_threshold"].is_array()) {
+      for (const auto& n : d["above_threshold"]) above += (above.empty() ? "" : ", ") + n.get<std::string>();
+    }
+    if (!above.empty()) line += "; above dds.dropped_samples_warn (" + std::to_string(d.value("warn_above", 0)) + "): " + above;
+    facts.emplace_back("dropped samples", line.empty() ? "none" : line);
+  }
+  return facts;
+}
+
+namespace {
+
 // The facts table: what the run was, where and when.
 std::vector<std::pair<std::string, std::string>> facts_of(const RunData& run, bool config_as_run) {
   std::vector<std::pair<std::string, std::string>> facts;  // label, value (plain text)
@@ -92,6 +133,7 @@ std::vector<std::pair<std::string, std::string>> facts_of(const RunData& run, bo
     if (known) w += ", " + format("%.3f", per / known) + " s per trial on average";
     facts.emplace_back("wall time", w);
   }
+  for (auto& f : domain_facts(run.summary)) facts.push_back(std::move(f));
   facts.emplace_back("machine", machine_description());
   facts.emplace_back("report written", now_text());
   return facts;

@@ -9,7 +9,10 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "supervisor/plots.hpp"
 
@@ -50,6 +53,10 @@ struct ReportStatus {
   std::vector<std::string> plots;     // plot files written, relative to the results directory
   std::vector<std::string> warnings;  // also printed, one line each, on ReportInputs::warnings
 };
+
+// The report's lines on the DDS domain from a summary.json (distributed runs): the foreign
+// writers the nodes saw ("none" too) and the samples each node dropped. Empty without them.
+std::vector<std::pair<std::string, std::string>> domain_facts(const nlohmann::json& summary);
 
 // Writes into `results_dir`: report.gp (the gnuplot script; `cd DIR && gnuplot report.gp`
 // redraws every plot), convergence / tracking_error / learned_signals / estimates .png and

@@ -245,6 +245,26 @@ void ResultsWriter::write_summary(const std::string& mode, double wall_time_s, c
   auto guard = nlohmann::ordered_json::array();
   for (const auto& g : guard_events_) guard.push_back({{"trial", g.trial}, {"reason", g.reason}});
   j["learning_guard"] = {{"rejected_updates", guard_events_.size()}, {"events", guard}};
+  if (health_) {
+    // An open domain trusts every participant: who else wrote on the nodes' topics.
+    auto writers = nlohmann::ordered_json::array();
+    for (const auto& f : health_->foreign_writers) {
+      writers.push_back({{"node", f.node},
+                         {"topic", f.topic},
+                         {"writer", f.writer},
+                         {"expected", f.expected},
+                         {"first_seen_trial", f.first_trial},
+                         {"samples_dropped", f.samples}});
+    }
+    j["foreign_writers"] = {{"policy", health_->policy}, {"count", writers.size()}, {"writers", writers}};
+    nlohmann::ordered_json by_node = nlohmann::ordered_json::object();
+    auto above = nlohmann::ordered_json::array();
+    for (const auto& [node, n] : health_->dropped) {
+      by_node[node] = n;
+      if (n > static_cast<std::uint64_t>(health_->dropped_warn)) above.push_back(node);
+    }
+    j["dropped_samples"] = {{"warn_above", health_->dropped_warn}, {"by_node", by_node}, {"above_threshold", above}};
+  }
   j["wall_time_s"] = wall_time_s;
   write_file_atomically(dir_ + "/summary.json", j.dump(2) + "\n");
 }

@@ -2,6 +2,9 @@
 // same directory, then renamed, so an interrupted run leaves only complete files.
 #pragma once
 
+#include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +34,25 @@ struct GuardEvent {
   std::string reason;
 };
 
+// A participant, not the expected peer, that wrote (or matched a writer) on a topic a
+// node reads (SECURITY.md, "Foreign writers").
+struct ForeignWriterSeen {
+  std::string node;      // the node that saw it: plant, controller, supervisor
+  std::string topic;     // e.g. iterum/actuation
+  std::string writer;    // its participant (GUID prefix)
+  std::string expected;  // the role expected to write the topic
+  int first_trial = 0;   // the trial in progress when first seen (0: before the first)
+  std::uint64_t samples = 0;  // its samples dropped (0: a matched writer that wrote nothing)
+};
+
+// What the nodes of a distributed run saw of their DDS domain.
+struct DomainHealth {
+  std::string policy;  // dds.foreign_writers: warn, fail, ignore
+  std::vector<ForeignWriterSeen> foreign_writers;
+  std::map<std::string, std::uint64_t> dropped;  // samples each node dropped (invalid, stale, foreign, late)
+  int dropped_warn = 0;                          // dds.dropped_samples_warn
+};
+
 // The columns of a trial's CSV (trial_NNN.csv) for this config: time_s, then per axis its
 // signals named by signals: and the output unit (several axes: NAME_AXIS_UNIT).
 std::vector<std::string> trial_columns(const config::ExperimentConfig& cfg);
@@ -52,9 +74,12 @@ class ResultsWriter {
   void write_trial(const roles::TrialData& data, const TrialSummary& summary);
   void write_summary(const std::string& mode, double wall_time_s, const std::string& status);
   void set_guard_events(std::vector<GuardEvent> e) { guard_events_ = std::move(e); }
+  // Distributed runs: summary.json's foreign_writers and dropped_samples.
+  void set_domain_health(DomainHealth h) { health_ = std::move(h); }
 
  private:
   std::vector<GuardEvent> guard_events_;
+  std::optional<DomainHealth> health_;
   std::string dir_;
   const config::ExperimentConfig& cfg_;
   std::vector<TrialSummary> trials_;

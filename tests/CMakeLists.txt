@@ -62,7 +62,8 @@ add_executable(unit_tests
   web_monitor_test.cpp
   recorded_trial_test.cpp
   learn_series_test.cpp
-  archive_test.cpp)
+  archive_test.cpp
+  foreign_writers_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main PkgConfig::MATIO)  # matio: reads run.mat back
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

@@ -94,3 +94,19 @@ TEST(Verdict, AFailureFollowsWhomTheFailedNodeWaitedFor) {
 TEST(Verdict, NothingFailedNoVerdict) {
   EXPECT_EQ(launcher::judge({alive("plant", "controller"), gone("supervisor", exited(0))}, 2.0).role, "");
 }
+
+TEST(Verdict, FollowsTheWaitThroughANodeThatStillRunsToTheOneThatStopped) {
+  // The plant stopped (a foreign writer under dds.foreign_writers: fail); the supervisor,
+  // waiting for the controller's record, gave up on the plant's word, while the
+  // controller still waits for its next measurement.
+  const auto v = launcher::judge({gone("supervisor", exited(1), "", "controller"), alive("controller", "plant"),
+                                  gone("plant", exited(1), "saw a foreign writer on iterum/actuation", "")},
+                                 2.0);
+  EXPECT_EQ(v.role, "plant");
+  EXPECT_EQ(v.text, "failed: plant exited with status 1: saw a foreign writer on iterum/actuation");
+  // A chain that ends at a node that runs blames the last one that stopped.
+  const auto w = launcher::judge({gone("supervisor", exited(1), "", "controller"), alive("controller", "plant"),
+                                  alive("plant", "controller")},
+                                 2.0);
+  EXPECT_EQ(w.role, "supervisor");
+}

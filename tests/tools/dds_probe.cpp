@@ -5,7 +5,8 @@
 //
 //   --listen S                 count measurements and actuations it receives for S s
 //                              (forged_actuations: those at another probe's 1e3 V)
-//   --publish-actuations S     write forged actuations (1e3 V) for S s
+//   --publish-actuations S     write forged actuations (1e3 V) for S s (prints its participant's
+//                              GUID prefix: the foreign writer the plant must name)
 //   --inject KIND --duration S write one kind of invalid sample the nodes must drop
 //
 // Results go to stdout as key=value words on one line (tests grep them); diagnostics to
@@ -178,10 +179,12 @@ int publish_actuations(dds::Participant& p, double seconds) {
     }
     if (act_w) matched_readers = std::max(matched_readers, act_w->matched());
   }
-  std::printf("matched_readers=%d written=%llu failed=%llu measurements_seen=%llu run_id=%llu actuation_writer=%s\n",
-              matched_readers, static_cast<unsigned long long>(written), static_cast<unsigned long long>(failed),
-              static_cast<unsigned long long>(view.measurements), static_cast<unsigned long long>(view.run_id),
-              created(act_w.has_value()));
+  std::printf(
+      "matched_readers=%d written=%llu failed=%llu measurements_seen=%llu run_id=%llu actuation_writer=%s "
+      "participant=%s\n",
+      matched_readers, static_cast<unsigned long long>(written), static_cast<unsigned long long>(failed),
+      static_cast<unsigned long long>(view.measurements), static_cast<unsigned long long>(view.run_id),
+      created(act_w.has_value()), dds::peer_text(p.id()).c_str());
   return 0;
 }
 
