@@ -126,6 +126,8 @@ set_tests_properties(learn_matches_inprocess PROPERTIES TIMEOUT 600 LABELS integ
 # run.mat read back by Debian's Python (h5py) against the CSVs: domains 140-141.
 iterum_process_test(archive_matches_csv 140)
 add_subdirectory(tools)
+# Foreign writers on an open domain (SECURITY.md): domain 185; uses the test-only probe.
+iterum_process_test(foreign_writers 185)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
 # cases, label long, run when ITERUM_LONG_TESTS=1 (scripts/test), domains 154-156.

@@ -11,22 +11,22 @@
 #include "test_util.hpp"
 
 namespace nodes = iterum::nodes;
-namespace dds = iterum::dds;
+namespace idds = iterum::dds;
 using iterum::config::ForeignWriterPolicy;
 using nodes::WriterCensus;
 using iterum::test::ScratchDir;
 using iterum::test::source_dir;
 
 namespace {
-dds::PeerId peer(std::uint8_t last) {
-  dds::PeerId p{};
+idds::PeerId peer(std::uint8_t last) {
+  idds::PeerId p{};
   p[0] = 0x01;
   p[1] = 0x0f;
   p[11] = last;
   return p;
 }
 const auto kPlant = peer(1), kProbe = peer(7), kOtherProbe = peer(8);
-const auto no_role = [](const dds::PeerId&) { return false; };
+const auto no_role = [](const idds::PeerId&) { return false; };
 }  // namespace
 
 TEST(WriterCensus, UsesTheExpectedPeersSamplesAndCountsEveryOtherOnePerParticipant) {
@@ -115,7 +115,7 @@ TEST(WriterCensus, AMatchedWriterOfTheExpectedRoleByItsStatusIsNoForeignOne) {
   WriterCensus c("iterum/actuation", "controller", ForeignWriterPolicy::kWarn);
   c.expect(kPlant);
   const auto resumed_controller = peer(4);
-  const auto is_controller = [&](const dds::PeerId& p) { return p == resumed_controller; };
+  const auto is_controller = [&](const idds::PeerId& p) { return p == resumed_controller; };
   c.matched({kPlant, resumed_controller}, 0.0, 1, is_controller);
   c.matched({kPlant, resumed_controller}, 100.0, 1, is_controller);
   EXPECT_FALSE(c.news());
@@ -137,7 +137,7 @@ TEST(WriterCensus, ItsTextNamesTopicParticipantExpectedRoleAndCount) {
   EXPECT_EQ(nodes::sighting_text(c, c.sightings()[0]),
             "foreign writer on iterum/actuation: participant 01.0f.00.00.00.00.00.00.00.00.00.07, not the controller's "
             "(2 samples dropped, first in trial 2)");
-  EXPECT_EQ(dds::peer_text(kPlant), "01.0f.00.00.00.00.00.00.00.00.00.01");
+  EXPECT_EQ(idds::peer_text(kPlant), "01.0f.00.00.00.00.00.00.00.00.00.01");
 }
 
 TEST(StatusSenders, NamesTheParticipantsOfARolesStatusesInTheRun) {
@@ -156,10 +156,10 @@ TEST(StatusSenders, NamesTheParticipantsOfARolesStatusesInTheRun) {
 namespace {
 // PeerStatuses' part for admit_by_status: a status that names `late` only after `after` asks.
 struct Statuses {
-  dds::PeerId late{};
+  idds::PeerId late{};
   int after = 0;
   int asked = 0;
-  bool speaks_as(const std::string& role, const dds::PeerId& p) {
+  bool speaks_as(const std::string& role, const idds::PeerId& p) {
     return role == "supervisor" && p == late && ++asked > after;
   }
 };
