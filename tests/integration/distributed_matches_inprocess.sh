@@ -7,7 +7,14 @@
 # fourth validation trial, and with chapter 5's RC as its learner; and two axes in one plant
 # and one controller node (xy_lti_ilc: one value per axis in every sample).
 source "$(dirname "$0")/lib.sh"
-strip() { grep -v -e '"mode"' -e '"wall_time_s"' -e '"config_file"' "$1"; }
+# summary.json but for what differs by nature: the mode, the wall time, the config's path,
+# and the DDS domain's figures (foreign writers, dropped samples), which only a distributed run has.
+strip() {
+  /usr/bin/python3 -c 'import json, sys
+j = json.load(open(sys.argv[1]))
+for k in ("mode", "wall_time_s", "config_file", "foreign_writers", "dropped_samples"): j.pop(k, None)
+print(json.dumps(j, indent=2))' "$1"
+}
 for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance ch4_pid_tune_lpm \
   ch3_filtered_ilc_pmlm ch6_gradient_ilc_none ch6_norm_optimal_ilc_none ch3_model_free_ilc_pmlm \
   ch4_pid_tune_lpm_nonlinear ch5_rc_delay_pid_tune xy_lti_ilc; do
@@ -34,6 +41,8 @@ for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robus
   # summary.json: identical but for the mode and the wall time
   diff <(strip "$WORK/$name-in/summary.json") <(strip "$WORK/$name-dist/summary.json") || fail "$name: summary.json differs"
   grep -q '"mode": "distributed"' "$WORK/$name-dist/summary.json" || fail "distributed summary does not say so"
+  /usr/bin/python3 -c 'import json, sys; sys.exit(json.load(open(sys.argv[1]))["foreign_writers"]["count"] != 0)' \
+    "$WORK/$name-dist/summary.json" || fail "$name: the distributed run reports foreign writers"
   [ "$(tail -n +2 "$WORK/$name-in/trials.csv" | wc -l)" -ge 3 ] || fail "expected every trial"
   [ "$(wc -l < "$WORK/$name-dist/trial_001.csv")" -gt 200 ] || fail "expected the whole trial per sample"
   if [ -f "$WORK/$name-in/estimates_001.csv" ]; then
