@@ -40,18 +40,26 @@ Topic* Participant::topic(const char* name, TopicDataType* type) {
   return t;
 }
 
-void WriterMatches::on_publication_matched(DataWriter*, const PublicationMatchedStatus& s) {
-  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(s.last_subscription_handle);
-  Reader r{};
-  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), r.begin());
-  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), r.begin() + 12);
-  std::lock_guard<std::mutex> lock(m_);
-  // By the absolute count, not current_count_change: reading the status (matched()) resets that.
-  if (s.current_count > static_cast<int>(readers_.size())) {
-    readers_.insert(r);
-  } else if (s.current_count < static_cast<int>(readers_.size())) {
-    readers_.erase(r);
+namespace {
+// A match callback's remote endpoint into the set of those matched now: by the absolute
+// count, not current_count_change (reading the status, matched(), resets that).
+void track_match(std::set<std::array<std::uint8_t, 16>>& matched, const eprosima::fastrtps::rtps::InstanceHandle_t& h,
+                 int current_count) {
+  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(h);
+  std::array<std::uint8_t, 16> e{};
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), e.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), e.begin() + 12);
+  if (current_count > static_cast<int>(matched.size())) {
+    matched.insert(e);
+  } else if (current_count < static_cast<int>(matched.size())) {
+    matched.erase(e);
   }
+}
+}  // namespace
+
+void WriterMatches::on_publication_matched(DataWriter*, const PublicationMatchedStatus& s) {
+  std::lock_guard<std::mutex> lock(m_);
+  track_match(readers_, s.last_subscription_handle, s.current_count);
 }
 
 DataWriter* Participant::create_writer(const char* name, TopicDataType* type, TopicKind kind, WriterMatches* matches) {
@@ -94,17 +102,8 @@ std::string peer_text(const PeerId& p) {
 }
 
 void DataCallback::on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) {
-  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(s.last_publication_handle);
-  Writer w{};
-  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), w.begin());
-  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), w.begin() + 12);
   std::lock_guard<std::mutex> lock(writers_m_);
-  // By the absolute count, as WriterMatches.
-  if (s.current_count > static_cast<int>(writers_.size())) {
-    writers_.insert(w);
-  } else if (s.current_count < static_cast<int>(writers_.size())) {
-    writers_.erase(w);
-  }
+  track_match(writers_, s.last_publication_handle, s.current_count);
 }
 
 std::vector<PeerId> DataCallback::writer_participants() const {

@@ -119,7 +119,7 @@ genuine=$(($(val ctl-listen actuations) - $(val ctl-listen forged_actuations)))
 [ "$(val ctl-publish matched_readers)" -ge 2 ] || fail "control: forged actuations did not match the plant's reader"
 [ "$(val ctl-publish measurements_seen)" -gt 0 ] || fail "control: the publishing probe saw no measurement"
 if [ -f "$WORK/plain-attacked/trials.csv" ] && cmp -s "$WORK/plain/trials.csv" "$WORK/plain-attacked/trials.csv"; then
-  echo "control: forged actuations left the unsecured results unchanged (they lost every race)"
+  echo "control: forged actuations left the unsecured results unchanged (the plant drops a foreign writer's)"
 else
   echo "control: forged actuations changed the unsecured results, as expected without security"
 fi
