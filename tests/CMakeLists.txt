@@ -66,7 +66,8 @@ add_executable(unit_tests
   recorded_trial_test.cpp
   learn_series_test.cpp
   archive_test.cpp
-  log_test.cpp)
+  log_test.cpp
+  foreign_writers_test.cpp)
 target_link_libraries(unit_tests PRIVATE iterum_components iterum_web PkgConfig::HTTPLIB GTest::gtest_main PkgConfig::MATIO)  # matio: reads run.mat back
 target_compile_definitions(unit_tests PRIVATE ITERUM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
@@ -131,6 +132,8 @@ iterum_process_test(archive_matches_csv 140)
 # One log format for every process (core/log), --log-level passed on, --verbose: domain 180.
 iterum_process_test(log_format 180)
 add_subdirectory(tools)
+# Foreign writers on an open domain (SECURITY.md): domain 185; uses the test-only probe.
+iterum_process_test(foreign_writers 185)
 # Faults told right (issue 18): each role x {kill, freeze past / within the stall timeout} x
 # {early, mid-trial, boundary}. Domains 150-153 (three lanes, nodes by hand); the full 27
 # cases, label long, run when ITERUM_LONG_TESTS=1 (scripts/test), domains 154-156.
