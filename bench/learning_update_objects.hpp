@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "learning/cross_coupled_ilc.hpp"
 #include "learning/filtered_ilc.hpp"
 #include "learning/gradient_ilc.hpp"
 #include "learning/lifted_model.hpp"
@@ -105,6 +106,29 @@ struct FilteredObjects {
   void run() { benchmark::DoNotOptimize(ilc.update(u, e, next)); }
   learning::FilteredIlc ilc;
   VectorXd u, e, next;
+};
+
+// Two axes of N samples each, cross-coupled (the gantry's law, learning/cross_coupled_ilc.hpp):
+// each axis' filtered ILC as above, then the coupling on e1 - e2 with its own L and Q.
+struct CrossCoupledObjects {
+  explicit CrossCoupledObjects(int n)
+      : y1({0.5, 0.0, 1}, {2, 200.0}, kSamplePeriodS),
+        y2({0.5, 0.0, 1}, {2, 200.0}, kSamplePeriodS),
+        coupling({0.5, 0.0, 1}, {2, 200.0}, kSamplePeriodS),
+        u1(VectorXd::Zero(n)),
+        u2(VectorXd::Zero(n)),
+        e1(error_record(n, 1e-6)),
+        e2(0.7 * error_record(n, 1e-6)),
+        next1(VectorXd::Zero(n)),
+        next2(VectorXd::Zero(n)) {}
+  void run() {
+    benchmark::DoNotOptimize(y1.update(u1, e1, next1));
+    benchmark::DoNotOptimize(y2.update(u2, e2, next2));
+    benchmark::DoNotOptimize(coupling.update(e1, e2, next1, next2));
+  }
+  learning::FilteredIlc y1, y2;
+  learning::CrossCoupling coupling;
+  VectorXd u1, u2, e1, e2, next1, next2;
 };
 
 // The ram (6.45) as the project builds it for ch6 (supervisor/experiment.cpp): exact ZOH,

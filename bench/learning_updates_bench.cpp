@@ -18,6 +18,8 @@
 //   ModelFree/update         ModelFreeIlc::update: a_{k+1} from the two probes' outputs (the
 //                            iteration's third trial; the two probe signals are cheaper still)
 //   Filtered/update          FilteredIlc::update, L = 0.5 e(t + 1), order-2 zero-phase Q at 200 Hz
+//   CrossCoupled/update      two axes of N samples each: both axes' filtered ILC as above, then
+//                            CrossCoupling on e1 - e2 (the gantry's law; the trial is still N samples long)
 //
 // Memory. Before the benchmarks run, every law's objects are built once on their own and
 // the growth of the process' resident set is read from /proc/self/status:
@@ -203,6 +205,16 @@ void bm_filtered(benchmark::State& state) {
   set_memory_counters(state, key("Filtered", n));
 }
 
+void bm_cross_coupled(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  CrossCoupledObjects o(n);
+  for (auto _ : state) {
+    o.run();
+    benchmark::ClobberMemory();
+  }
+  set_memory_counters(state, key("CrossCoupled", n));
+}
+
 void bm_pilc_construct(benchmark::State& state, learning::PredictiveIlcSolver solver) {
   const int n = static_cast<int>(state.range(0));
   for (auto _ : state) {
@@ -263,6 +275,7 @@ void memory_pass() {
     measure("warm-up", [] { return std::make_unique<RcObjects>(200); });
     measure("warm-up", [] { return std::make_unique<ModelFreeObjects>(200); });
     measure("warm-up", [] { return std::make_unique<FilteredObjects>(200); });
+    measure("warm-up", [] { return std::make_unique<CrossCoupledObjects>(200); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kRiccati); });
     measure("warm-up", [] { return std::make_unique<PilcObjects>(200, learning::PredictiveIlcSolver::kDense); });
     measure("warm-up", [] { return std::make_unique<GradientObjects>(200); });
@@ -275,6 +288,7 @@ void memory_pass() {
     measure(key("RC", n), [n] { return std::make_unique<RcObjects>(n); });
     measure(key("ModelFree", n), [n] { return std::make_unique<ModelFreeObjects>(n); });
     measure(key("Filtered", n), [n] { return std::make_unique<FilteredObjects>(n); });
+    measure(key("CrossCoupled", n), [n] { return std::make_unique<CrossCoupledObjects>(n); });
     g_pilc[{static_cast<int>(learning::PredictiveIlcSolver::kRiccati), n}] = measure(
         key("PILC_riccati", n), [n] { return std::make_unique<PilcObjects>(n, learning::PredictiveIlcSolver::kRiccati); });
     measure(key("Gradient", n), [n] { return std::make_unique<GradientObjects>(n); });
@@ -411,6 +425,7 @@ void print_table(const TableReporter& rep) {
       {"RC/update", "RC", "repetitive control update (5.3)", true},
       {"ModelFree/update", "ModelFree", "model-free gradient ILC update", true},
       {"Filtered/update", "Filtered", "filtered ILC update, Q order 2", true},
+      {"CrossCoupled/update", "CrossCoupled", "cross-coupled ILC, 2 axes x N", true},
       {"PILC_riccati/update", "PILC_riccati", "predictive ILC update, Riccati", true},
       {"PILC_riccati/construct", "PILC_riccati", "predictive ILC construct, Riccati", false},
       {"PILC_dense/update", "PILC_dense", "predictive ILC update, dense", true},
@@ -529,6 +544,7 @@ int main(int argc, char** argv) {
   lengths(benchmark::RegisterBenchmark("RC/update", bm_rc)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("ModelFree/update", bm_model_free)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("Filtered/update", bm_filtered)->Unit(benchmark::kMicrosecond), kLengths);
+  lengths(benchmark::RegisterBenchmark("CrossCoupled/update", bm_cross_coupled)->Unit(benchmark::kMicrosecond), kLengths);
   lengths(benchmark::RegisterBenchmark("PILC_riccati/update", bm_pilc_update, S::kRiccati)->Unit(benchmark::kMicrosecond),
           kLengths);
   lengths(benchmark::RegisterBenchmark("PILC_riccati/construct", bm_pilc_construct, S::kRiccati)

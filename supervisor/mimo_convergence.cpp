@@ -141,6 +141,10 @@ ConvergenceReport check_synchronised(const config::ExperimentConfig& cfg) {
   for (int i = 0; i < 2; ++i) coupling_peak = std::max(coupling_peak, g.g[i][1 - i].cwiseAbs().maxCoeff());
   r.figures.push_back({"peak of the cross responses g12, g21", coupling_peak,
                        "how much one axis' offset moves the other (0: decoupled)"});
+  if (law[0]->filter.has_q_filter() || law[1]->filter.has_q_filter() || (x.enabled && x.q_order > 0)) {
+    r.warnings.push_back("with Q-filters the errors converge to what the filters let through, not to zero: content above "
+                         "the cutoffs is not learned");
+  }
   if (cfg.gantry.enabled) r.warnings.push_back("the check uses the gantry's linear part (friction and ripple left out)");
   return r;
 }

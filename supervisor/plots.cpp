@@ -229,6 +229,56 @@ void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& f
   figs.push_back(f);
 }
 
+// Two synchronised axes (trials.csv's e_max_sync/e_rms_sync after each axis' figures): each
+// axis' e_rms and the synchronisation error e1 - e2's e_max and e_rms per trial, on one log
+// scale, so the skew's learning stands beside the axes'.
+void add_synchronisation(const RunData& run, const Labels& l, std::vector<Figure>& figs) {
+  if (!run.has_file("trials.csv")) return;
+  const CsvShape shape = scan_csv(run.dir + "/trials.csv");
+  int sync_max = 0;
+  std::vector<std::pair<int, std::string>> axes;  // e_rms_AXIS columns (1-based) and their axis
+  for (std::size_t c = 0; c < shape.columns.size(); ++c) {
+    const std::string& name = shape.columns[c];
+    if (text::starts_with(name, "e_max_sync")) sync_max = static_cast<int>(c) + 1;
+    if (text::starts_with(name, "e_rms_") && !text::starts_with(name, "e_rms_sync")) {
+      std::string axis = name.substr(6);
+      if (!l.u.empty() && axis.size() > l.u.size() + 1) axis = axis.substr(0, axis.size() - l.u.size() - 1);
+      axes.emplace_back(static_cast<int>(c) + 1, axis);
+    }
+  }
+  if (sync_max == 0 || shape.rows < 1) return;
+  Figure f{"synchronisation", "Synchronisation: each axis' e_rms and the skew e1 - e2 per trial", "", 900, 500, "", ""};
+  std::string b = "  set title " + gp(l.title_head + "synchronisation error e1 - e2 and each axis' error per trial") + "
+";
+  b += "  set xlabel 'trial'
+  set ylabel " + gp(with_unit("error", l.axis_u)) + "
+";
+  b += "  set logscale y
+  set mytics 10
+  set grid mytics
+  set format y '%g'
+  set format x '%.0f'
+";
+  if (shape.rows <= 30) b += "  set xtics 1
+";
+  b += "  set key top right
+";
+  const std::string data = "'trials.csv' skip 1";
+  b += "  plot " + data + " using 1:" + std::to_string(sync_max) + " with linespoints ls 2 title 'sync e_max', \
+";
+  b += "       " + data + " using 1:" + std::to_string(sync_max + 1) + " with linespoints ls 1 title 'sync e_rms'";
+  int style = 3;
+  for (const auto& [col, axis] : axes) {
+    b += ", \
+       " + data + " using 1:" + std::to_string(col) + " with linespoints ls " + std::to_string(style) +
+         " dt 2 title " + gp("e_rms " + axis);
+    style = style == 3 ? 4 : 3;
+  }
+  f.body = b + "
+";
+  figs.push_back(f);
+}
+
 // The law's frequency-domain convergence condition (convergence_condition.csv, written
 // with the run): |Q(1 - L G)| against frequency with the unit line, and without Q where a
 // Q-filter is set (the analogue of IterativeLearningControl2.jl's ilc_theorem).
@@ -496,6 +546,7 @@ FigurePlan plan_figures(const RunData& run, const PlotConfig& cfg) {
   }
   FigurePlan plan;
   add_convergence(run, l, plan.figures);
+  add_synchronisation(run, l, plan.figures);
   add_convergence_condition(run, l, plan.figures);
   add_spectrum(run, l, plan.figures);
   add_tracking_error(run, l, plan.figures);

@@ -5,7 +5,8 @@
 # the laws beyond the thesis (filtered ILC with its Q-filter, gradient ILC, norm-optimal ILC,
 # model-free ILC with its probe rollouts); chapter 4's tuner with the nonlinear equivalent's
 # fourth validation trial, and with chapter 5's RC as its learner; and two axes in one plant
-# and one controller node (xy_lti_ilc: one value per axis in every sample).
+# and one controller node (xy_lti_ilc: one value per axis in every sample; the H-gantry with
+# cross-coupled ILC: two coupled axes in one plant node).
 source "$(dirname "$0")/lib.sh"
 # summary.json but for what differs by nature: the mode, the wall time, the config's path,
 # and the DDS domain's figures (foreign writers, dropped samples), which only a distributed run has.
@@ -17,7 +18,7 @@ print(json.dumps(j, indent=2))' "$1"
 }
 for name in ch3_ilc_pmlm ch3_rbf_ilc_pmlm ch2_rls_pmlm_robust ch5_rc_delay_robust ch6_pilc_disturbance ch4_pid_tune_lpm \
   ch3_filtered_ilc_pmlm ch6_gradient_ilc_none ch6_norm_optimal_ilc_none ch3_model_free_ilc_pmlm \
-  ch4_pid_tune_lpm_nonlinear ch5_rc_delay_pid_tune xy_lti_ilc; do
+  ch4_pid_tune_lpm_nonlinear ch5_rc_delay_pid_tune xy_lti_ilc gantry_cross_coupled_ilc; do
   cfg="$ITERUM_SOURCE_DIR/configs/$name.yaml"
   args=(--set experiment.trials=3 --domain "$ITERUM_DOMAIN")
   more=()
