@@ -236,46 +236,34 @@ void add_synchronisation(const RunData& run, const Labels& l, std::vector<Figure
   if (!run.has_file("trials.csv")) return;
   const CsvShape shape = scan_csv(run.dir + "/trials.csv");
   int sync_max = 0;
-  std::vector<std::pair<int, std::string>> axes;  // e_rms_AXIS columns (1-based) and their axis
-  for (std::size_t c = 0; c < shape.columns.size(); ++c) {
+  std::vector<std::pair<int, std::string>> axes;  // e_rms_AXIS_UNIT columns (1-based) and their axis
+  // The unit's suffix as the run's own column has it: e_rms_um -> "_um" (none: "").
+  const std::string suffix = shape.columns.size() > 2 ? shape.columns[2].substr(5) : "";
+  for (std::size_t c = 3; c < shape.columns.size(); ++c) {
     const std::string& name = shape.columns[c];
     if (text::starts_with(name, "e_max_sync")) sync_max = static_cast<int>(c) + 1;
     if (text::starts_with(name, "e_rms_") && !text::starts_with(name, "e_rms_sync")) {
-      std::string axis = name.substr(6);
-      if (!l.u.empty() && axis.size() > l.u.size() + 1) axis = axis.substr(0, axis.size() - l.u.size() - 1);
+      const std::string axis = name.substr(6, name.size() - 6 - suffix.size());
       axes.emplace_back(static_cast<int>(c) + 1, axis);
     }
   }
   if (sync_max == 0 || shape.rows < 1) return;
   Figure f{"synchronisation", "Synchronisation: each axis' e_rms and the skew e1 - e2 per trial", "", 900, 500, "", ""};
-  std::string b = "  set title " + gp(l.title_head + "synchronisation error e1 - e2 and each axis' error per trial") + "
-";
-  b += "  set xlabel 'trial'
-  set ylabel " + gp(with_unit("error", l.axis_u)) + "
-";
-  b += "  set logscale y
-  set mytics 10
-  set grid mytics
-  set format y '%g'
-  set format x '%.0f'
-";
-  if (shape.rows <= 30) b += "  set xtics 1
-";
-  b += "  set key top right
-";
+  std::string b = "  set title " + gp(l.title_head + "synchronisation error e1 - e2 and each axis' error per trial") + "\n";
+  b += "  set xlabel 'trial'\n  set ylabel " + gp(with_unit("error", l.axis_u)) + "\n";
+  b += "  set logscale y\n  set mytics 10\n  set grid mytics\n  set format y '%g'\n  set format x '%.0f'\n";
+  if (shape.rows <= 30) b += "  set xtics 1\n";
+  b += "  set key top right\n";
   const std::string data = "'trials.csv' skip 1";
-  b += "  plot " + data + " using 1:" + std::to_string(sync_max) + " with linespoints ls 2 title 'sync e_max', \
-";
+  b += "  plot " + data + " using 1:" + std::to_string(sync_max) + " with linespoints ls 2 title 'sync e_max', \\\n";
   b += "       " + data + " using 1:" + std::to_string(sync_max + 1) + " with linespoints ls 1 title 'sync e_rms'";
   int style = 3;
   for (const auto& [col, axis] : axes) {
-    b += ", \
-       " + data + " using 1:" + std::to_string(col) + " with linespoints ls " + std::to_string(style) +
+    b += ", \\\n       " + data + " using 1:" + std::to_string(col) + " with linespoints ls " + std::to_string(style) +
          " dt 2 title " + gp("e_rms " + axis);
     style = style == 3 ? 4 : 3;
   }
-  f.body = b + "
-";
+  f.body = b + "\n";
   figs.push_back(f);
 }
 

@@ -290,5 +290,24 @@ TEST(Plots, NewFiguresAreDrawn) {
   }
 }
 
+
+// Two synchronised axes: trials.csv's sync columns get a plot of their own, beside each
+// axis' e_rms (columns found by name, the unit's suffix cut off the axis' name).
+TEST(Plots, SynchronisedAxesHaveASynchronisationPlot) {
+  const Scratch s{make_run(test::scratch_dir("plots-sync"), {})};
+  EXPECT_EQ(find(plan_figures(read_run(s.dir)), "synchronisation"), nullptr);  // one axis: none
+  write_text(s.dir + "/trials.csv",
+             "trial,e_max_um,e_rms_um,lag_trials,held_actuations,saturated,end_stop,e_max_y1_um,e_rms_y1_um,"
+             "e_max_y2_um,e_rms_y2_um,e_max_sync_um,e_rms_sync_um\n"
+             "1,8,4,0,0,0,0,8,4,7,3,2,1\n2,4,2,0,0,0,0,4,2,3,1,1,0.5\n3,2,1,0,0,0,0,2,1,1,0.5,0.5,0.1\n");
+  const Figure* f = find(plan_figures(read_run(s.dir)), "synchronisation");
+  ASSERT_NE(f, nullptr);
+  EXPECT_TRUE(contains(f->body, "using 1:12 with linespoints ls 2 title 'sync e_max'")) << f->body;
+  EXPECT_TRUE(contains(f->body, "using 1:13 "));
+  EXPECT_TRUE(contains(f->body, "using 1:9 ") && contains(f->body, "'e_rms y1'")) << f->body;
+  EXPECT_TRUE(contains(f->body, "using 1:11 ") && contains(f->body, "'e_rms y2'"));
+  EXPECT_TRUE(contains(f->body, "set logscale y"));
+}
+
 }  // namespace
 }  // namespace iterum::supervisor
