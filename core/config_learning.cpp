@@ -81,6 +81,19 @@ const SectionSpec& q_filter_spec() {
   return spec;
 }
 
+// A section's q_filter: {order, cutoff_hz} below Nyquist (absent: order 0, no Q).
+void read_q_filter(Section& r, double sample_time_s, int& order, double& cutoff_hz) {
+  if (!r.has_child("q_filter")) {
+    r.mark_used("q_filter");
+    return;
+  }
+  Section q = r.child("q_filter");
+  order = q.whole("order");
+  cutoff_hz = q.number("cutoff_hz");
+  if (!(cutoff_hz < 0.5 / sample_time_s)) q.fail("cutoff_hz", "must be below the Nyquist frequency 1/(2 h)");
+  q.done();
+}
+
 const SectionSpec& filtered_spec() {
   static const SectionSpec spec{
       "the filtered ILC u_{i+1} = Q (u_i + L e_i): L = gamma_p e(t + lead) + gamma_d (e(t + lead) - e(t + lead - 1)), "
@@ -125,15 +138,7 @@ void read_filtered(Section& s, ExperimentConfig& c) {
     if (kind == "pd" && f.gamma_d == 0.0) r.fail("gamma_d", "l_filter: pd needs gamma_d");
   }
   if (f.gamma_d != 0.0 && f.lead < 1) r.fail("lead", "the derivative term reads e(t + lead - 1): lead must be >= 1");
-  if (r.has_child("q_filter")) {
-    Section q = r.child("q_filter");
-    f.q_order = q.whole("order");
-    f.q_cutoff_hz = q.number("cutoff_hz");
-    if (!(f.q_cutoff_hz < 0.5 / c.sample_time_s)) q.fail("cutoff_hz", "must be below the Nyquist frequency 1/(2 h)");
-    q.done();
-  } else {
-    r.mark_used("q_filter");
-  }
+  read_q_filter(r, c.sample_time_s, f.q_order, f.q_cutoff_hz);
   r.done();
 }
 
@@ -156,15 +161,7 @@ void read_cross_coupling(Section& s, ExperimentConfig& c) {
   x.enabled = true;
   x.gamma_p = r.number("gamma_p");
   x.lead = r.whole("lead");
-  if (r.has_child("q_filter")) {
-    Section q = r.child("q_filter");
-    x.q_order = q.whole("order");
-    x.q_cutoff_hz = q.number("cutoff_hz");
-    if (!(x.q_cutoff_hz < 0.5 / c.sample_time_s)) q.fail("cutoff_hz", "must be below the Nyquist frequency 1/(2 h)");
-    q.done();
-  } else {
-    r.mark_used("q_filter");
-  }
+  read_q_filter(r, c.sample_time_s, x.q_order, x.q_cutoff_hz);
   const auto law = c.learning.law;
   if (law != LearningLaw::kPTypeIlc && law != LearningLaw::kFilteredIlc && law != LearningLaw::kGradientIlc &&
       law != LearningLaw::kNormOptimalIlc) {

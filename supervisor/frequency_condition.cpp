@@ -24,6 +24,19 @@ std::complex<double> symbol(const Eigen::VectorXd& g, Eigen::Index len, double h
   for (Eigen::Index j = len; j-- > 0;) s = s * z1 + g[j];
   return s;
 }
+// One frequency of the condition: the curve, its sup and where, the band above 1.
+void add_point(FrequencyCondition& c, double w, double f, double unfiltered) {
+  c.curve.push_back({w, f, unfiltered});
+  if (f > c.sup) {
+    c.sup = f;
+    c.sup_w_rad_s = w;
+  }
+  c.unfiltered_sup = std::max(c.unfiltered_sup, unfiltered);
+  if (f > 1.0) {
+    if (c.band_low_rad_s == 0.0) c.band_low_rad_s = w;
+    c.band_high_rad_s = w;
+  }
+}
 }  // namespace
 
 std::complex<double> impulse_response_symbol(const Eigen::VectorXd& g, double h, double w) {
@@ -38,17 +51,7 @@ FrequencyCondition frequency_condition(const Eigen::VectorXd& g, double h, const
   for (int i = 1; i <= points; ++i) {
     const double w = kPi / h * i / points;
     const double unfiltered = std::abs(1.0 - l(w) * symbol(g, len, h, w));
-    const double f = (q ? q(w) : 1.0) * unfiltered;
-    c.curve.push_back({w, f, unfiltered});
-    if (f > c.sup) {
-      c.sup = f;
-      c.sup_w_rad_s = w;
-    }
-    c.unfiltered_sup = std::max(c.unfiltered_sup, unfiltered);
-    if (f > 1.0) {
-      if (c.band_low_rad_s == 0.0) c.band_low_rad_s = w;
-      c.band_high_rad_s = w;
-    }
+    add_point(c, w, (q ? q(w) : 1.0) * unfiltered, unfiltered);
   }
   return c;
 }
@@ -69,17 +72,7 @@ FrequencyCondition mimo_frequency_condition(const ImpulseMatrix& g, double h, co
       for (int j = 0; j < 2; ++j) G(i, j) = symbol(g.g[i][j], len[i][j], h, w);
     }
     const double f = sigma_max(q(w) - k(w) * G);
-    const double unfiltered = sigma_max(Eigen::Matrix2cd::Identity() - l(w) * G);
-    c.curve.push_back({w, f, unfiltered});
-    if (f > c.sup) {
-      c.sup = f;
-      c.sup_w_rad_s = w;
-    }
-    c.unfiltered_sup = std::max(c.unfiltered_sup, unfiltered);
-    if (f > 1.0) {
-      if (c.band_low_rad_s == 0.0) c.band_low_rad_s = w;
-      c.band_high_rad_s = w;
-    }
+    add_point(c, w, f, sigma_max(Eigen::Matrix2cd::Identity() - l(w) * G));
   }
   return c;
 }

@@ -16,28 +16,14 @@ using namespace iterum;
 namespace {
 std::string xy() { return test::source_dir() + "/configs/xy_lti_ilc.yaml"; }
 
-std::string shipped_xy() {
-  std::ifstream in(xy());
-  std::stringstream b;
-  b << in.rdbuf();
-  return b.str();
+std::string shipped_xy() { return test::read_text(xy()); }
+
+std::string error_of(const std::string& yaml, const config::Overrides& o = {}) {
+  return test::config_error_of(test::scratch_dir("axes"), yaml, o);
 }
 
-std::string error_of(const std::string& yaml) {
-  std::filesystem::create_directories(test::scratch_dir("axes"));
-  const std::string path = test::write_text(test::scratch_dir("axes") + "/bad.yaml", yaml);
-  try {
-    config::load_config(path);
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+std::string replaced(const std::string& s, const std::string& from, const std::string& to) {
+  return test::replaced_once(s, from, to);
 }
 }  // namespace
 

@@ -23,28 +23,13 @@ namespace {
 std::string cross() { return test::source_dir() + "/configs/gantry_cross_coupled_ilc.yaml"; }
 std::string independent() { return test::source_dir() + "/configs/gantry_independent_ilc.yaml"; }
 
-std::string text_of(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream b;
-  b << in.rdbuf();
-  return b.str();
-}
 
 std::string error_of(const std::string& yaml, const config::Overrides& o = {}) {
-  std::filesystem::create_directories(test::scratch_dir("gantry"));
-  const std::string path = test::write_text(test::scratch_dir("gantry") + "/bad.yaml", yaml);
-  try {
-    config::load_config(path, o);
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test::config_error_of(test::scratch_dir("gantry"), yaml, o);
 }
 
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+std::string replaced(const std::string& s, const std::string& from, const std::string& to) {
+  return test::replaced_once(s, from, to);
 }
 }  // namespace
 
@@ -60,7 +45,7 @@ TEST(Gantry, ConfigCouplesTwoPmlmAxes) {
   EXPECT_EQ(cfg.learning.cross_coupling.q_order, 2);
   EXPECT_FALSE(config::load_config(independent()).learning.cross_coupling.enabled);
 
-  const std::string base = text_of(cross());
+  const std::string base = test::read_text(cross());
   const std::string one_axis = base.substr(0, base.find("axes:\n"));
   EXPECT_NE(error_of(one_axis).find("gantry: couples two axes"), std::string::npos) << error_of(one_axis);
   std::string e = error_of(base, config::parse_overrides({"gantry.load_position_m=0.4"}));
@@ -69,7 +54,7 @@ TEST(Gantry, ConfigCouplesTwoPmlmAxes) {
   EXPECT_NE(e.find("axes[1].learning.cross_coupling: the coupling is the pair's"), std::string::npos) << e;
   e = error_of(base, config::parse_overrides({"dds.plant_nodes=sideways"}));
   EXPECT_NE(e.find("dds.plant_nodes"), std::string::npos) << e;
-  e = error_of(text_of(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml"), config::parse_overrides({"dds.plant_nodes=per_axis"}));
+  e = error_of(test::read_text(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml"), config::parse_overrides({"dds.plant_nodes=per_axis"}));
   EXPECT_NE(e.find("dds.plant_nodes: per_axis needs several axes"), std::string::npos) << e;
   e = error_of(replaced(base, "  - name: y2\n    plant:\n", "  - name: y2\n    plant:\n      substeps: 4\n"));
   EXPECT_NE(e.find("the same substeps"), std::string::npos) << e;

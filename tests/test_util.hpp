@@ -7,6 +7,10 @@
 
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
+#include "core/config.hpp"
+
 namespace iterum::test {
 
 inline std::string source_dir() { return ITERUM_SOURCE_DIR; }
@@ -44,6 +48,29 @@ inline std::string shipped_config_with(const std::string& from, const std::strin
   std::string text = read_text(source_dir() + "/configs/ch3_ilc_pmlm.yaml");
   text = std::regex_replace(text, std::regex(from), to, std::regex_constants::format_first_only);
   return text;
+}
+
+// `text` with its first `from` replaced by `to` (a test fails when `from` is not there).
+inline std::string replaced_once(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "not in the text: " << from;
+    return text;
+  }
+  return text.replace(at, from.size(), to);
+}
+
+// The message load_config gives for `yaml` written to SCRATCH/bad.yaml ("" when it loads).
+inline std::string config_error_of(const std::string& scratch, const std::string& yaml,
+                                   const config::Overrides& overrides = {}) {
+  std::filesystem::create_directories(scratch);
+  const std::string path = write_text(scratch + "/bad.yaml", yaml);
+  try {
+    config::load_config(path, overrides);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace iterum::test
