@@ -348,7 +348,7 @@ int main(int argc, char** argv) {
   auto* tune = experiment_command("tune", "run a PID auto-tuning (task: tune_pid, chapter 4's three phases)");
 
   Common node_common;
-  std::string node_role, node_file, node_out;
+  std::string node_role, node_file, node_out, node_axis;
   std::uint64_t node_run_id = 0;
   auto* node = app.add_subcommand("node", "run one node of a distributed experiment");
   node->add_option("role", node_role, "plant, controller or supervisor")
@@ -356,6 +356,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"plant", "controller", "supervisor"}));
   node->add_option("--config", node_file, "experiment config (YAML)")->required();
   node->add_option("--run-id", node_run_id, "run to join (0: the supervisor's, whichever it is)")->capture_default_str();
+  node->add_option("--axis", node_axis,
+                   "plant, with dds.plant_nodes: per_axis: the axis this node serves, by name (axes: name); it "
+                   "simulates the whole drive and publishes its axis' measurement");
   node->add_option("--out", node_out,
                    "supervisor: results directory (default results/<date>-<time>-<name>); controller: where its "
                    "journal goes (<out>/state/controller), so that a restarted controller can resume the run");
@@ -489,7 +492,23 @@ int main(int argc, char** argv) {
                            "not iterum node plant", node_file);
         return iterum::nodes::kExitUsage;
       }
-      if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
+      if (node_role == "plant") {
+        const bool per_axis = cfg.dds.plant_nodes == iterum::config::PlantNodes::kPerAxis;
+        if (per_axis != !node_axis.empty()) {
+          iterum::log::error("{}: dds.plant_nodes is {}: {}", node_file, per_axis ? "per_axis" : "one",
+                             per_axis ? "start one plant node per axis, each with --axis NAME"
+                                      : "--axis is for dds.plant_nodes: per_axis");
+          return iterum::nodes::kExitUsage;
+        }
+        for (int a = 0; per_axis && a < cfg.axes(); ++a) {
+          if (cfg.axis(a).axis_name == node_axis) opt.plant_axis = a;
+        }
+        if (per_axis && opt.plant_axis < 0) {
+          iterum::log::error("{}: --axis {}: no such axis (axes: name)", node_file, node_axis);
+          return iterum::nodes::kExitUsage;
+        }
+        return iterum::nodes::run_plant_node(opt);
+      }
       opt.out_dir = node_out;
       if (node_role == "controller") return iterum::nodes::run_controller_node(opt);
       opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;

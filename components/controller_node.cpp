@@ -6,11 +6,14 @@
 // plant; run the trials; finish.
 #include <algorithm>
 #include <cmath>
+#include <ctime>
+#include <map>
 #include <optional>
 
 #include "components/foreign_reports.hpp"
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
+#include "components/plant_parts.hpp"
 #include "components/realtime.hpp"
 #include "components/sample_checks.hpp"
 #include "core/roles.hpp"
@@ -26,6 +29,8 @@ using dds::TopicKind;
 // m_, so the callback and the node's thread never touch the controller at once; only the
 // callback takes from the reader (the node's thread would otherwise wait for Fast DDS'
 // reader lock while holding m_, which the callback may be waiting for). Both timings.
+// A step is answered once every plant node's part of it has arrived (one node of every
+// axis, or one per axis: dds.plant_nodes); a node ahead of the others is queued.
 class ControllerServo {
  public:
   ControllerServo(dds::Participant& part, const config::ExperimentConfig& cfg, std::uint64_t run, roles::ControllerRole& ctl,
@@ -40,15 +45,23 @@ class ControllerServo {
         n_(ctl.samples_per_trial()),
         axes_(static_cast<std::size_t>(ctl.axes())),
         publish_every_(cfg.controller.publish_estimates_every),
-        answered_(answered) {
+        answered_(answered),
+        // As deep as the servo reader's history (qos.cpp): the next trial's first steps
+        // arrive before it is armed (real time), or one node's steps before another's.
+        parts_(axes_, cfg.dds.plant_nodes == config::PlantNodes::kPerAxis, n_, 4096, answered + 1),
+        y_(axes_, 0.0),
+        applied_(axes_, 0.0) {
     a_.input().resize(axes_);  // sized once: the servo path assigns in place
+    for (std::size_t p = 0; p < parts_.parts(); ++p) {
+      part_roles_.push_back(parts_.parts() == 1 ? "the plant"
+                                                : components::plant_axis_role(cfg.axis(static_cast<int>(p)).axis_name));
+    }
     // Online estimates go out as they evolve, decimated, for any DDS tool to watch.
     est_w_ = part.writer<msg::ParameterEstimatesPubSubType>(dds::kParameterEstimatesTopic, TopicKind::kLatched);
     est_.run_id(run);
     for (const auto& name : roles::estimate_names(cfg)) est_.names().push_back(name);
     est_.values().resize(est_.names().size());
     a_.run_id(run);
-    early_.reserve(4096);  // as deep as the servo reader's history (qos.cpp)
     listening_ = part.listen(meas_r_, [this] { on_measurement(); });
   }
   // Arms the servo for a trial: what arrived before it was armed is answered first.
@@ -58,10 +71,7 @@ class ControllerServo {
     trial_ = trial;
     next_step_ = 0;
     watch_.arm();
-    for (const auto& e : early_) {
-      if (trial_ != 0) answer(e);
-    }
-    early_.clear();
+    answer_complete();
   }
   // Until the armed trial's last step is answered (ok). A plant that sends nothing for
   // allowed_s(step) is presumed dead.
@@ -74,8 +84,8 @@ class ControllerServo {
           trial_ = 0;
         },
         [&](int k) {
-          return Outcome::failed("no measurement from the plant (trial " + std::to_string(trial) + ", step " +
-                                 std::to_string(k) + ") within " + std::to_string(allowed_s(k)) + " s");
+          return Outcome::failed("no measurement from " + missing_part(trial, k) + " (trial " + std::to_string(trial) +
+                                 ", step " + std::to_string(k) + ") within " + std::to_string(allowed_s(k)) + " s");
         },
         stop);
     if (!o.ok()) return o;
@@ -98,23 +108,38 @@ class ControllerServo {
     std::lock_guard<std::mutex> lock(m_);
     return dropped_;
   }
+  // Several plant nodes: the spread of one step's parts' receptions (the last minus the
+  // first), over the run. Read once the servo is done.
+  std::size_t plant_nodes() const { return parts_.parts(); }
+  components::LatencySummary skew() const { return skew_.run(); }
 
  private:
-  void answer(const msg::Measurement& s) {  // with m_ held; s is the awaited step
+  // Whose part of (trial, step) has not arrived: "the plant", or "plant-y2".
+  std::string missing_part(int trial, int step) {
+    std::lock_guard<std::mutex> lock(m_);
+    const std::size_t p = parts_.missing(trial, step);
+    return p < part_roles_.size() ? part_roles_[p] : part_roles_.front();
+  }
+  // Every complete step of the armed trial, in order (with m_ held).
+  void answer_complete() {
+    while (trial_ != 0 && parts_.complete(trial_, next_step_)) answer(parts_.take(y_.data(), applied_.data()));
+  }
+  void answer(const components::AssembledStep& s) {  // with m_ held; s is the awaited step, in y_, applied_
     const int k = next_step_;
-    held_ = s.held_actuations();
-    limits_ = {static_cast<int>(s.saturated()), static_cast<int>(s.end_stop())};
-    a_.trial(s.trial());
-    a_.step(s.step());
-    ctl_.step(k, s.output().data(), s.applied_input().data(), a_.input().data());
+    held_ = s.held;
+    limits_ = {static_cast<int>(s.saturated), static_cast<int>(s.end_stop)};
+    if (parts_.parts() > 1) skew_.record(1e-3 * static_cast<double>(s.skew_ns));
+    a_.trial(static_cast<uint32_t>(trial_));
+    a_.step(static_cast<uint32_t>(k));
+    ctl_.step(k, y_.data(), applied_.data(), a_.input().data());
     if (!act_w_.write_within(a_, cfg_.dds.stall_timeout_s)) {
       failure_ = "cannot publish an actuation: the plant acknowledged nothing for " +
                  std::to_string(cfg_.dds.stall_timeout_s) + " s";
     } else if (ctl_.has_estimates() && (k % publish_every_ == 0 || k + 1 == n_)) {
       const auto& row = ctl_.record().estimates.row(k);
       for (Eigen::Index j = 0; j < row.size(); ++j) est_.values()[static_cast<std::size_t>(j)] = row[j];
-      est_.trial(s.trial());
-      est_.step(s.step());
+      est_.trial(static_cast<uint32_t>(trial_));
+      est_.step(static_cast<uint32_t>(k));
       est_w_.write(est_);
     }
     next_step_ = k + 1;
@@ -125,26 +150,33 @@ class ControllerServo {
       watch_.finish();
     }
   }
-  bool in_order(const msg::Measurement& s, int trial, std::size_t step) const {
-    return s.run_id() == run_ && s.trial() == static_cast<uint32_t>(trial) && s.step() == step &&
-           s.output().size() == axes_ && s.applied_input().size() == axes_ && checks::all_finite(s.output()) &&
-           checks::all_finite(s.applied_input());
+  // The part of the run's layout s carries, if valid (else parts_.parts()).
+  std::size_t part_of(const msg::Measurement& s) const {
+    if (s.run_id() != run_ || s.output().size() != s.applied_input().size() || !checks::all_finite(s.output()) ||
+        !checks::all_finite(s.applied_input())) {
+      return parts_.parts();
+    }
+    return parts_.part_of(s.first_axis(), s.output().size());
   }
   void on_measurement() {
     std::lock_guard<std::mutex> lock(m_);
-    while (meas_r_.take(sample_)) {
+    std::int64_t received_ns = 0;
+    dds::PeerId sender{};
+    while (meas_r_.take(sample_, &received_ns, &sender)) {
       const auto& s = sample_;
-      if (!census_.admit(meas_r_.last_sender(), trial_ != 0 ? trial_ : answered_ + 1)) {
+      if (!census_.admit(sender, trial_ != 0 ? trial_ : answered_ + 1)) {
         ++dropped_;  // another participant's: never answered
-      } else if (trial_ != 0 && in_order(s, trial_, static_cast<std::size_t>(next_step_))) {
-        answer(s);
-      } else if (trial_ == 0 && failure_.empty() && early_.size() < early_.capacity() &&
-                 in_order(s, answered_ + 1, early_.size())) {
-        early_.push_back(s);  // the plant has begun the next trial (real time)
-      } else {
-        ++dropped_;
+        continue;
       }
+      // Queued in order per node: the armed trial's next steps, or (real time) the next
+      // trial's first ones before it is armed.
+      const bool queued = (trial_ != 0 || failure_.empty()) &&
+                          parts_.offer(part_of(s), static_cast<int>(s.trial()), static_cast<int>(s.step()),
+                                       s.output().data(), s.applied_input().data(), s.held_actuations(), s.saturated(),
+                                       s.end_stop(), received_ns) == components::StepAssembly::Offer::kQueued;
+      if (!queued) ++dropped_;
     }
+    answer_complete();
   }
 
   const config::ExperimentConfig& cfg_;
@@ -167,11 +199,18 @@ class ControllerServo {
   uint32_t held_ = 0;
   roles::LimitCounts limits_;
   std::atomic<std::uint64_t> dropped_{0};  // also read by the beat, outside the lock
-  std::vector<msg::Measurement> early_;   // the next trial's first steps, before it is armed
+  components::StepAssembly parts_;         // each plant node's parts of the steps not answered yet
+  std::vector<std::string> part_roles_;    // whose each part is, for a failure
+  std::vector<double> y_, applied_;        // the step answered, every axis
+  components::LoopStats skew_;             // us, several plant nodes only
   msg::Measurement sample_;
   msg::Actuation a_;
   dds::Listening listening_;  // last: stopped before the members above go
 };
+
+// Real time, several plant nodes: their clocks start this long after the controller says
+// when (NodeStatus.clock_start_ns), for the status to reach them all first.
+constexpr unsigned long long kCommonStartLeadNs = 500'000'000ULL;
 
 class ControllerNode {
  public:
@@ -190,6 +229,7 @@ class ControllerNode {
         meas_census_(dds::kMeasurementTopic, "plant", cfg_.dds.foreign_writers),
         upd_census_(dds::kLearningUpdateTopic, "supervisor", cfg_.dds.foreign_writers),
         foreign_(d_.part, "controller"),
+        events_(d_.part, "controller"),
         heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
@@ -247,6 +287,7 @@ class ControllerNode {
   dds::Reader<msg::RunControl> rc_r_;
   WriterCensus meas_census_, upd_census_;
   ForeignReports foreign_;
+  EventPublisher events_;
   std::uint64_t run_ = 0, dropped_ = 0, other_status_ = 0;
   int first_trial_ = 1;
   int trial_now_ = 0;  // as the plant's: alive while blocked
@@ -357,17 +398,40 @@ Outcome ControllerNode::first_update() {
 
 // Actuations must reach the plant before it is told to start: act_w.matched() may count
 // another participant's reader (a monitor, a probe), so wait for the plant's own, named
-// by the participant its status comes from. Then running (the plant's first measurement
-// waits for this; the servo callback is attached): the status' trial tells the plant
-// where to start.
+// by the participant its status comes from (with a node per axis: each of them). Then
+// running (the plant's first measurement waits for this; the servo callback is attached):
+// the status' trial tells the plant where to start; in real time, with several plant
+// nodes, its clock_start_ns when (docs/PLANT-PROTOCOL.md, "A node per axis").
 Outcome ControllerNode::reach_plant() {
-  d_.status.waiting("plant");  // its status, then its measurements  // A reader of its own: the status topic's durable history gives it the plant's latest.
+  d_.status.waiting("plant");  // its status, then its measurements
+  std::map<std::string, dds::PeerId> plant_nodes;  // by role: "plant", or "plant-y1", "plant-y2", ...
+  if (cfg_.dds.plant_nodes == config::PlantNodes::kPerAxis) {
+    for (int a = 0; a < cfg_.axes(); ++a) plant_nodes[components::plant_axis_role(cfg_.axis(a).axis_name)] = {};
+  } else {
+    plant_nodes["plant"] = {};
+  }
+  std::size_t heard = 0;
+  // A reader of its own: the status topic's durable history gives it each plant node's latest.
   auto plant_r = d_.part.reader<msg::NodeStatusPubSubType>(dds::kNodeStatusTopic, TopicKind::kLatched);
   msg::NodeStatus plant_status;
   if (auto o = wait_for(
           plant_r, plant_status,
-          [&](const msg::NodeStatus& s) { return s.role() == "plant" && (s.run_id() == run_ || s.run_id() == opt_.run_id); },
-          cfg_.dds.trial_timeout_s, stop_, "the plant's status", other_status_,
+          [&](const msg::NodeStatus& s) {
+            const auto it = plant_nodes.find(s.role());
+            if (it == plant_nodes.end() || (s.run_id() != run_ && s.run_id() != opt_.run_id)) return Sample::kDrop;
+            if (it->second == dds::PeerId{}) ++heard;
+            it->second = plant_r.last_sender();
+            return heard == plant_nodes.size() ? Sample::kUse : Sample::kSkip;
+          },
+          cfg_.dds.trial_timeout_s, stop_,
+          [&] {
+            std::string missing;
+            for (const auto& [role, id] : plant_nodes) {
+              if (id == dds::PeerId{}) missing += (missing.empty() ? "" : ", ") + role;
+            }
+            return plant_nodes.size() == 1 ? std::string("the plant's status") : "the status of " + missing;
+          },
+          other_status_,
           [&] {
             d_.status.tick(0, 0, dropped_);
             return std::string();
@@ -375,12 +439,19 @@ Outcome ControllerNode::reach_plant() {
       !o.ok()) {
     return o;
   }
-  const dds::PeerId plant_node = plant_r.last_sender();
-  if (auto o = require_matched([&] { return act_w_.matched_with(plant_node); }, cfg_, stop_, "the plant's actuation reader");
-      !o.ok()) {
-    return o;
+  for (const auto& [role, node] : plant_nodes) {
+    const std::string what = plant_nodes.size() == 1 ? "the plant's actuation reader" : "the actuation reader of " + role;
+    if (auto o = require_matched([&, id = node] { return act_w_.matched_with(id); }, cfg_, stop_, what); !o.ok()) return o;
+    meas_census_.expect(node);  // before it is told to start: its first measurement counts
   }
-  meas_census_.expect(plant_node);  // before it is told to start: its first measurement counts
+  if (realtime_ && plant_nodes.size() > 1) {
+    // Far enough ahead for this status to reach every plant node first.
+    timespec now{};
+    ::clock_gettime(CLOCK_REALTIME, &now);
+    const auto start_ns = static_cast<unsigned long long>(now.tv_sec) * 1'000'000'000ULL +
+                          static_cast<unsigned long long>(now.tv_nsec) + kCommonStartLeadNs;
+    d_.status.update([&](msg::NodeStatus& st) { st.clock_start_ns(start_ns); });
+  }
   d_.status.publish(run_, msg::NODE_RUNNING, first_trial_, first_trial_ > 1 ? "resumed" : "");
   return {};
 }
@@ -526,6 +597,12 @@ Outcome ControllerNode::finish(ControllerServo& servo) {
   foreign_.final_counts(run_, meas_census_);
   foreign_.final_counts(run_, upd_census_);
   foreign_.flush();
+  if (servo.plant_nodes() > 1) {
+    const std::string line = axis_skew_text(servo.skew(), servo.plant_nodes());
+    log::info("{}", line);
+    events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum controller: " + line);
+    events_.flush();
+  }
   d_.status.update([&](msg::NodeStatus& st) { st.dropped(dropped_); });
   d_.status.waiting("");
   d_.status.publish(run_, msg::NODE_DONE, cfg_.trials, "");

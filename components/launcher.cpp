@@ -22,6 +22,7 @@
 
 #include "components/dds.hpp"
 #include "components/node_support.hpp"
+#include "components/plant_parts.hpp"
 #include "components/verdict.hpp"
 #include "core/child_process.hpp"
 #include "core/log.hpp"
@@ -382,9 +383,29 @@ int launch_local(const LaunchOptions& opt) {
       return 1;
     }
   }
+  // The nodes to start: with dds.plant_nodes: per_axis a plant node per axis ("plant-y1",
+  // `iterum node plant --axis y1`, ...). An external plant is a drive node of its own
+  // (docs/PLANT-PROTOCOL.md): none is started for it.
+  const bool external = opt.config && opt.config->plant.external;
+  std::vector<std::string> roles{"supervisor", "controller"};
+  std::map<std::string, std::string> axis_of;  // a plant node's role -> its axis' name
+  if (opt.config && opt.config->dds.plant_nodes == config::PlantNodes::kPerAxis) {
+    for (int a = 0; a < opt.config->axes(); ++a) {
+      const std::string& name = opt.config->axis(a).axis_name;
+      roles.push_back(components::plant_axis_role(name));
+      axis_of[roles.back()] = name;
+    }
+  } else if (!external) {
+    roles.emplace_back("plant");
+  }
   auto args_of = [&](const std::string& role) {
-    std::vector<std::string> args{opt.executable, "node", role, "--config", opt.config_path, "--run-id",
-                                  std::to_string(opt.run_id)};
+    const auto axis = axis_of.find(role);
+    std::vector<std::string> args{opt.executable, "node", axis == axis_of.end() ? role : "plant", "--config",
+                                  opt.config_path, "--run-id", std::to_string(opt.run_id)};
+    if (axis != axis_of.end()) {
+      args.push_back("--axis");
+      args.push_back(axis->second);
+    }
     args.insert(args.end(), opt.node_args.begin(), opt.node_args.end());
     if (role == "supervisor" || role == "controller") {  // the controller's journal lives there too
       args.push_back("--out");
@@ -392,11 +413,8 @@ int launch_local(const LaunchOptions& opt) {
     }
     return args;
   };
-  // The supervisor first: it owns the run and its results directory. An external plant is
-  // a drive node of its own (docs/PLANT-PROTOCOL.md): none is started for it.
-  const bool external = opt.config && opt.config->plant.external;
-  for (const char* role : {"supervisor", "controller", "plant"}) {
-    if (external && std::string(role) == "plant") continue;
+  // The supervisor first: it owns the run and its results directory.
+  for (const std::string& role : roles) {
     Child c;
     c.role = role;
     c.proc = spawn(args_of(role), log_of(role));
@@ -460,7 +478,9 @@ int launch_local(const LaunchOptions& opt) {
       if (progress) progress->finish("");
       report(v, children, log_of, opt.verbose);
       stop_all(children);
-      record_verdict(opt.out_dir, v.text, v.by_evidence, {log_of("supervisor"), log_of("controller"), log_of("plant")});
+      std::vector<std::string> logs;
+      for (const auto& role : roles) logs.push_back(log_of(role));
+      record_verdict(opt.out_dir, v.text, v.by_evidence, logs);
       std::fprintf(stderr, "iterum: %s\n", v.text.c_str());  // the run's verdict: its answer (as "done"), not a log line
       archive_if_stale(opt.out_dir);
       return 1;

@@ -81,6 +81,15 @@ std::string loop_summary_text(const components::LatencySummary& l) {
   return line;
 }
 
+std::string axis_skew_text(const components::LatencySummary& l, std::size_t plant_nodes) {
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "axis skew (one step's measurements from %zu plant nodes, last received minus first): p50 %.0f us, "
+                "p99 %.0f us, max %.1f ms over %llu steps",
+                plant_nodes, l.p50_us, l.p99_us, l.max_us / 1e3, static_cast<unsigned long long>(l.count));
+  return line;
+}
+
 std::string held_summary_text(long held, long steps, long held_after_late_start, double worst_wake_late_s) {
   char line[240];
   std::snprintf(line, sizeof line,

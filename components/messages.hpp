@@ -29,6 +29,8 @@ msg::RunEvent run_event(std::uint64_t run, const std::string& role, int trial, m
 // The plant's summary lines at its end (real time: how many actuations it held).
 std::string loop_summary_text(const components::LatencySummary& l);
 std::string held_summary_text(long held, long steps, long held_after_late_start, double worst_wake_late_s);
+// The controller's, with several plant nodes: the spread of one step's measurements' arrivals.
+std::string axis_skew_text(const components::LatencySummary& l, std::size_t plant_nodes);
 
 // What the supervisor's status says of a finished trial, as its trial line prints it.
 struct TrialFigures {

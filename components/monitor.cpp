@@ -9,6 +9,7 @@
 
 #include "components/dds.hpp"
 #include "components/messages.hpp"
+#include "components/plant_parts.hpp"
 #include "iterumPubSubTypes.h"
 
 namespace iterum::monitor {
@@ -112,7 +113,7 @@ std::vector<RunProgress> run_progress(const std::map<std::string, NodeView>& nod
   std::map<std::uint64_t, const NodeView*> driver;
   for (const auto& [key, v] : nodes) {
     const NodeView*& d = driver[v.run_id];
-    const bool drives = v.samples_per_trial && (v.role == "controller" || v.role == "plant");
+    const bool drives = v.samples_per_trial && (v.role == "controller" || components::is_plant_role(v.role));
     if (drives && (!d || d->role != "controller")) d = &v;
   }
   std::vector<RunProgress> out;
@@ -152,13 +153,13 @@ std::string format_table(const std::map<std::string, NodeView>& nodes, Clock::ti
     std::snprintf(run, sizeof run, "%llu", static_cast<unsigned long long>(v.run_id));  // as the logs print it
     std::snprintf(trial, sizeof trial, "%u/%u", v.trial, v.trials);
     if (std::isfinite(v.e_max)) std::snprintf(err, sizeof err, "%.4g / %.4g %s", v.e_max, v.e_rms, v.unit.c_str());
-    if (v.role == "plant" && (v.loop_max_us > 0)) {
+    if (components::is_plant_role(v.role) && (v.loop_max_us > 0)) {
       std::snprintf(loop, sizeof loop, "%.0f / %.0f / %.0f", v.loop_p50_us, v.loop_p99_us, v.loop_max_us);
     }
     const double age = std::chrono::duration<double>(now - v.seen).count();
     char seen[16];
     std::snprintf(seen, sizeof seen, "%.0fs", age);
-    const std::string held = v.role == "plant" ? std::to_string(v.held_actuations) : "-";
+    const std::string held = components::is_plant_role(v.role) ? std::to_string(v.held_actuations) : "-";
     std::snprintf(b, sizeof b, row, cell(v.role, 10).c_str(), cell(v.host, 16).c_str(), std::to_string(v.pid).c_str(),
                   run, shown_state(v, now).c_str(), cell(trial, 9).c_str(),
                   cell(err, 24).c_str(), cell(loop, 22).c_str(), std::to_string(v.dropped).c_str(), held.c_str(), seen,

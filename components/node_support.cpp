@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "components/messages.hpp"
+#include "components/plant_parts.hpp"
 #include "components/realtime.hpp"
 
 namespace iterum::nodes {
@@ -168,7 +169,7 @@ std::string PeerView::describe(const std::string& role, Clock::time_point now) c
 }
 
 void PeerTable::saw(const msg::NodeStatus& s, Clock::time_point at) {
-  if (s.run_id() != run_ || (s.role() != "plant" && s.role() != "controller")) return;
+  if (s.run_id() != run_ || (!components::is_plant_role(s.role()) && s.role() != "controller")) return;
   auto& p = peers_[s.role()];
   p.seen = at;
   p.state = s.state();
@@ -261,8 +262,8 @@ dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const c
   return servo_reader<msg::MeasurementPubSubType>(part, cfg, dds::kMeasurementTopic, 1);
 }
 
-dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg) {
-  return servo_reader<msg::ActuationPubSubType>(part, cfg, dds::kActuationTopic, 0);
+dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg, int plant_axis) {
+  return servo_reader<msg::ActuationPubSubType>(part, cfg, dds::kActuationTopic, plant_axis > 0 ? 1 + plant_axis : 0);
 }
 
 void prepare_realtime_process(const config::ExperimentConfig& cfg) {

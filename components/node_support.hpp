@@ -457,7 +457,10 @@ Outcome require_matched(Pred ready, const config::ExperimentConfig& cfg, const s
 // no status sample or learning update is processed ahead of a servo sample (BENCHMARKS.md
 // section 7).
 dds::Reader<msg::Measurement> measurement_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
-dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg);
+// plant_axis: a node of one axis (dds.plant_nodes: per_axis); axis a > 0 listens on
+// servo_receive_port + 1 + a (the controller's is + 1).
+dds::Reader<msg::Actuation> actuation_reader(dds::Participant& part, const config::ExperimentConfig& cfg,
+                                             int plant_axis = -1);
 
 // Real time: locks memory, moves to the servo CPU, SCHED_FIFO; says so in the log.
 void prepare_realtime_process(const config::ExperimentConfig& cfg);

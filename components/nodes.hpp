@@ -15,6 +15,8 @@ struct NodeOptions {
   std::uint64_t run_id = 0;  // 0: plant/controller join the supervisor's run; supervisor draws one
   std::string out_dir;       // supervisor only: where results go
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler
+  // Plant only, dds.plant_nodes: per_axis: the axis this node serves (its index; -1: every axis).
+  int plant_axis = -1;
 };
 
 // Exit statuses shared by the nodes and the launcher.

@@ -11,6 +11,7 @@
 #include "components/foreign_reports.hpp"
 #include "components/messages.hpp"
 #include "components/node_support.hpp"
+#include "components/plant_parts.hpp"
 #include "components/realtime.hpp"
 #include "components/sample_checks.hpp"
 #include "core/roles.hpp"
@@ -49,21 +50,32 @@ struct PlantIo {
   msg::Measurement m{};
   // What the plant applied over the last period, per axis (Measurement.applied_input).
   std::vector<double> applied;
-  // Sized once: the servo path then assigns in place.
-  void size_buffers() {
+  // Every axis' output (a node of one axis publishes its own of them).
+  std::vector<double> output;
+  // The axes this node publishes: first .. first + len - 1 (a node per axis: its own; the
+  // whole drive is simulated all the same, its axes being coupled).
+  std::size_t first = 0, len = 0;
+  // Sized once: the servo path then assigns in place. axis: this node's (-1: every axis).
+  void size_buffers(int axis) {
     const auto axes = static_cast<std::size_t>(plant.axes());
-    m.output().assign(axes, 0.0);
-    m.applied_input().assign(axes, 0.0);
+    first = axis < 0 ? 0 : static_cast<std::size_t>(axis);
+    len = axis < 0 ? axes : 1;
+    m.first_axis(static_cast<uint32_t>(first));
+    m.output().assign(len, 0.0);
+    m.applied_input().assign(len, 0.0);
     applied.assign(axes, 0.0);
+    output.assign(axes, 0.0);
   }
   // Step k's measurement into m (the sensor's reading: one noise draw), in both timings.
   void measure(int trial, int k, int held) {
     m.run_id(run);
     m.trial(static_cast<uint32_t>(trial));
     m.step(static_cast<uint32_t>(k));
-    plant.measure(m.output().data());
+    plant.measure(output.data());  // every axis: one draw of every sensor, as in one node
+    const auto from = static_cast<std::ptrdiff_t>(first), to = static_cast<std::ptrdiff_t>(first + len);
+    std::copy(output.begin() + from, output.begin() + to, m.output().begin());
     if (k == 0) std::fill(applied.begin(), applied.end(), 0.0);  // nothing applied yet in this trial
-    std::copy(applied.begin(), applied.end(), m.applied_input().begin());
+    std::copy(applied.begin() + from, applied.begin() + to, m.applied_input().begin());
     m.held_actuations(static_cast<uint32_t>(held));
     m.saturated(static_cast<uint32_t>(plant.limit_counts().saturated));
     m.end_stop(static_cast<uint32_t>(plant.limit_counts().end_stop));
@@ -222,7 +234,13 @@ class RealtimePlantLoop {
       while (io_.act_r.take(latched_a_, &received_ns, &sender)) consider(latched_a_, received_ns, sender);
     });
   }
-  void start() { tick_.start(); }
+  // at_ns: the controller's common start (NodeStatus.clock_start_ns; 0: none, now).
+  void start(std::uint64_t at_ns) {
+    if (at_ns == 0) return tick_.start();
+    const double late_s = tick_.start_at_realtime_ns(static_cast<std::int64_t>(at_ns));
+    log::info("clock started at the controller's common start time{}",
+              late_s > io_.cfg.sample_time_s ? " (" + std::to_string(late_s * 1e3) + " ms late)" : std::string());
+  }
   TrialEnd run_trial(int trial);
   void safe_state() { u_.fill(0.0); }  // zero input
   void restart() {
@@ -332,13 +350,15 @@ class PlantNode {
         cfg_(*opt.config),
         stop_(*opt.stop),
         prepared_((prepare_realtime_process(cfg_), true)),
-        d_(cfg_, "plant"),
+        role_(opt.plant_axis < 0 ? std::string("plant")
+                                 : components::plant_axis_role(cfg_.axis(opt.plant_axis).axis_name)),
+        d_(cfg_, role_),
         meas_w_(d_.part.writer<msg::MeasurementPubSubType>(dds::kMeasurementTopic, TopicKind::kServo)),
-        act_r_(actuation_reader(d_.part, cfg_)),
+        act_r_(actuation_reader(d_.part, cfg_, opt.plant_axis)),
         rc_r_(d_.part.reader<msg::RunControlPubSubType>(dds::kRunControlTopic, TopicKind::kLatched)),
-        events_(d_.part, "plant"),
+        events_(d_.part, role_),
         act_census_(dds::kActuationTopic, "controller", cfg_.dds.foreign_writers),
-        foreign_(d_.part, "plant"),
+        foreign_(d_.part, role_),
         heartbeat_(heartbeat(d_.status, cfg_)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
@@ -373,6 +393,7 @@ class PlantNode {
   const config::ExperimentConfig& cfg_;
   const std::atomic<bool>& stop_;
   bool prepared_;
+  const std::string role_;  // "plant", or "plant-y2": the node of axis y2 (components/plant_parts.hpp)
   NodeDomain d_;
   dds::Writer<msg::Measurement> meas_w_;
   dds::Reader<msg::Actuation> act_r_;
@@ -433,8 +454,8 @@ Outcome PlantNode::run() {
   if (auto o = join_and_match(); !o.ok()) return o;
   roles::PlantRole plant(cfg_);
   PlantIo io{cfg_, stop_, run_, plant, meas_w_, act_r_, d_.status, loop_, dropped_, *peers_, act_census_,
-             [this] { return foreign_writers(); }, {}, {}};
-  io.size_buffers();
+             [this] { return foreign_writers(); }, {}, {}, {}};
+  io.size_buffers(opt_.plant_axis);
   d_.status.watch_loop(&loop_);
   const bool realtime = cfg_.timing == config::TimingMode::kRealtime;
   std::optional<realtime::CpuWakeGuard> awake;
@@ -453,7 +474,7 @@ Outcome PlantNode::run() {
   // With its own servo receive thread, the clock thread runs at that thread's priority too.
   std::optional<realtime::ScopedFifoPriority> clock_priority;
   if (cfg_.realtime.servo_receive_port >= 0) clock_priority.emplace(cfg_.realtime.fifo_priority + 1);
-  loop.start();
+  loop.start(peer_.clock_start_ns());  // the controller's status it joined on
   Outcome o = run_trials(io, loop);
   if (o.ok()) finish(&loop, 0);
   return o;
@@ -532,11 +553,11 @@ void PlantNode::finish(RealtimePlantLoop* rt, std::uint64_t lockstep_dropped) {
   if (rt) {
     const std::string held = rt->held_summary();
     log::info("{}", held);
-    events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + held);
+    events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum " + role_ + ": " + held);
   }
   const std::string line = loop_summary_text(loop_.run());
   log::info("{}", line);
-  events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum plant: " + line);
+  events_.publish(run_, cfg_.trials, msg::EVENT_LOOP_SUMMARY, "iterum " + role_ + ": " + line);
   if (rt) rt->stop_heartbeat();
   d_.status.waiting("");
   dropped_ += lockstep_dropped + (rt ? rt->foreign_dropped() : 0);

@@ -158,6 +158,16 @@ PeriodicClock::PeriodicClock(double period_s) : period_ns_(std::lround(period_s 
 
 void PeriodicClock::start() { deadline_ = now_on(CLOCK_MONOTONIC); }
 
+double PeriodicClock::start_at_realtime_ns(std::int64_t t_ns) {
+  const timespec mono = now_on(CLOCK_MONOTONIC), real = now_on(CLOCK_REALTIME);
+  const std::int64_t ahead_ns =
+      std::max<std::int64_t>(0, t_ns - (static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000LL + real.tv_nsec));
+  const std::int64_t at_ns = static_cast<std::int64_t>(mono.tv_sec) * 1'000'000'000LL + mono.tv_nsec + ahead_ns;
+  deadline_.tv_sec = static_cast<time_t>(at_ns / 1'000'000'000LL);
+  deadline_.tv_nsec = static_cast<long>(at_ns % 1'000'000'000LL);
+  return sleep_until_deadline();
+}
+
 void PeriodicClock::advance() {
   deadline_.tv_nsec += period_ns_;
   while (deadline_.tv_nsec >= 1'000'000'000L) {

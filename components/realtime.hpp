@@ -72,6 +72,10 @@ class PeriodicClock {
  public:
   explicit PeriodicClock(double period_s);
   void start();    // the current tick is now
+  // The current tick is the system-clock time t_ns (ns since 1970), and the caller sleeps
+  // until then: nodes on one host (or on hosts whose clocks are synchronised, PTP) given one
+  // t_ns tick on one grid. A t_ns already past is now. Returns how late it woke (s, >= 0).
+  double start_at_realtime_ns(std::int64_t t_ns);
   void advance();  // the deadline moves on one period
   // Until the deadline; returns how late the thread woke (s, >= 0).
   double sleep_until_deadline() const;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <set>
 
+#include "components/plant_parts.hpp"
+
 namespace iterum::launcher {
 
 bool exited_failing(const NodeEvidence& n) {
@@ -69,9 +71,14 @@ Verdict judge(const std::vector<NodeEvidence>& nodes, double silence_s) {
   // stopped: the supervisor, waiting for the controller, gave up because of the plant).
   std::set<std::string> visited{at->role};
   for (const NodeEvidence* cur = at;;) {
+    // Waiting for "the plant" with a node per axis: any of them, a failed one first.
+    const auto awaited = [&](const NodeEvidence& n) {
+      return n.role == cur->waiting_for || (cur->waiting_for == "plant" && components::is_plant_role(n.role));
+    };
+    const auto gave_up = [](const NodeEvidence& n) { return exited_failing(n) || n.said_failed; };
     const NodeEvidence* next = nullptr;
     for (const auto& n : nodes) {
-      if (n.role == cur->waiting_for && !visited.count(n.role)) next = &n;
+      if (awaited(n) && !visited.count(n.role) && (!next || (gave_up(n) && !gave_up(*next)))) next = &n;
     }
     if (!next) break;
     visited.insert(next->role);

@@ -368,6 +368,9 @@ void check_axes_together(const std::string& path, const YAML::Node& root, const 
   if (c.dds.plant_nodes == PlantNodes::kPerAxis && c.axes() < 2) {
     fail_at(path, root["dds"]["plant_nodes"], "dds.plant_nodes", "per_axis needs several axes (axes:)");
   }
+  if (c.dds.plant_nodes == PlantNodes::kPerAxis && c.axes() > 8) {  // WriterCensus::kMaxExpected
+    fail_at(path, root["dds"]["plant_nodes"], "dds.plant_nodes", "per_axis serves at most 8 axes (a node each)");
+  }
   if (c.dds.plant_nodes == PlantNodes::kPerAxis && c.plant.external) {
     fail_at(path, root["dds"]["plant_nodes"], "dds.plant_nodes", "an external plant's nodes are its own");
   }

@@ -42,6 +42,7 @@ add_executable(unit_tests
   reproduction_test.cpp
   progress_test.cpp
   loop_stats_test.cpp
+  plant_parts_test.cpp
   realtime_test.cpp
   teardown_watchdog_test.cpp
   actuation_latch_test.cpp

@@ -243,6 +243,9 @@ TEST(Messages, PlantSummaryLines) {
   EXPECT_EQ(nodes::held_summary_text(12, 8016, 2, 0.0004),
             "12 held actuations of 8016 steps (2 of them in steps this thread began more than half a period late), "
             "worst wake-up 0.400 ms late");
+  EXPECT_EQ(nodes::axis_skew_text(l, 2),
+            "axis skew (one step's measurements from 2 plant nodes, last received minus first): p50 120 us, p99 300 us, "
+            "max 2.5 ms over 60020 steps");
 }
 
 TEST(Messages, FinishedTrialAsTheTrialLinePrintsIt) {

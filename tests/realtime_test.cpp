@@ -145,3 +145,18 @@ TEST(PeriodicClock, DeadlinesAreAbsoluteAndOnePeriodApart) {
   EXPECT_LT(clock.seconds_to_deadline(), 0.0);
   EXPECT_GT(clock.sleep_until_deadline(), 4e-3);  // returns at once, that late
 }
+
+TEST(PeriodicClock, StartsAtAGivenSystemClockTime) {
+  const auto real_ns = [] {
+    timespec t{};
+    ::clock_gettime(CLOCK_REALTIME, &t);
+    return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec;
+  };
+  iterum::realtime::PeriodicClock c(0.001);
+  const std::int64_t at = real_ns() + 30'000'000;  // 30 ms ahead
+  c.start_at_realtime_ns(at);
+  EXPECT_GE(real_ns(), at);  // it slept until then
+  EXPECT_LE(c.seconds_to_deadline(), 0.0);  // the current tick is that time
+  // A time already past is now: no sleep (not 5 s late).
+  EXPECT_LT(c.start_at_realtime_ns(real_ns() - 5'000'000'000LL), 1.0);
+}
