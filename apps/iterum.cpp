@@ -20,6 +20,7 @@
 #include "components/monitor.hpp"
 #include "components/web_monitor.hpp"
 #include "components/nodes.hpp"
+#include "components/plant_parts.hpp"
 #include "reproduce.hpp"
 #include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"
@@ -456,7 +457,10 @@ int main(int argc, char** argv) {
   }
   // The role in every log line: a node's own; the launcher of a distributed run; iterum else.
   const bool launches = (*run || *identify || *tune) && run_mode == "distributed";
-  iterum::log::init(*node ? node_role : *mon ? "monitor" : launches ? "launcher" : "iterum", log_args.effective());
+  // A plant node of one axis logs as its role, e.g. "plant-y2" (components/plant_parts.hpp).
+  const std::string node_log_role =
+      node_role == "plant" && !node_axis.empty() ? iterum::components::plant_axis_role(node_axis) : node_role;
+  iterum::log::init(*node ? node_log_role : *mon ? "monitor" : launches ? "launcher" : "iterum", log_args.effective());
   install_signal_handlers();
 
   try {

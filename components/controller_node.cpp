@@ -278,6 +278,7 @@ class ControllerNode {
   const std::atomic<bool>& stop_;
   const bool realtime_;
   Clock::time_point trial_start_{};  // of the trial armed last
+  Clock::time_point common_start_{};  // real time, several plant nodes: when their clocks start
   bool prepared_;
   NodeDomain d_;
   dds::Reader<msg::Measurement> meas_r_;
@@ -451,6 +452,7 @@ Outcome ControllerNode::reach_plant() {
     const auto start_ns = static_cast<unsigned long long>(now.tv_sec) * 1'000'000'000ULL +
                           static_cast<unsigned long long>(now.tv_nsec) + kCommonStartLeadNs;
     d_.status.update([&](msg::NodeStatus& st) { st.clock_start_ns(start_ns); });
+    common_start_ = Clock::now() + std::chrono::nanoseconds(kCommonStartLeadNs);
   }
   d_.status.publish(run_, msg::NODE_RUNNING, first_trial_, first_trial_ > 1 ? "resumed" : "");
   return {};
@@ -480,7 +482,7 @@ Outcome ControllerNode::run() {
 void ControllerNode::arm(int trial, roles::ControllerRole& ctl, ControllerServo& servo) {
   ctl.begin_trial(trial, update_);
   trial_now_ = trial;
-  trial_start_ = Clock::now();
+  trial_start_ = std::max(Clock::now(), common_start_);  // a trial's wall time runs from its first sample
   servo.arm(trial);
 }
 

@@ -24,7 +24,7 @@ iterum() { "$ITERUM_BIN" "$@"; }
 # pattern for grep and grep -E, e.g. grep -q "$(said plant)joined run" plant.log.
 said() { printf '\\[%s@[^]]*] [a-z]*: ' "$1"; }
 # Lines of file $1 that are not in the log's format (none: every line is a log line).
-not_log_lines() { grep -Ev '^[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}\.[0-9]{6} \[[a-z]+@[^]]+] (trace|debug|info|warn|error): ' "$1" || true; }
+not_log_lines() { grep -Ev '^[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}\.[0-9]{6} \[[a-z][a-z0-9_-]*@[^]]+] (trace|debug|info|warn|error): ' "$1" || true; }
 
 # Nodes of this test still alive (matched by their --domain argument).
 nodes_alive() { pgrep -f -- "iterum node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
