@@ -110,3 +110,20 @@ TEST(Verdict, FollowsTheWaitThroughANodeThatStillRunsToTheOneThatStopped) {
                                  2.0);
   EXPECT_EQ(w.role, "supervisor");
 }
+
+TEST(Verdict, AWaitForThePlantReachesTheAxisNodeThatFailed) {
+  // A node per axis: the controller waits for "the plant"; plant-y2 failed of its own
+  // accord, plant-y1 (waiting for the controller) still runs.
+  const auto v = launcher::judge({gone("supervisor", exited(1), "the controller stopped", "controller"),
+                                  gone("controller", exited(1), "no measurement from plant-y2", "plant"),
+                                  alive("plant-y1", "controller"),
+                                  gone("plant-y2", exited(1), "cannot publish a measurement", "controller")},
+                                 2.0);
+  EXPECT_EQ(v.role, "plant-y2");
+  EXPECT_EQ(v.text, "failed: plant-y2 exited with status 1: cannot publish a measurement");
+  // A death by signal names the axis node too.
+  const auto w = launcher::judge({alive("controller", "plant"), alive("plant-y1", "controller"),
+                                  gone("plant-y2", killed(SIGKILL))},
+                                 2.0);
+  EXPECT_EQ(w.text, "failed: plant-y2 died (signal 9)");
+}

@@ -1,5 +1,5 @@
 /* cyclone_drive: a drive node for Iterum in C against Cyclone DDS, written from
- * docs/PLANT-PROTOCOL.md (node protocol version 2). The hardware is behind drive_io.h;
+ * docs/PLANT-PROTOCOL.md (node protocol version 3). The hardware is behind drive_io.h;
  * this file is the protocol: join a run (section 2), run its trials in lockstep or in
  * real time (section 3), hold and then go to the safe state when the controller falls
  * silent (section 4), end (section 7). drive_dds.c has the DDS entities and the status.
@@ -264,6 +264,7 @@ static void servo_init(servo* s, const run* r) {
   memset(s, 0, sizeof *s);
   s->r = r;
   s->m.run_id = r->id;
+  s->m.first_axis = 0; /* this node serves every axis: output[i] is axis i's (protocol v3) */
   s->m.output = (dds_sequence_double){iterum_msg_MAX_AXES, r->axes, s->y, false};
   s->m.applied_input = (dds_sequence_double){iterum_msg_MAX_AXES, r->axes, s->applied, false};
   /* Taken samples are read into this buffer (large enough: never reallocated). */
