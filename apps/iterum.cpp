@@ -20,6 +20,7 @@
 #include "components/monitor.hpp"
 #include "components/web_monitor.hpp"
 #include "components/nodes.hpp"
+#include "components/plant_parts.hpp"
 #include "reproduce.hpp"
 #include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"
@@ -348,7 +349,7 @@ int main(int argc, char** argv) {
   auto* tune = experiment_command("tune", "run a PID auto-tuning (task: tune_pid, chapter 4's three phases)");
 
   Common node_common;
-  std::string node_role, node_file, node_out;
+  std::string node_role, node_file, node_out, node_axis;
   std::uint64_t node_run_id = 0;
   auto* node = app.add_subcommand("node", "run one node of a distributed experiment");
   node->add_option("role", node_role, "plant, controller or supervisor")
@@ -356,6 +357,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"plant", "controller", "supervisor"}));
   node->add_option("--config", node_file, "experiment config (YAML)")->required();
   node->add_option("--run-id", node_run_id, "run to join (0: the supervisor's, whichever it is)")->capture_default_str();
+  node->add_option("--axis", node_axis,
+                   "plant, with dds.plant_nodes: per_axis: the axis this node serves, by name (axes: name); it "
+                   "simulates the whole drive and publishes its axis' measurement");
   node->add_option("--out", node_out,
                    "supervisor: results directory (default results/<date>-<time>-<name>); controller: where its "
                    "journal goes (<out>/state/controller), so that a restarted controller can resume the run");
@@ -453,7 +457,10 @@ int main(int argc, char** argv) {
   }
   // The role in every log line: a node's own; the launcher of a distributed run; iterum else.
   const bool launches = (*run || *identify || *tune) && run_mode == "distributed";
-  iterum::log::init(*node ? node_role : *mon ? "monitor" : launches ? "launcher" : "iterum", log_args.effective());
+  // A plant node of one axis logs as its role, e.g. "plant-y2" (components/plant_parts.hpp).
+  const std::string node_log_role =
+      node_role == "plant" && !node_axis.empty() ? iterum::components::plant_axis_role(node_axis) : node_role;
+  iterum::log::init(*node ? node_log_role : *mon ? "monitor" : launches ? "launcher" : "iterum", log_args.effective());
   install_signal_handlers();
 
   try {
@@ -489,7 +496,23 @@ int main(int argc, char** argv) {
                            "not iterum node plant", node_file);
         return iterum::nodes::kExitUsage;
       }
-      if (node_role == "plant") return iterum::nodes::run_plant_node(opt);
+      if (node_role == "plant") {
+        const bool per_axis = cfg.dds.plant_nodes == iterum::config::PlantNodes::kPerAxis;
+        if (per_axis != !node_axis.empty()) {
+          iterum::log::error("{}: dds.plant_nodes is {}: {}", node_file, per_axis ? "per_axis" : "one",
+                             per_axis ? "start one plant node per axis, each with --axis NAME"
+                                      : "--axis is for dds.plant_nodes: per_axis");
+          return iterum::nodes::kExitUsage;
+        }
+        for (int a = 0; per_axis && a < cfg.axes(); ++a) {
+          if (cfg.axis(a).axis_name == node_axis) opt.plant_axis = a;
+        }
+        if (per_axis && opt.plant_axis < 0) {
+          iterum::log::error("{}: --axis {}: no such axis (axes: name)", node_file, node_axis);
+          return iterum::nodes::kExitUsage;
+        }
+        return iterum::nodes::run_plant_node(opt);
+      }
       opt.out_dir = node_out;
       if (node_role == "controller") return iterum::nodes::run_controller_node(opt);
       opt.out_dir = node_out.empty() ? default_out_dir(cfg.name) : node_out;

@@ -42,6 +42,7 @@ add_executable(unit_tests
   reproduction_test.cpp
   progress_test.cpp
   loop_stats_test.cpp
+  plant_parts_test.cpp
   realtime_test.cpp
   teardown_watchdog_test.cpp
   actuation_latch_test.cpp
@@ -88,6 +89,7 @@ function(iterum_process_test name domain)
 endfunction()
 iterum_process_test(bad_config 101)
 iterum_process_test(distributed_matches_inprocess 102)
+iterum_process_test(plant_node_per_axis 190)
 iterum_process_test(thesis_ch3_ilc 103)
 iterum_process_test(realtime_slow_learner 104)
 iterum_process_test(interrupt_leaves_no_orphans 105)
