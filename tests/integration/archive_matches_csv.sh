@@ -45,7 +45,7 @@ domain=$((ITERUM_DOMAIN + 1))
 "$ITERUM_BIN" run "$cfgs/ch3_ilc_pmlm.yaml" --out "$WORK/dead" --domain "$domain" > "$WORK/dead.log" 2>&1 &
 pid=$!
 wait_trials "$WORK/dead" 1
-plant="$(pgrep -f -- "iterum node plant .*--domain $domain( |\$)" || true)"
+plant="$(own_pids plant "$domain")"
 [ -n "$plant" ] || fail "plant node not found"
 kill -KILL "$plant"
 set +e; wait "$pid"; rc=$?; set -e

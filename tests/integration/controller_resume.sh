@@ -13,7 +13,7 @@ iterum run "$CONFIG" --mode inprocess --out "$WORK/ref" "${args[@]}" > /dev/null
 
 rows() { [ -f "$1/trials.csv" ] && tail -n +2 "$1/trials.csv" | wc -l || echo 0; }
 wait_rows() { for _ in $(seq 1200); do [ "$(rows "$1")" -ge "$2" ] && return 0; sleep 0.02; done; fail "no $2 trials in $1"; }
-controller_pid() { pgrep -f -- "iterum node controller .*--domain $ITERUM_DOMAIN( |\$)" || true; }
+controller_pid() { own_pids controller; }
 
 for point in early mid_trial boundary; do
   out="$WORK/$point"

@@ -101,7 +101,7 @@ run_pid=$!
 "$DRIVE" --domain "$ITERUM_DOMAIN" --join-timeout-s 30 --stall-timeout-s 2 > "$WORK/controller_dies.drive.log" 2>&1 &
 drive_pid=$!
 for _ in $(seq 300); do grep -q "^trial 3/200" "$WORK/controller_dies.log" && break; sleep 0.05; done
-controller="$(pgrep -f -- "iterum node controller .*--domain $ITERUM_DOMAIN( |\$)" || true)"
+controller="$(own_pids controller)"
 [ -n "$controller" ] || fail "controller node not found"
 kill -KILL "$controller"
 set +e

@@ -24,7 +24,7 @@ STALL=2
 args=(--set experiment.trials=5 --set trajectory.move_time_s=0.25 --set trajectory.distance_m=0.05
       --set dds.stall_timeout_s=$STALL --set dds.trial_timeout_s=30 --set dds.controller_resume_s=30)
 for lane in $(seq 0 $((LANES - 1))); do
-  cleanup_hooks+=("pkill -KILL -f -- '--domain $((ITERUM_DOMAIN + lane))( |\$)'")
+  cleanup_hooks+=("kill_own $((ITERUM_DOMAIN + lane))")
 done
 iterum run "$CONFIG" --mode inprocess --out "$WORK/ref" "${args[@]}" --domain "$ITERUM_DOMAIN" > /dev/null
 
@@ -37,7 +37,7 @@ run_case() {
   local log="$out.log" pid victim t0
   bad() { echo "FAIL: $name: $*" >&2; echo "  | $(tail -4 "$log" | tr '\n' '|')" >&2; return 1; }
   iterum run "$CONFIG" --out "$out" "${args[@]}" --domain "$domain" > "$log" 2>&1 & pid=$!
-  node_pid() { pgrep -f -- "iterum node $role .*--domain $domain( |\$)" | head -1 || true; }
+  node_pid() { own_pids "$role" "$domain" | head -1; }
   case $point in
     # Early: the controller has joined the run, no trial is done.
     early) for _ in $(seq 600); do grep -qs "joined run" "$out/logs/controller.log" && break; sleep 0.02; done
@@ -96,7 +96,7 @@ run_case() {
     f=$(printf 'trial_%03d.csv' "$k")
     cmp -s "$WORK/ref/$f" "$out/$f" || { bad "$f differs from the uninterrupted run"; return 1; }
   done
-  [ -z "$(pgrep -f -- "--domain $domain( |\$)" || true)" ] || { bad "nodes left"; return 1; }
+  [ -z "$(own_pids "" "$domain")" ] || { bad "nodes left"; return 1; }
   echo "PASS: $name: exit $rc, '$status', $n trials byte-identical"
 }
 
@@ -165,7 +165,7 @@ for lane in $(seq 0 $((LANES - 1))); do
   lane_pids+=($!)
 done
 if [ "$MODE" != full ]; then
-  cleanup_hooks+=("pkill -KILL -f -- '--domain $((ITERUM_DOMAIN + LANES))( |\$)'")
+  cleanup_hooks+=("kill_own $((ITERUM_DOMAIN + LANES))")
   by_hand $((ITERUM_DOMAIN + LANES)) & lane_pids+=($!)
 fi
 for p in "${lane_pids[@]}"; do wait "$p" || failed=1; done

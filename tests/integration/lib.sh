@@ -5,11 +5,24 @@ set -euo pipefail
 CONFIG="$ITERUM_SOURCE_DIR/configs/ch3_ilc_pmlm.yaml"
 WORK="$(mktemp -d "/tmp/iterum-it-$(basename "$0" .sh)-XXXXXX")"
 cleanup_hooks=()
+# Processes of this test are found by their command line: this build's binary (as
+# /proc/self/exe names it, so the launcher's children match too) and --domain N. Another
+# worktree's or user's tests use the same domain ids on this machine at the same time:
+# a pattern without the binary would fault or kill their nodes.
+ITERUM_BIN_RE="$(realpath "$ITERUM_BIN" | sed 's/[][\\.^$*+?(){}|]/\\&/g')"
+# own_pids [ROLE] [DOMAIN]: nodes (of ROLE; any process of this binary without ROLE) of
+# DOMAIN (default ITERUM_DOMAIN) that this build started.
+own_pids() {
+  local what="^$ITERUM_BIN_RE .*"
+  [ -n "${1:-}" ] && what="^$ITERUM_BIN_RE node $1 .*"
+  pgrep -f -- "$what--domain ${2:-$ITERUM_DOMAIN}( |\$)" || true
+}
+kill_own() { pkill -KILL -f -- "^$ITERUM_BIN_RE .*--domain ${1:-$ITERUM_DOMAIN}( |\$)" 2> /dev/null || true; }
 on_exit() {
   local rc=$?
   for h in "${cleanup_hooks[@]}"; do eval "$h" || true; done
   # No node of this test's domain may outlive it.
-  pkill -KILL -f -- "--domain $ITERUM_DOMAIN( |\$)" 2>/dev/null || true
+  kill_own
   if [ $rc -eq 0 ]; then rm -rf "$WORK"; else echo "(kept $WORK)"; fi
   exit $rc
 }
@@ -27,7 +40,7 @@ said() { printf '\\[%s@[^]]*] [a-z]*: ' "$1"; }
 not_log_lines() { grep -Ev '^[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}\.[0-9]{6} \[[a-z]+@[^]]+] (trace|debug|info|warn|error): ' "$1" || true; }
 
 # Nodes of this test still alive (matched by their --domain argument).
-nodes_alive() { pgrep -f -- "iterum node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
+nodes_alive() { pgrep -f -- "^$ITERUM_BIN_RE node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
 
 # Until trials.csv in directory $1 has $2 rows, at most 120 s.
 wait_trials() {

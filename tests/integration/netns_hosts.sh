@@ -11,14 +11,18 @@
 #   netns_cut 2; sleep 3; netns_restore 2
 #
 # Addresses 10.77.<ITERUM_DOMAIN>.<host>/24 exist only inside the namespaces; namespace
-# names carry ITERUM_DOMAIN too, so parallel tests (distinct domains) never collide. The
-# teardown (lib.sh's EXIT trap, which also runs on SIGTERM/SIGINT/SIGHUP) kills what runs
-# inside the namespaces and deletes them with their links; after a SIGKILL of the test,
-# the next run of a test with the same domain removes the leftovers before it starts.
+# names carry ITERUM_DOMAIN and the build, so parallel tests (distinct domains, or
+# another worktree's) never collide. The teardown (lib.sh's EXIT trap, which also runs on
+# SIGTERM/SIGINT/SIGHUP) kills what runs inside the namespaces and deletes them with their
+# links; after a SIGKILL of the test, the next run of a test with the same domain removes
+# the leftovers before it starts.
 if ! declare -p cleanup_hooks > /dev/null 2>&1; then source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"; fi
 : "${ITERUM_DOMAIN:?}"
 
-NETNS_PREFIX="it${ITERUM_DOMAIN}"   # it130-br, it130-h1, ...
+# it130-<build>-br, it130-<build>-h1, ...: <build> (a hash of this build's binary) keeps
+# another worktree's run of the same test, at the same time, off these namespaces (its
+# teardown deletes every namespace of its prefix).
+NETNS_PREFIX="it${ITERUM_DOMAIN}-$(realpath "$ITERUM_BIN" | md5sum | cut -c1-6)"
 NETNS_SUBNET="10.77.${ITERUM_DOMAIN}"
 NETNS_COUNT=0
 NETNS_NFT_TABLE="iterum_link"

@@ -2,7 +2,7 @@
 # A dead node is named by the launcher; a hung node is noticed by its peers' timeouts.
 source "$(dirname "$0")/lib.sh"
 args=(--domain "$ITERUM_DOMAIN" --set dds.stall_timeout_s=2)
-find_node() { for _ in $(seq 200); do p="$(pgrep -f -- "iterum node $1 .*--domain $ITERUM_DOMAIN( |\$)" || true)"; [ -n "$p" ] && { echo "$p"; return; }; sleep 0.05; done; }
+find_node() { for _ in $(seq 200); do p="$(own_pids $1)"; [ -n "$p" ] && { echo "$p"; return; }; sleep 0.05; done; }
 
 # 1. The plant is killed mid-run.
 "$ITERUM_BIN" run "$CONFIG" --out "$WORK/dead" "${args[@]}" > "$WORK/dead.log" 2>&1 &

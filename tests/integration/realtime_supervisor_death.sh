@@ -9,7 +9,7 @@ args=(--domain "$ITERUM_DOMAIN"
 iterum run "$CONFIG" --out "$WORK/rt" "${args[@]}" > "$WORK/rt.log" 2>&1 & run=$!
 t="$WORK/rt/trials.csv"
 for _ in $(seq 600); do [ -f "$t" ] && [ "$(tail -n +2 "$t" | wc -l)" -ge 4 ] && break; sleep 0.05; done
-pid="$(pgrep -f -- "iterum node supervisor .*--domain $ITERUM_DOMAIN( |\$)" || true)"
+pid="$(own_pids supervisor)"
 [ -n "$pid" ] || fail "no supervisor to kill"
 kill -KILL "$pid"
 wait $run || fail "the run failed: $(tail -8 "$WORK/rt.log")"

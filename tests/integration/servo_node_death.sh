@@ -9,7 +9,7 @@ args=(--set experiment.trials=6 --set trajectory.move_time_s=0.5 --set trajector
 iterum run "$CONFIG" --mode inprocess --out "$WORK/ref" "${args[@]}" > /dev/null
 rows() { [ -f "$1/trials.csv" ] && tail -n +2 "$1/trials.csv" | wc -l || echo 0; }
 wait_rows() { for _ in $(seq 1200); do [ "$(rows "$1")" -ge "$2" ] && return 0; sleep 0.02; done; fail "no $2 trials in $1"; }
-pid_of() { pgrep -f -- "iterum node $1 .*--domain $ITERUM_DOMAIN( |\$)" || true; }
+pid_of() { own_pids $1; }
 
 for victim in controller plant; do
   for point in early mid_trial boundary; do

@@ -15,7 +15,7 @@ wait_rows() {  # until DIR's trials.csv has N rows (at most 60 s)
   for _ in $(seq 1200); do [ "$(rows "$1")" -ge "$2" ] && return 0; sleep 0.05; done
   fail "no $2 trials in $1"
 }
-supervisor_pid() { pgrep -f -- "iterum node supervisor .*--domain $ITERUM_DOMAIN( |\$)" || true; }
+supervisor_pid() { own_pids supervisor; }
 same_as_ref() {
   local f
   for f in trials.csv $(cd "$WORK/ref" && ls trial_*.csv); do
