@@ -2,6 +2,19 @@
 # DDS domain id (ITERUM_DOMAIN, set per test by CMake) so parallel tests never mix.
 set -euo pipefail
 : "${ITERUM_BIN:?}" "${ITERUM_DOMAIN:?}" "${ITERUM_SOURCE_DIR:?}"
+# A domain id is private to a test within one ctest, not on the machine: other worktrees'
+# and users' suites run the same tests on the same ids at the same time (seen: "the
+# distributed run reports foreign writers", "an empty domain reported nodes"). As root,
+# the test therefore re-runs itself in a network namespace of its own (loopback only)
+# with a /dev/shm of its own (Fast DDS names its shared-memory ports by domain and
+# participant id): nothing of another test's DDS traffic can reach it. Same process (exec), so
+# ctest's signals and the EXIT trap below still apply; without root it runs as before.
+if [ -z "${ITERUM_TEST_PRIVATE:-}" ] && [ "$(id -u)" -eq 0 ] && command -v unshare > /dev/null &&
+   command -v ip > /dev/null && unshare --net --mount true 2> /dev/null; then
+  export ITERUM_TEST_PRIVATE=1
+  exec unshare --net --mount -- bash -c \
+    'ip link set lo up && mount -t tmpfs -o mode=1777 iterum-test-shm /dev/shm && exec bash "$@"' bash "$0" "$@"
+fi
 CONFIG="$ITERUM_SOURCE_DIR/configs/ch3_ilc_pmlm.yaml"
 WORK="$(mktemp -d "/tmp/iterum-it-$(basename "$0" .sh)-XXXXXX")"
 cleanup_hooks=()
