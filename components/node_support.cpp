@@ -54,10 +54,16 @@ void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
     s_.loop_p99_us(l.p99_us);
     s_.loop_max_us(l.max_us);
   }
-  send();
+  // Once a heartbeat thread beats, it sends (within a fifth of the period): the ticking
+  // thread must not block in the write either. Seen in realtime_supervisor_death (load 11):
+  // a real-time controller took 1.5 s over a trial while the killed supervisor's reader was
+  // still matched, armed the next one 1 s late and never got its first measurement; the
+  // main thread's own status write is the one thing there that waits on that reader.
+  if (!beating_.load(std::memory_order_relaxed)) send();
 }
 
 void StatusPublisher::beat() {
+  beating_.store(true, std::memory_order_relaxed);
   const auto now = Clock::now();
   std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
   if (lock.owns_lock() && now >= next_) send();

@@ -96,6 +96,7 @@ class StatusPublisher {
   components::LoopStats* loop_ = nullptr;
   Clock::time_point next_{};
   Clock::time_point waiting_since_{};
+  std::atomic<bool> beating_{false};  // a heartbeat thread sends; tick() only fills in
 };
 
 // Run events (msg::RunEvent): what a person running the nodes is shown besides the status.

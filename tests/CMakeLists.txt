@@ -105,8 +105,9 @@ iterum_process_test(controller_resume 116)
 iterum_process_test(realtime_own_receive_thread 117)
 # Byte-identical results of every shipped config (in process, no DDS; the domain is unused).
 iterum_process_test(outputs_unchanged 118)
-# Every config in full: 166 s at load ~3, past 600 s beside a parallel build (load ~11).
-set_tests_properties(outputs_unchanged PROPERTIES TIMEOUT 1800)
+# Their time is CPU time: outputs_unchanged (every config in full) 96-166 s at load ~3 and
+# distributed_matches_inprocess 151 s took past 600 s beside a parallel build (load ~11).
+set_tests_properties(outputs_unchanged distributed_matches_inprocess PROPERTIES TIMEOUT 1800)
 # Convergence verdicts against the long runs they predict (in process; the domain is unused).
 iterum_process_test(verdicts_hold 119)
 # DDS Security (SECURITY.md): domains 120-124; uses the test-only probe of tools/.
