@@ -2,14 +2,40 @@
 # DDS domain id (ITERUM_DOMAIN, set per test by CMake) so parallel tests never mix.
 set -euo pipefail
 : "${ITERUM_BIN:?}" "${ITERUM_DOMAIN:?}" "${ITERUM_SOURCE_DIR:?}"
+# A domain id is private to a test within one ctest, not on the machine: other worktrees'
+# and users' suites run the same tests on the same ids at the same time (seen: "the
+# distributed run reports foreign writers", "an empty domain reported nodes"). As root,
+# the test therefore re-runs itself in a network namespace of its own (loopback only)
+# with a /dev/shm of its own (Fast DDS names its shared-memory ports by domain and
+# participant id): nothing of another test's DDS traffic can reach it. Same process (exec), so
+# ctest's signals and the EXIT trap below still apply; without root it runs as before.
+if [ -z "${ITERUM_TEST_PRIVATE:-}" ] && [ "$(id -u)" -eq 0 ] && command -v unshare > /dev/null &&
+   command -v ip > /dev/null && unshare --net --mount true 2> /dev/null; then
+  export ITERUM_TEST_PRIVATE=1
+  exec unshare --net --mount -- bash -c \
+    'ip link set lo up && mount -t tmpfs -o mode=1777 iterum-test-shm /dev/shm && exec bash "$@"' bash "$0" "$@"
+fi
 CONFIG="$ITERUM_SOURCE_DIR/configs/ch3_ilc_pmlm.yaml"
 WORK="$(mktemp -d "/tmp/iterum-it-$(basename "$0" .sh)-XXXXXX")"
 cleanup_hooks=()
+# Processes of this test are found by their command line: this build's binary (as
+# /proc/self/exe names it, so the launcher's children match too) and --domain N. Another
+# worktree's or user's tests use the same domain ids on this machine at the same time:
+# a pattern without the binary would fault or kill their nodes.
+ITERUM_BIN_RE="$(realpath "$ITERUM_BIN" | sed 's/[][\\.^$*+?(){}|]/\\&/g')"
+# own_pids [ROLE] [DOMAIN]: nodes (of ROLE; any process of this binary without ROLE) of
+# DOMAIN (default ITERUM_DOMAIN) that this build started.
+own_pids() {
+  local what="^$ITERUM_BIN_RE .*"
+  [ -n "${1:-}" ] && what="^$ITERUM_BIN_RE node $1 .*"
+  pgrep -f -- "$what--domain ${2:-$ITERUM_DOMAIN}( |\$)" || true
+}
+kill_own() { pkill -KILL -f -- "^$ITERUM_BIN_RE .*--domain ${1:-$ITERUM_DOMAIN}( |\$)" 2> /dev/null || true; }
 on_exit() {
   local rc=$?
   for h in "${cleanup_hooks[@]}"; do eval "$h" || true; done
   # No node of this test's domain may outlive it.
-  pkill -KILL -f -- "--domain $ITERUM_DOMAIN( |\$)" 2>/dev/null || true
+  kill_own
   if [ $rc -eq 0 ]; then rm -rf "$WORK"; else echo "(kept $WORK)"; fi
   exit $rc
 }
@@ -27,7 +53,7 @@ said() { printf '\\[%s@[^]]*] [a-z]*: ' "$1"; }
 not_log_lines() { grep -Ev '^[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}\.[0-9]{6} \[[a-z][a-z0-9_-]*@[^]]+] (trace|debug|info|warn|error): ' "$1" || true; }
 
 # Nodes of this test still alive (matched by their --domain argument).
-nodes_alive() { pgrep -f -- "iterum node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
+nodes_alive() { pgrep -f -- "^$ITERUM_BIN_RE node .*--domain $ITERUM_DOMAIN( |\$)" || true; }
 
 # Until trials.csv in directory $1 has $2 rows, at most 120 s.
 wait_trials() {
