@@ -50,7 +50,7 @@ iterum run "$CFG" --out "$WORK/kill" --set experiment.trials=20 --set dds.plant_
   --domain "$ITERUM_DOMAIN" > "$WORK/kill.log" 2>&1 &
 run_pid=$!
 wait_trials "$WORK/kill" 1
-victim="$(pgrep -f -- "iterum node plant .*--axis y2 .*--domain $ITERUM_DOMAIN( |\$)")" || fail "no plant-y2 node"
+victim="$(pgrep -f -- "^$ITERUM_BIN_RE node plant .*--axis y2 .*--domain $ITERUM_DOMAIN( |\$)")" || fail "no plant-y2 node"
 kill -KILL $victim
 set +e
 wait "$run_pid"
