@@ -459,6 +459,10 @@ Outcome ControllerNode::run_lockstep_trials(roles::ControllerRole& ctl, Controll
     arm(trial, ctl, servo);
     TrialFacts facts{};
     if (auto o = serve(trial, servo, facts); !o.ok()) return o;
+    // The barrier begins here, not at the wait for the update: journaling and publishing the
+    // record took 2.3 s under load (fault_matrix, load 12) while the status still said "waits
+    // for the plant", and the plant, already in the next trial, presumed this controller dead.
+    d_.status.waiting("supervisor");
     if (auto o = publish_record(trial, ctl.record(), update_, facts); !o.ok()) return o;
     if (trial == cfg_.trials) break;
     if (auto o = await_update(trial); !o.ok()) return o;
