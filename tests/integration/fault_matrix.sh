@@ -20,7 +20,11 @@ if [ "$MODE" = full ] && [ "${ITERUM_LONG_TESTS:-0}" != 1 ]; then
   exit 77
 fi
 LANES="${LANES:-3}"
-STALL=2
+# The stall timeout, 3 s: a freeze "within" it lasts STALL / 2 = 1 s, leaving 2 s for the
+# frozen node to be scheduled again and answer. With 2 s (1 s of margin) the case failed
+# at load 23 beside a parallel build: the plant, thawed after 1 s, sent its next
+# measurement more than 1 s later and the controller's 2 s ran out (fault_matrix, 1 of 2).
+STALL=3
 args=(--set experiment.trials=5 --set trajectory.move_time_s=0.25 --set trajectory.distance_m=0.05
       --set dds.stall_timeout_s=$STALL --set dds.trial_timeout_s=30 --set dds.controller_resume_s=30)
 for lane in $(seq 0 $((LANES - 1))); do
