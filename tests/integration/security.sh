@@ -40,9 +40,11 @@ fi
 # A lost peer fails a run in 120 s, not the default 300 (dds: is not part of the results).
 # 30 s was too short beside a parallel build (load 23): the secured nodes' handshakes had
 # not matched after 30 s ("DDS discovery did not match the plant and the supervisor"),
-# where a secured run takes 25 s in all at load 12.
+# where a secured run takes 25 s in all at load 12. Likewise the stall timeout (the first
+# measurement's wait too): 30 s, not 10: at load 15-20 a plant whose secured handshakes with
+# the listening probes were still under way sent its first measurement after more than 10 s.
 ARGS=(--set experiment.trials=3 --set experiment.sample_time_s=0.002 --set dds.trial_timeout_s=120
-  --domain "$ITERUM_DOMAIN")
+  --set dds.stall_timeout_s=30 --domain "$ITERUM_DOMAIN")
 SECURE=(--set dds.security.enabled=true --set "dds.security.pki_dir=$PKI")
 FILES=(trials.csv trial_001.csv trial_002.csv trial_003.csv)
 
