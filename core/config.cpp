@@ -322,7 +322,20 @@ std::vector<ExperimentConfig> read_axes(const std::string& path, const YAML::Nod
       r[k] = own_law ? kv.second : merged(root[k], kv.second);
     }
     if (name.empty()) fail_at(path, e, where + ".name", "required value is missing (each axis is named, e.g. name: x)");
-    out.push_back(read_sections(path, r, static_cast<int>(i)));
+    try {
+      out.push_back(read_sections(path, r, static_cast<int>(i)));
+    } catch (const ConfigError& err) {
+      // A key missing from a section the axis overrides: the merged section is a new mapping
+      // without a line of its own; name the top level's section (or the axis entry) instead.
+      const std::string what = err.what();
+      if (what.rfind(path + ": ", 0) != 0) throw;  // it names its line
+      const std::string rest = what.substr(path.size() + 2);
+      const YAML::Node top = root[rest.substr(0, rest.find_first_of(".:"))];
+      const YAML::Node at = top && top.Mark().line >= 0 ? top : e;
+      const auto colon = rest.find(": ");
+      if (colon == std::string::npos) throw;
+      fail_at(path, at, rest.substr(0, colon), rest.substr(colon + 2) + " (" + where + ")");
+    }
     out.back().axis_name = name;
     const auto& a = out.back();
     const auto& a0 = out.front();

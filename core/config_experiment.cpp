@@ -37,7 +37,7 @@ void read_experiment(Section& top, ExperimentConfig& c) {
   c.output.unit = s.text("output_unit");
   c.output.scale = output_scale(c.output.unit);
   if (!valid_signal_name(c.output.unit)) {
-    s.fail("output_unit", "'" + c.output.unit + "' is not a unit name (letters, digits, '_'; e.g. um, bar, 1)");
+    s.fail("output_unit", "'" + schema::shown(c.output.unit) + "' is not a unit name (letters, digits, '_'; e.g. um, bar, 1)");
   }
   s.done();
 }
@@ -83,7 +83,7 @@ void read_signals(Section& top, ExperimentConfig& c) {
                             {"input_unit", &c.signals.input_unit}}) {
     if (!s.has(key)) continue;
     *field = s.text(key);
-    if (!valid_signal_name(*field)) s.fail(key, "'" + *field + "' is not a name (letters, digits, '_')");
+    if (!valid_signal_name(*field)) s.fail(key, "'" + schema::shown(*field) + "' is not a name (letters, digits, '_')");
   }
   if (c.signals.output == c.signals.input) s.fail("input", "the input and the output need different names");
   s.done();

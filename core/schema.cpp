@@ -10,15 +10,15 @@
 #include "core/config.hpp"
 
 namespace iterum::config::schema {
-namespace {
 
-// A value as an error message shows it: one line, at most 60 characters.
 std::string shown(std::string v) {
   for (char& c : v) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';  // control characters
   }
   return v.size() > 60 ? v.substr(0, 57) + "..." : v;
 }
+
+namespace {
 
 int saturated(long v) {
   return static_cast<int>(std::clamp<long>(v, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));

@@ -89,6 +89,8 @@ std::vector<Row> rows(const SectionSpec& top);
 std::string reference(const SectionSpec& top);
 // A value as the reference shows it (shortest text that reads back to the same double).
 std::string shown_number(double v);
+// A value as an error message shows it: one line, at most 60 characters.
+std::string shown(std::string v);
 
 // Walks one mapping of the YAML tree by its SectionSpec, remembers which keys were read, and
 // turns every problem into "FILE:LINE: KEY: what is wrong". Reading a key the spec does not

@@ -187,3 +187,12 @@ TEST(Axes, AReferenceFromAFileRunsAsTheSameReferenceComputed) {
   EXPECT_NE(error_with("t,x,y\n").find("circle.csv:1: the header must begin with time_s"), std::string::npos);
   EXPECT_NE(error_with("time_s,x\n0,1\n0.002,1\n0.004,1\n").find("no value column 2"), std::string::npos);
 }
+
+// A key missing from a section an axis overrides (the merged section has no line of its
+// own) is named with the top level's section line (the fuzz test found it).
+TEST(Axes, AMissingKeyOfAnOverriddenSectionNamesALine) {
+  const std::string base = shipped_xy();
+  const std::string e = error_of(replaced(base, "  amplitude: 10              # mm\n", ""));
+  const auto line = std::to_string(std::count(base.begin(), base.begin() + static_cast<long>(base.find("  type: sinusoid\n")), '\n') + 1);
+  EXPECT_NE(e.find("bad.yaml:" + line + ": trajectory.amplitude: required value is missing (axes[0])"), std::string::npos) << e;
+}
