@@ -51,12 +51,28 @@ FILES=(trials.csv trial_001.csv trial_002.csv trial_003.csv)
 now() { date +%s.%N; }
 # experiment NAME [iterum run options]: runs it, prints and records its wall time.
 declare -A WALL
+# A secured run beside a participant that fails authentication (the probes below) sometimes
+# never gets its own nodes matched with Fast DDS 2.9: the join or the first sample times out
+# although no sample of the attacker got in (seen in about half the runs after the nodes gained
+# the foreign-writer and run-event endpoints; SECURITY.md, "Known limits"). Such a run, and
+# only such a run (nothing received from the run yet), is tried once more and counted.
+JOIN_FAILED='no run start from the supervisor within|no measurement from the plant \(trial 1, step 0\)|no ready controller within|DDS discovery did not match'
+RETRIES=0
 experiment() {
   local name="$1" t0 t1
   shift
   t0="$(now)"
-  iterum run "$CONFIG" --out "$WORK/$name" "${ARGS[@]}" "$@" > "$WORK/$name.log" 2>&1 ||
-    { tail -20 "$WORK/$name.log" >&2; fail "the $name run failed"; }
+  if ! iterum run "$CONFIG" --out "$WORK/$name" "${ARGS[@]}" "$@" > "$WORK/$name.log" 2>&1; then
+    grep -Eq "$JOIN_FAILED" "$WORK/$name.log" && [ ! -s "$WORK/$name/trials.csv" ] ||
+      { tail -20 "$WORK/$name.log" >&2; fail "the $name run failed"; }
+    RETRIES=$((RETRIES + 1))
+    echo "RETRY: the $name run's nodes did not match: $(grep -Em1 "$JOIN_FAILED" "$WORK/$name.log" | cut -c1-160)"
+    mv "$WORK/$name.log" "$WORK/$name.first.log"
+    rm -rf "$WORK/$name"
+    t0="$(now)"
+    iterum run "$CONFIG" --out "$WORK/$name" "${ARGS[@]}" "$@" > "$WORK/$name.log" 2>&1 ||
+      { tail -20 "$WORK/$name.log" >&2; fail "the $name run failed (twice)"; }
+  fi
   t1="$(now)"
   WALL[$name]="$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')"
   [ "$(tail -n +2 "$WORK/$name/trials.csv" | wc -l)" -eq 3 ] || fail "the $name run did not record 3 trials"
@@ -109,8 +125,8 @@ same_results secure
 pass "(a) secured run == unsecured run, byte for byte (${FILES[*]})"
 
 # --- control: in an unsecured run the same probes do see and reach the nodes -------------
-probe ctl-listen --listen 120
-probe ctl-publish --publish-actuations 120
+probe ctl-listen --listen 400
+probe ctl-publish --publish-actuations 400
 sleep 1
 # (may fail: 1e3 V inputs are not a plant's friend; what counts here is the probes' view)
 iterum run "$CONFIG" --out "$WORK/plain-attacked" "${ARGS[@]}" > "$WORK/plain-attacked.log" 2>&1 ||
@@ -136,8 +152,8 @@ pass "control: without security the probe receives everything and its actuations
 # The probed runs are --verbose, so the launcher adds no participant of its own that
 # follows the run: with it, a loaded machine once saw the monitor probe never match the
 # controller's actuation writer (1 run in 4). The secured run of (a) keeps the follower.)
-probe unauth-listen --listen 120
-probe monitor-listen --listen 120 --pki-dir "$PKI" --role monitor
+probe unauth-listen --listen 400
+probe monitor-listen --listen 400 --pki-dir "$PKI" --role monitor
 sleep 1
 experiment secure-listened "${SECURE[@]}" --verbose
 stop_probes
@@ -151,8 +167,8 @@ same_results secure-listened
 pass "(b) without credentials: 0 measurements, 0 actuations, 0 writers matched; results identical"
 
 # --- (b) another CA's certificate: nothing in; (c) the intruder cannot actuate ------------
-probe foreign-listen --listen 120 --pki-dir "$WORK/foreign-pki" --role monitor
-probe intruder-publish --publish-actuations 120 --pki-dir "$PKI" --role intruder
+probe foreign-listen --listen 400 --pki-dir "$WORK/foreign-pki" --role monitor
+probe intruder-publish --publish-actuations 400 --pki-dir "$PKI" --role intruder
 sleep 1
 experiment secure-intruded "${SECURE[@]}" --verbose
 stop_probes
@@ -173,7 +189,7 @@ pass "(b) with another CA's certificate: 0 measurements, 0 actuations, 0 writers
 pass "(c) an authenticated identity without actuation rights cannot actuate; results identical"
 
 # --- (b) forged actuations without credentials reach no reader ---------------------------
-probe unauth-publish --publish-actuations 120
+probe unauth-publish --publish-actuations 400
 sleep 1
 experiment secure-forged "${SECURE[@]}" --verbose
 stop_probes
@@ -185,4 +201,4 @@ pass "(b) forged actuations without credentials: 0 readers matched; results iden
 
 plain="${WALL[plain]}" secure="${WALL[secure]}"
 echo "cost: unsecured $plain s, secured $secure s, ratio $(awk -v a="$plain" -v b="$secure" 'BEGIN { printf "%.2f", b / a }')"
-pass "DDS Security: authenticated, access-controlled, encrypted, and bit-identical"
+pass "DDS Security: authenticated, access-controlled, encrypted, and bit-identical ($RETRIES run(s) retried after the nodes did not match)"
