@@ -22,15 +22,11 @@ using namespace iterum;
 namespace {
 std::string cross() { return test::source_dir() + "/configs/gantry_cross_coupled_ilc.yaml"; }
 std::string independent() { return test::source_dir() + "/configs/gantry_independent_ilc.yaml"; }
-
-
-std::string error_of(const std::string& yaml, const config::Overrides& o = {}) {
+std::string gantry_error(const std::string& yaml, const config::Overrides& o = {}) {
   return test::config_error_of(test::scratch_dir("gantry"), yaml, o);
 }
 
-std::string replaced(const std::string& s, const std::string& from, const std::string& to) {
-  return test::replaced_once(s, from, to);
-}
+
 }  // namespace
 
 TEST(Gantry, ConfigCouplesTwoPmlmAxes) {
@@ -47,16 +43,16 @@ TEST(Gantry, ConfigCouplesTwoPmlmAxes) {
 
   const std::string base = test::read_text(cross());
   const std::string one_axis = base.substr(0, base.find("axes:\n"));
-  EXPECT_NE(error_of(one_axis).find("gantry: couples two axes"), std::string::npos) << error_of(one_axis);
-  std::string e = error_of(base, config::parse_overrides({"gantry.load_position_m=0.4"}));
+  EXPECT_NE(gantry_error(one_axis).find("gantry: couples two axes"), std::string::npos) << gantry_error(one_axis);
+  std::string e = gantry_error(base, config::parse_overrides({"gantry.load_position_m=0.4"}));
   EXPECT_NE(e.find("gantry.load_position_m"), std::string::npos) << e;
-  e = error_of(replaced(base, "  - name: y2\n", "  - name: y2\n    learning: {cross_coupling: {gamma_p: 0.3}}\n"));
+  e = gantry_error(test::replaced_once(base, "  - name: y2\n", "  - name: y2\n    learning: {cross_coupling: {gamma_p: 0.3}}\n"));
   EXPECT_NE(e.find("axes[1].learning.cross_coupling: the coupling is the pair's"), std::string::npos) << e;
-  e = error_of(base, config::parse_overrides({"dds.plant_nodes=sideways"}));
+  e = gantry_error(base, config::parse_overrides({"dds.plant_nodes=sideways"}));
   EXPECT_NE(e.find("dds.plant_nodes"), std::string::npos) << e;
-  e = error_of(test::read_text(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml"), config::parse_overrides({"dds.plant_nodes=per_axis"}));
+  e = gantry_error(test::read_text(test::source_dir() + "/configs/ch3_ilc_pmlm.yaml"), config::parse_overrides({"dds.plant_nodes=per_axis"}));
   EXPECT_NE(e.find("dds.plant_nodes: per_axis needs several axes"), std::string::npos) << e;
-  e = error_of(replaced(base, "  - name: y2\n    plant:\n", "  - name: y2\n    plant:\n      substeps: 4\n"));
+  e = gantry_error(test::replaced_once(base, "  - name: y2\n    plant:\n", "  - name: y2\n    plant:\n      substeps: 4\n"));
   EXPECT_NE(e.find("the same substeps"), std::string::npos) << e;
 }
 
