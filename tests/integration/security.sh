@@ -53,7 +53,7 @@ now() { date +%s.%N; }
 declare -A WALL
 # A secured run beside a participant that fails authentication (the probes below) sometimes
 # never gets its own nodes matched with Fast DDS 2.9: the join or the first sample times out
-# although no sample of the attacker got in (seen in about half the runs after the nodes gained
+# although no sample of the attacker got in (seen in 2 of 4 runs on a quiet machine after the nodes gained
 # the foreign-writer and run-event endpoints; SECURITY.md, "Known limits"). Such a run, and
 # only such a run (nothing received from the run yet), is tried once more and counted.
 JOIN_FAILED='no run start from the supervisor within|no measurement from the plant \(trial 1, step 0\)|no ready controller within|DDS discovery did not match'
