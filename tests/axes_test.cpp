@@ -71,15 +71,7 @@ TEST(Axes, PlantAndControllerCarryOneValuePerAxis) {
   ASSERT_EQ(plant.axes(), 2);
   ASSERT_EQ(ctl.axes(), 2);
   const int n = ctl.samples_per_trial();
-  plant.begin_trial(1);
-  ctl.begin_trial(1, {});
-  double y[2], u[2], applied[2] = {0, 0};
-  for (int k = 0; k < n; ++k) {
-    plant.measure(y);
-    ctl.step(k, y, applied, u);
-    if (k + 1 < n) plant.apply(u, applied);
-  }
-  const auto& d = ctl.record();
+  const auto& d = test::run_one_trial(plant, ctl);
   EXPECT_EQ(d.axes, 2);
   EXPECT_EQ(d.samples(), 2 * n);
   EXPECT_EQ(d.samples_per_axis(), n);

@@ -90,15 +90,7 @@ TEST(Gantry, CrossCoupledLawIsEachAxisLawPlusTheCoupling) {
   roles::PlantRole plant(cfg);
   roles::ControllerRole ctl(cfg);
   const int n = ctl.samples_per_trial();
-  plant.begin_trial(1);
-  ctl.begin_trial(1, {});
-  double y[2], u[2], applied[2] = {0, 0};
-  for (int k = 0; k < n; ++k) {
-    plant.measure(y);
-    ctl.step(k, y, applied, u);
-    if (k + 1 < n) plant.apply(u, applied);
-  }
-  const auto& d = ctl.record();
+  const auto& d = test::run_one_trial(plant, ctl);
   roles::LearningUpdate next;
   next.apply_to_trial = 2;
   next.based_on_trial = 1;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/config.hpp"
+#include "core/roles.hpp"
 
 namespace iterum::test {
 
@@ -71,6 +72,21 @@ inline std::string config_error_of(const std::string& scratch, const std::string
     return e.what();
   }
   return "";
+}
+
+// One trial of the plant and controller roles of a config of two axes, as the nodes run it
+// (no update); the controller's record.
+inline const roles::TrialData& run_one_trial(roles::PlantRole& plant, roles::ControllerRole& ctl) {
+  const int n = ctl.samples_per_trial();
+  plant.begin_trial(1);
+  ctl.begin_trial(1, {});
+  double y[2], u[2], applied[2] = {0, 0};
+  for (int k = 0; k < n; ++k) {
+    plant.measure(y);
+    ctl.step(k, y, applied, u);
+    if (k + 1 < n) plant.apply(u, applied);
+  }
+  return ctl.record();
 }
 
 }  // namespace iterum::test
