@@ -9,6 +9,14 @@ void WriterCensus::expect(const dds::PeerId& p) {
   for (std::size_t i = 0; i < n_expected_; ++i) {
     if (expected_[i] == p) return;
   }
+  for (std::size_t i = 0; i < n_foreign_; ++i) {
+    if (foreign_[i].participant == p && foreign_[i].samples == 0) {
+      std::move(foreign_.begin() + static_cast<std::ptrdiff_t>(i) + 1,
+                foreign_.begin() + static_cast<std::ptrdiff_t>(n_foreign_), foreign_.begin() + static_cast<std::ptrdiff_t>(i));
+      --n_foreign_;
+      break;
+    }
+  }
   if (n_expected_ == kMaxExpected) {  // the oldest replaced peer goes
     std::rotate(expected_.begin(), expected_.begin() + 1, expected_.end());
     --n_expected_;
@@ -28,10 +36,10 @@ bool WriterCensus::is_expected(const dds::PeerId& p) const {
          expected_.begin() + static_cast<std::ptrdiff_t>(n_expected_);
 }
 
-bool WriterCensus::is_foreign(const dds::PeerId& p) const {
+bool WriterCensus::dropped_from(const dds::PeerId& p) const {
   std::lock_guard<std::mutex> lock(m_);
   for (std::size_t i = 0; i < n_foreign_; ++i) {
-    if (foreign_[i].participant == p) return true;
+    if (foreign_[i].participant == p) return foreign_[i].samples > 0;
   }
   return false;
 }

@@ -40,8 +40,10 @@ class WriterCensus {
  public:
   static constexpr std::size_t kMaxExpected = 8;  // peers over a run (each replacement adds one)
   static constexpr std::size_t kMaxForeign = 8;   // distinct foreign participants remembered
-  // Matched-only writers of an unexpected participant are foreign after this long.
-  static constexpr double kMatchGraceS = 5.0;
+  // Matched-only writers of an unexpected participant are foreign after this long: a
+  // replacement's writer matches as its participant starts, its first status for the run
+  // comes once it joined (a resumed controller under load: 5.3 s seen).
+  static constexpr double kMatchGraceS = 15.0;
 
   WriterCensus(std::string topic, std::string expected_role, config::ForeignWriterPolicy policy)
       : topic_(std::move(topic)), expected_role_(std::move(expected_role)), policy_(policy) {}
@@ -49,14 +51,16 @@ class WriterCensus {
   const std::string& expected_role() const { return expected_role_; }
   config::ForeignWriterPolicy policy() const { return policy_; }
 
-  // p writes this topic as the expected peer (from now on; earlier ones stay expected).
+  // p writes this topic as the expected peer (from now on; earlier ones stay expected). A
+  // sighting of p as matched only is withdrawn: its status came later than the grace.
   void expect(const dds::PeerId& p);
   // p replaces every expected peer (a controller resumed the run): only its samples count.
   void expect_only(const dds::PeerId& p);
   bool is_expected(const dds::PeerId& p) const;
   bool knows_expected() const;
-  // p is a sighting already (judged foreign).
-  bool is_foreign(const dds::PeerId& p) const;
+  // p's samples were dropped as foreign: judged for good (a lockstep run's data must not
+  // depend on when a status arrived). A matched-only sighting can still turn out a peer.
+  bool dropped_from(const dds::PeerId& p) const;
 
   // A sample from `sender` in trial `trial`: true to use it, false (foreign) to drop it.
   // Policy ignore: every sample is used and nothing is counted.

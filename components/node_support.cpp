@@ -44,23 +44,22 @@ void StatusPublisher::publish(std::uint64_t run, msg::NodeState state, int trial
 // barrier would take the restarted supervisor's update that much later).
 void StatusPublisher::tick(int trial, int step, std::uint64_t dropped) {
   const auto now = Clock::now();
+  // With a heartbeat the fields are filled in at the beat's own pace, whoever sends: tied
+  // to next_, the beat (phase-locked to it) won nearly every time and a lockstep plant's
+  // status said trial 0 all run long (monitor_shows_nodes).
+  const bool beating = beating_.load(std::memory_order_relaxed);
   std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
-  if (!lock.owns_lock() || now < next_) return;
+  if (!lock.owns_lock() || now < (beating ? fill_next_ : next_)) return;
   s_.trial(static_cast<uint32_t>(trial));
   s_.step(static_cast<uint32_t>(step));
   s_.dropped(dropped);
-  if (loop_) {
-    const auto l = loop_->take_period();
-    s_.loop_p50_us(l.p50_us);
-    s_.loop_p99_us(l.p99_us);
-    s_.loop_max_us(l.max_us);
-  }
+  fill_next_ = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod / 10));
   // Once a heartbeat thread beats, it sends (within a fifth of the period): the ticking
   // thread must not block in the write either. Seen in realtime_supervisor_death (load 11):
   // a real-time controller took 1.5 s over a trial while the killed supervisor's reader was
   // still matched, armed the next one 1 s late and never got its first measurement; the
   // main thread's own status write is the one thing there that waits on that reader.
-  if (!beating_.load(std::memory_order_relaxed)) send();
+  if (!beating) send();
 }
 
 void StatusPublisher::beat() {
@@ -79,6 +78,13 @@ void StatusPublisher::waiting(const char* role) {
 
 void StatusPublisher::send() {
   s_.waiting_s(s_.waiting_for().empty() ? 0.0 : seconds_since(waiting_since_));
+  // The loop's period since the last status (take_period: one thread at a time, m_ held);
+  // a status sent again within moments (a change of state) keeps the figures it has.
+  if (const auto l = loop_ ? loop_->take_period() : components::LatencySummary{}; l.count > 0) {
+    s_.loop_p50_us(l.p50_us);
+    s_.loop_p99_us(l.p99_us);
+    s_.loop_max_us(l.max_us);
+  }
   w_.write(s_);
   next_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kStatusPeriod));
 }
@@ -184,10 +190,10 @@ void PeerTable::saw(const msg::NodeStatus& s, Clock::time_point at) {
   p.message = s.message();
 }
 
-std::string PeerTable::check(Clock::time_point now) const {
+PeerTable::Blame PeerTable::blame(Clock::time_point now) const {
   // A peer that failed says why (e.g. the controller: no measurement from the plant).
   for (const auto& [role, p] : peers_) {
-    if (p.state == msg::NODE_FAILED) return "the " + role + " stopped: " + p.message;
+    if (p.state == msg::NODE_FAILED) return {role, "the " + role + " stopped: " + p.message};
   }
   const auto quiet_s = [&](const Peer& p) { return std::chrono::duration<double>(now - p.seen).count(); };
   // The one silent the longest is the one to blame (the other may have given up on it).
@@ -204,7 +210,7 @@ std::string PeerTable::check(Clock::time_point now) const {
       worst = &role;
     }
   }
-  if (!worst) return "";
+  if (!worst) return {};
   // A peer's death can hold up the survivor's status as well: Fast DDS' shared-memory
   // transport checks a dead reader's ports when it sends to them, and a surviving
   // controller's status write was seen blocked for 3.8 s. So when the other servo peer
@@ -212,10 +218,10 @@ std::string PeerTable::check(Clock::time_point now) const {
   // wait up to kTieBreakS longer for the survivor's next status or its NODE_FAILED.
   for (const auto& [role, other] : peers_) {
     if (role == *worst || other.state == msg::NODE_DONE) continue;
-    if (quiet_s(other) > longest - kSameTimeS && longest <= allowed + kTieBreakS) return "";
+    if (quiet_s(other) > longest - kSameTimeS && longest <= allowed + kTieBreakS) return {};
   }
   const Peer& p = peers_.at(*worst);
-  return presumed_dead_text(*worst, longest, p.trial, p.step);
+  return {*worst, presumed_dead_text(*worst, longest, p.trial, p.step)};
 }
 
 Outcome join_run(dds::Reader<msg::RunControl>& rc, const NodeOptions& opt, std::uint64_t& dropped,

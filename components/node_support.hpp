@@ -78,7 +78,10 @@ class StatusPublisher {
   // Whom this node waits for from now on ("plant", "controller", "supervisor"; "" : no one):
   // its peers tell a node waiting for a third one from a silent one (waiting_for, waiting_s).
   void waiting(const char* role);
-  void watch_loop(components::LoopStats* l) { loop_ = l; }
+  void watch_loop(components::LoopStats* l) {
+    std::lock_guard<std::mutex> lock(m_);  // the heartbeat's send() reads it
+    loop_ = l;
+  }
   void flush() { w_.wait_acked(1.0); }
   // A servo node's last word when its run failed: NODE_FAILED with why, at its trial,
   // delivered before it leaves (run 0: not joined, no run to fail).
@@ -95,6 +98,7 @@ class StatusPublisher {
   msg::NodeStatus s_;
   components::LoopStats* loop_ = nullptr;
   Clock::time_point next_{};
+  Clock::time_point fill_next_{};  // tick()'s next fill while a heartbeat sends
   Clock::time_point waiting_since_{};
   std::atomic<bool> beating_{false};  // a heartbeat thread sends; tick() only fills in
 };
@@ -349,7 +353,7 @@ template <class Statuses>
 bool admit_by_status(WriterCensus& c, const dds::PeerId& sender, int trial, Statuses& statuses,
                      const std::atomic<bool>& stop) {
   if (c.policy() == config::ForeignWriterPolicy::kIgnore || c.is_expected(sender)) return true;
-  if (!c.is_foreign(sender)) {
+  if (!c.dropped_from(sender)) {  // a matched-only sighting whose status comes late is a peer
     const auto t0 = Clock::now();
     for (;;) {
       if (statuses.speaks_as(c.expected_role(), sender)) {
@@ -380,8 +384,13 @@ class PeerTable {
   PeerTable(std::uint64_t run, double silence_s, double controller_resume_s)
       : run_(run), silence_s_(silence_s), controller_resume_s_(controller_resume_s) {}
   void saw(const msg::NodeStatus& s, Clock::time_point at);
-  // Why the run cannot go on ("" : it can).
-  std::string check(Clock::time_point now) const;
+  // Why the run cannot go on (why "" : it can), and the peer to blame for it.
+  struct Blame {
+    std::string role;
+    std::string why;
+  };
+  Blame blame(Clock::time_point now) const;
+  std::string check(Clock::time_point now) const { return blame(now).why; }
 
   // Two peers quiet since within this of each other fell quiet "at the same time": two
   // status periods (each beats every kStatusPeriod while it runs).
@@ -411,8 +420,13 @@ class PeerWatch {
         run_(run) {}
   std::string check() {
     poll();
-    return table_.check(Clock::now());
+    auto b = table_.blame(Clock::now());
+    if (!b.why.empty()) blamed_ = b.role;
+    return b.why;
   }
+  // The peer the last failing check() blamed ("" : none): whom a node that gives up
+  // because of it says it waited for, so the launcher follows the chain to that peer.
+  const std::string& blamed() const { return blamed_; }
   // Whether p's status says it is the run's `role` (polls first).
   bool speaks_as(const std::string& role, const dds::PeerId& p) {
     poll();
@@ -438,6 +452,7 @@ class PeerWatch {
   StatusSenders senders_;
   std::uint64_t run_;
   std::map<std::string, std::uint64_t> dropped_;
+  std::string blamed_;
 };
 
 // Join the supervisor's run: the RunControl must carry our config's digest.

@@ -93,8 +93,14 @@ class SupervisorNode {
         foreign_r_(d_.part.reader<msg::ForeignWriterPubSubType>(dds::kForeignWriterTopic, TopicKind::kLatched)) {}
   Outcome run();
   std::uint64_t dropped() const { return dropped_; }
-  // The servo nodes watch no supervisor status for failures: they wait for its updates.
-  void leave_failure_status(const std::string&) {}
+  // Its last word, for the launcher's verdict (the servo nodes wait for its updates, not
+  // its status): NODE_FAILED, waiting for the peer it gave up on (the plant that stopped),
+  // so the verdict follows the chain to that peer, whichever of them exited first.
+  void leave_failure_status(const std::string& why) {
+    if (!peers_.blamed().empty()) d_.status.waiting(peers_.blamed().c_str());
+    foreign_.flush();
+    d_.status.publish_failure(run_, why);
+  }
 
  private:
   void start_run();
@@ -196,7 +202,10 @@ Outcome SupervisorNode::record_trials() {
     return admit_by_status(rec_census_, rec_r_.last_sender(), last_recorded + 1, peers_, stop_);
   };
   const std::function<std::string()> watchdog = [&] {
-    if (std::string why = foreign_writers(last_recorded + 1); !why.empty()) return why;
+    if (std::string why = foreign_writers(last_recorded + 1); !why.empty()) {
+      d_.status.waiting("");  // its own finding: no one else to blame
+      return why;
+    }
     return peers_.check();
   };
   msg::TrialRecord rec;

@@ -123,6 +123,26 @@ TEST(WriterCensus, AMatchedWriterOfTheExpectedRoleByItsStatusIsNoForeignOne) {
   EXPECT_FALSE(c.admit(resumed_controller, 1));
 }
 
+TEST(WriterCensus, AMatchedOnlySightingWithdrawnWhenItsStatusComesLate) {
+  // A resumed controller's record writer matched, its status came after the grace (a
+  // loaded host): the supervisor expects it then, and its records count.
+  WriterCensus c("iterum/trial_record", "controller", ForeignWriterPolicy::kWarn);
+  c.expect(kPlant);
+  const auto late = peer(5);
+  c.matched({late}, 0.0, 4, no_role);
+  c.matched({late}, WriterCensus::kMatchGraceS + 0.1, 4, no_role);
+  ASSERT_EQ(c.sightings().size(), 1u);
+  EXPECT_FALSE(c.dropped_from(late));  // matched only: still to be judged by its status
+  c.expect(late);
+  EXPECT_TRUE(c.sightings().empty());
+  EXPECT_TRUE(c.admit(late, 4));
+  // One whose samples were dropped stays foreign: its status cannot undo what was dropped.
+  EXPECT_FALSE(c.admit(kProbe, 4));
+  EXPECT_TRUE(c.dropped_from(kProbe));
+  c.expect(kProbe);
+  EXPECT_EQ(c.sightings().size(), 1u);
+}
+
 TEST(WriterCensus, RemembersAFewParticipantsAndCountsTheRest) {
   WriterCensus c("iterum/trial_record", "controller", ForeignWriterPolicy::kWarn);
   for (std::uint8_t i = 0; i < WriterCensus::kMaxForeign + 3; ++i) EXPECT_FALSE(c.admit(peer(static_cast<std::uint8_t>(100 + i)), 1));

@@ -156,10 +156,14 @@ TEST(PeerTable, NamesAFailedPeerAndASilentOne) {
   t.saw(status("controller", 9, msg::NODE_RUNNING, 3), t0 + seconds(2));
   EXPECT_EQ(t.check(t0 + milliseconds(2100)),
             "the plant has sent no status for 2.1 s (last seen in trial 3, step 7): presumed dead");
+  EXPECT_EQ(t.blame(t0 + milliseconds(2100)).role, "plant");
+  EXPECT_EQ(t.blame(t0 + milliseconds(500)).role, "");
   auto failed = status("controller", 9, msg::NODE_FAILED);
   failed.message("no measurement from the plant");
   t.saw(failed, t0 + seconds(2));
   EXPECT_EQ(t.check(t0 + seconds(2)), "the controller stopped: no measurement from the plant");
+  // Whom the supervisor then says it waited for: the launcher's verdict follows it there.
+  EXPECT_EQ(t.blame(t0 + seconds(2)).role, "controller");
 }
 
 TEST(PeerTable, TwoPeersSilentAtOnceAreGivenTimeToTellWhichDied) {

@@ -109,6 +109,13 @@ TEST(Verdict, FollowsTheWaitThroughANodeThatStillRunsToTheOneThatStopped) {
                                   alive("plant", "controller")},
                                  2.0);
   EXPECT_EQ(w.role, "supervisor");
+  // As CI saw it: the controller already waits at the barrier for the supervisor, which,
+  // giving up on the plant's word, says it waited for the plant (PeerWatch::blamed).
+  const auto x = launcher::judge({gone("supervisor", exited(1), "the plant stopped: saw a foreign writer", "plant"),
+                                  alive("controller", "supervisor"),
+                                  gone("plant", exited(1), "saw a foreign writer on iterum/actuation", "controller")},
+                                 2.0);
+  EXPECT_EQ(x.role, "plant");
 }
 
 TEST(Verdict, AWaitForThePlantReachesTheAxisNodeThatFailed) {

@@ -15,6 +15,11 @@ for role in plant controller supervisor; do
 done
 grep -Eq "^supervisor .* [0-9.]+ / [0-9.]+ um" "$WORK/monitor.txt" || fail "no e_max / e_rms of the supervisor"
 grep -Eq "^plant .* [0-9]+ / [0-9]+ / [0-9]+ " "$WORK/monitor.txt" || fail "no loop statistics of the plant"
+# The plant's status follows its loop (it said trial 0 all run long when the heartbeat
+# always sent before the loop filled the status in).
+trial_of() { grep -E "^$1 " "$WORK/monitor.txt" | awk '{print $6}' | cut -d/ -f1; }
+[ "$(trial_of plant)" -ge "$(( $(trial_of controller) - 1 ))" ] && [ "$(trial_of plant)" -ge 2 ] ||
+  fail "the plant's status lags: trial $(trial_of plant), the controller's $(trial_of controller)"
 grep -Eq "^run [0-9]+: trial [0-9]+/20, [0-9]+ % of it \(controller\)$" "$WORK/monitor.txt" || fail "no trial progress line of the run"
 run_id="$(grep -Eo "^run [0-9]+" "$WORK/monitor.txt" | head -1 | cut -d' ' -f2)"
 grep -rq "$run_id" "$WORK/run/logs" || fail "run id $run_id is not the one the logs print"
