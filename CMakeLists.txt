@@ -77,7 +77,7 @@ target_compile_options(iterum_core PRIVATE ${ITERUM_WARNINGS})
 add_library(iterum_supervisor supervisor/results.cpp supervisor/experiment.cpp supervisor/identification.cpp
                               supervisor/convergence.cpp supervisor/mimo_convergence.cpp supervisor/frequency_condition.cpp supervisor/tuning.cpp supervisor/reproduction.cpp
                               supervisor/progress.cpp supervisor/journal.cpp supervisor/report.cpp
-                              supervisor/run_reader.cpp supervisor/archive.cpp supervisor/plots.cpp supervisor/plots_signals.cpp supervisor/render.cpp
+                              supervisor/run_reader.cpp supervisor/archive.cpp supervisor/plots.cpp supervisor/plots_trials.cpp supervisor/plots_signals.cpp supervisor/render.cpp
                               supervisor/inprocess.cpp supervisor/recorded_trial.cpp supervisor/learn_series.cpp
                               supervisor/laws/registry.cpp supervisor/laws/p_type_ilc_law.cpp
                               supervisor/laws/repetitive_control_law.cpp supervisor/laws/predictive_ilc_law.cpp

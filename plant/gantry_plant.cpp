@@ -63,9 +63,9 @@ GantryPlant::State GantryPlant::derivative(const State& x, const std::array<doub
     const auto a = static_cast<std::size_t>(i);
     const PmlmPlant& m = motors_[a];
     // Each axis' current follows its own voltage (2.1), its carriage's force as PmlmPlant's.
-    d[a] = m.derivative(x[a], u[a]);
-    const double load = m.ripple_force_N(x[a].position_m) + m.friction_force_N(x[a].velocity_m_s);
-    f[i] = m.drive_force_N(x[a], u[a]) - load + (i == 0 ? -coupling : coupling);
+    d[a].position_m = x[a].velocity_m_s;
+    d[a].current_A = m.current_rate_A_per_s(x[a], u[a]);
+    f[i] = m.net_force_N(x[a], u[a]) + (i == 0 ? -coupling : coupling);
   }
   const Eigen::Vector2d acc = mass_inverse_ * f;
   d[0].velocity_m_s = acc[0];

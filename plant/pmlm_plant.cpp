@@ -57,18 +57,19 @@ double PmlmPlant::drive_force_N(const PmlmState& x, double u) const {
   return std::clamp(p_.force_constant_N_per_A * i, -p_.max_force_N, p_.max_force_N);
 }
 
+double PmlmPlant::net_force_N(const PmlmState& x, double u) const {
+  return drive_force_N(x, u) - (ripple_force_N(x.position_m) + friction_force_N(x.velocity_m_s));
+}
+
+double PmlmPlant::current_rate_A_per_s(const PmlmState& x, double u) const {
+  // (2.1) L di/dt = u - K_e v - R i; (3.10) with f_nl = 0: the current follows the voltage at once
+  if (!p_.electrical_dynamics) return 0.0;
+  return (u - p_.back_emf_V_s_per_m * x.velocity_m_s - p_.resistance_ohm * x.current_A) / p_.inductance_H;
+}
+
 PmlmState PmlmPlant::derivative(const PmlmState& x, double u) const {
-  PmlmState d;
-  d.position_m = x.velocity_m_s;
-  const double load = ripple_force_N(x.position_m) + friction_force_N(x.velocity_m_s);
-  if (p_.electrical_dynamics) {
-    // (2.1) L di/dt = u - K_e v - R i;  (2.2)-(2.3) M a = K_f i - f_ripple - f_fric
-    d.current_A = (u - p_.back_emf_V_s_per_m * x.velocity_m_s - p_.resistance_ohm * x.current_A) / p_.inductance_H;
-  } else {
-    d.current_A = 0.0;  // (3.10) with f_nl = 0: the current follows the voltage instantly
-  }
-  d.velocity_m_s = (drive_force_N(x, u) - load) / p_.mass_kg;
-  return d;
+  // (2.2)-(2.3) M a = K_f i - f_ripple - f_fric
+  return {x.velocity_m_s, net_force_N(x, u) / p_.mass_kg, current_rate_A_per_s(x, u)};
 }
 
 void PmlmPlant::step(double u) {

@@ -58,6 +58,11 @@ class PmlmPlant {
   // K_f i, clipped to max_force_N: the current i from the state (electrical dynamics) or
   // from the voltage at once (3.10).
   double drive_force_N(const PmlmState& x, double voltage_V) const;
+  // The carriage's net force, drive minus ripple and friction (2.3), and the current's rate
+  // (2.1; 0 without electrical dynamics): derivative()'s terms, for a plant (the H-gantry)
+  // that joins carriages through its own mass matrix.
+  double net_force_N(const PmlmState& x, double voltage_V) const;
+  double current_rate_A_per_s(const PmlmState& x, double voltage_V) const;
   const PmlmParameters& parameters() const { return p_; }
 
  private:

@@ -1,4 +1,4 @@
-// What the report's figure builders share (plots.cpp, plots_signals.cpp): gnuplot quoting,
+// What the report's figure builders share (plots.cpp, plots_trials.cpp, plots_signals.cpp): gnuplot quoting,
 // axis labels with units, the time axis, thinning of long trials, the trials a figure picks.
 // Internal to the report's plots; plan_figures (plots.hpp) is the interface.
 #pragma once
@@ -59,6 +59,11 @@ int learning_trials_end(const RunData& run, const Labels& l);
 
 // The column's unit as shown: the part after `prefix`; "1" is the plant's own unit.
 std::string column_unit(const std::string& column, const std::string& prefix, const Labels& l);
+
+// The figures of plots_trials.cpp; each adds nothing when the run's data does not allow it.
+void add_convergence(const RunData& run, const Labels& l, std::vector<Figure>& figs);
+void add_synchronisation(const RunData& run, const Labels& l, std::vector<Figure>& figs);
+void add_convergence_condition(const RunData& run, const Labels& l, std::vector<Figure>& figs);
 
 // The figures of plots_signals.cpp; each adds nothing when the run's data does not allow it.
 void add_error_overlay(const RunData& run, const Labels& l, std::vector<Figure>& figs);

@@ -152,16 +152,27 @@ pass "control: without security the probe receives everything and its actuations
 # The probed runs are --verbose, so the launcher adds no participant of its own that
 # follows the run: with it, a loaded machine once saw the monitor probe never match the
 # controller's actuation writer (1 run in 4). The secured run of (a) keeps the follower.)
-probe unauth-listen --listen 400
-probe monitor-listen --listen 400 --pki-dir "$PKI" --role monitor
-sleep 1
-experiment secure-listened "${SECURE[@]}" --verbose
-stop_probes
-[ "$(val unauth-listen measurements)" -eq 0 ] || fail "(b) an unauthenticated probe received measurements"
-[ "$(val unauth-listen actuations)" -eq 0 ] || fail "(b) an unauthenticated probe received actuations"
-[ "$(val unauth-listen matched_writers)" -eq 0 ] || fail "(b) an unauthenticated probe matched a writer"
-[ "$(val monitor-listen measurements)" -gt 0 ] || fail "(b) control: the monitor identity received no measurements"
-[ "$(val monitor-listen actuations)" -gt 0 ] || fail "(b) control: the monitor identity received no actuations"
+# The same known problem can hit the control instead: the monitor probe once matched the
+# controller's writer but never the plant's (measurements=0 actuations=9003), the
+# unauthenticated probe beside it. Then, and only then, (b) is tried once more and counted;
+# whatever the unauthenticated probe received fails the test at once.
+listened() {
+  probe unauth-listen --listen 400
+  probe monitor-listen --listen 400 --pki-dir "$PKI" --role monitor
+  sleep 1
+  experiment secure-listened "${SECURE[@]}" --verbose
+  stop_probes
+  [ "$(val unauth-listen measurements)" -eq 0 ] || fail "(b) an unauthenticated probe received measurements"
+  [ "$(val unauth-listen actuations)" -eq 0 ] || fail "(b) an unauthenticated probe received actuations"
+  [ "$(val unauth-listen matched_writers)" -eq 0 ] || fail "(b) an unauthenticated probe matched a writer"
+  [ "$(val monitor-listen measurements)" -gt 0 ] && [ "$(val monitor-listen actuations)" -gt 0 ]
+}
+if ! listened; then
+  RETRIES=$((RETRIES + 1))
+  echo "RETRY: the monitor identity did not match every node: $(cat "$WORK/monitor-listen.out")"
+  rm -rf "$WORK/secure-listened"
+  listened || fail "(b) control: the monitor identity received no measurements or no actuations (twice): $(cat "$WORK/monitor-listen.out")"
+fi
 [ "$(val monitor-listen forged_actuations)" -eq 0 ] || fail "(b) the monitor saw forged actuations"
 same_results secure-listened
 pass "(b) without credentials: 0 measurements, 0 actuations, 0 writers matched; results identical"
@@ -201,4 +212,4 @@ pass "(b) forged actuations without credentials: 0 readers matched; results iden
 
 plain="${WALL[plain]}" secure="${WALL[secure]}"
 echo "cost: unsecured $plain s, secured $secure s, ratio $(awk -v a="$plain" -v b="$secure" 'BEGIN { printf "%.2f", b / a }')"
-pass "DDS Security: authenticated, access-controlled, encrypted, and bit-identical ($RETRIES run(s) retried after the nodes did not match)"
+pass "DDS Security: authenticated, access-controlled, encrypted, and bit-identical ($RETRIES run(s) retried after DDS Security handshakes did not complete)"
