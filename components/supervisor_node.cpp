@@ -280,8 +280,13 @@ supervisor::DomainHealth SupervisorNode::domain_health() {
          s.samples);
   }
   msg::ForeignWriter f;
+  // The other nodes' reports, and a replaced supervisor's; its own come back too, but its
+  // census above is the word on them (a sighting withdrawn when the peer's status came late).
+  const dds::PeerId me = d_.part.id();
   while (foreign_r_.take(f)) {
-    if (f.run_id() == run_) seen(f.role(), f.topic(), f.writer(), f.expected(), static_cast<int>(f.first_trial()), f.samples());
+    if (f.run_id() == run_ && foreign_r_.last_sender() != me) {
+      seen(f.role(), f.topic(), f.writer(), f.expected(), static_cast<int>(f.first_trial()), f.samples());
+    }
   }
   for (const auto& [key, f] : foreign_seen_) h.foreign_writers.push_back(f);
   h.dropped = peers_.dropped();

@@ -88,36 +88,12 @@ EquivalentFitResult fit_nonlinear_equivalent(const PidAutotuner& tuner, const Eq
     return u;
   };
 
-  Eigen::MatrixXd ptp = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd ptu = Eigen::VectorXd::Zero(p);
-  double utu = 0.0;
-  begin_pass();
-  for (Eigen::Index k = 0; k < end; ++k) {
-    const double u = regressor(k);
-    if (k < first) continue;
-    ptp.noalias() += phi * phi.transpose();
-    ptu += phi * u;
-    utu += u * u;
-  }
-  r.samples_used = count;
-  r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
-
   // (4.12), column-equilibrated as the linear fit: a term that never varies against the
   // others (e.g. sign(v_d) where v_d never reverses, against ∫e) shows as a large condition number.
   Eigen::VectorXd theta;
-  r.status = detail::equilibrated_least_squares(ptp, ptu, tuner.config().max_condition_number, theta,
-                                                r.condition_number);
+  detail::two_pass_fit<Eigen::MatrixXd>(first, count, tuner.config().max_condition_number, begin_pass, regressor, phi,
+                                        theta, r);
   if (r.status != PidFitStatus::kOk) return r;
-
-  double sum_sq = 0.0;
-  begin_pass();
-  for (Eigen::Index k = 0; k < end; ++k) {
-    const double u = regressor(k);
-    if (k < first) continue;
-    const double res = u - phi.dot(theta);
-    sum_sq += res * res;
-  }
-  r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
   r.pid2 = {theta(0), theta(1), theta(2)};
   r.coefficients_V = theta.tail(m);
   return r;

@@ -65,40 +65,13 @@ PidFitResult PidAutotuner::fit(const Eigen::Ref<const Eigen::VectorXd>& e_um,
     r.status = PidFitStatus::kNonFinite;
     return r;
   }
-  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11); run twice
-  // (normal equations, then residual) so nothing of length N is stored.
+  // One pass over the trial producing φ_f(k) and U(k) of (4.10)-(4.11), run twice.
   PidRegressorPass pass = regressor_pass();
-  auto begin_pass = [&]() { pass.reset(); };
-  auto regressor = [&](Eigen::Index k, Eigen::Vector3d& phi) { return pass.next(e_um[k], delta_u_V[k], phi); };
-
-  Eigen::Matrix3d ptp = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d ptu = Eigen::Vector3d::Zero();
-  double utu = 0.0;
-  Eigen::Vector3d phi;
-  begin_pass();
-  for (Eigen::Index k = 0; k < first + count; ++k) {
-    const double u = regressor(k, phi);
-    if (k < first) continue;
-    ptp.noalias() += phi * phi.transpose();
-    ptu += phi * u;
-    utu += u * u;
-  }
-  r.samples_used = count;
-  r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
-
-  Eigen::Vector3d theta;
-  r.status = detail::equilibrated_least_squares(ptp, ptu, cfg_.max_condition_number, theta, r.condition_number);
+  Eigen::Vector3d phi, theta;
+  detail::two_pass_fit<Eigen::Matrix3d>(
+      first, count, cfg_.max_condition_number, [&] { pass.reset(); },
+      [&](Eigen::Index k) { return pass.next(e_um[k], delta_u_V[k], phi); }, phi, theta, r);
   if (r.status != PidFitStatus::kOk) return r;
-
-  double sum_sq = 0.0;
-  begin_pass();
-  for (Eigen::Index k = 0; k < first + count; ++k) {
-    const double u = regressor(k, phi);
-    if (k < first) continue;
-    const double res = u - phi.dot(theta);
-    sum_sq += res * res;
-  }
-  r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
   r.pid2 = {theta(0), theta(1), theta(2)};
   return r;
 }

@@ -35,6 +35,8 @@
 // Units: e in µm, Δu in V, gains in V/µm, V/(µm·s), V·s/µm (the thesis' units).
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -147,6 +149,41 @@ PidFitStatus equilibrated_least_squares(const Matrix& ptp, const Vector& ptu, do
   if (!(condition_number <= max_condition_number)) return PidFitStatus::kIllConditioned;
   theta = d.asDiagonal() * scaled.ldlt().solve(d.asDiagonal() * ptu);
   return theta.allFinite() ? PidFitStatus::kOk : PidFitStatus::kIllConditioned;
+}
+
+// (4.11)-(4.12) over samples [first, first + count) of one regressor pass: begin()
+// restarts it (filters at rest), next(k) returns U(k) and leaves φ_f(k) in `phi`; the
+// filters run from sample 0. Two passes, the normal equations then the residual, so nothing
+// of length N is kept. Fills r's samples_used, filtered_delta_u_rms_V, condition_number,
+// status and residual_rms_V (the PID fit's and the nonlinear equivalent's results); θ̂ in
+// `theta` when kOk.
+template <class Matrix, class Vector, class Begin, class Next, class Result>
+void two_pass_fit(Eigen::Index first, Eigen::Index count, double max_condition_number, Begin begin, Next next,
+                  const Vector& phi, Vector& theta, Result& r) {
+  Matrix ptp = Matrix::Zero(phi.size(), phi.size());
+  Vector ptu = Vector::Zero(phi.size());
+  double utu = 0.0;
+  begin();
+  for (Eigen::Index k = 0; k < first + count; ++k) {
+    const double u = next(k);
+    if (k < first) continue;
+    ptp.noalias() += phi * phi.transpose();
+    ptu += phi * u;
+    utu += u * u;
+  }
+  r.samples_used = count;
+  r.filtered_delta_u_rms_V = std::sqrt(utu / static_cast<double>(count));
+  r.status = equilibrated_least_squares(ptp, ptu, max_condition_number, theta, r.condition_number);
+  if (r.status != PidFitStatus::kOk) return;
+  double sum_sq = 0.0;
+  begin();
+  for (Eigen::Index k = 0; k < first + count; ++k) {
+    const double u = next(k);
+    if (k < first) continue;
+    const double res = u - phi.dot(theta);
+    sum_sq += res * res;
+  }
+  r.residual_rms_V = std::sqrt(sum_sq / static_cast<double>(count));
 }
 }  // namespace detail
 
