@@ -92,7 +92,7 @@ target_compile_options(iterum_supervisor PRIVATE ${ITERUM_WARNINGS})
 # --- DDS nodes and launcher ---------------------------------------------------------------
 add_library(iterum_components components/realtime.cpp components/qos.cpp components/dds.cpp
                               components/node_support.cpp components/messages.cpp components/plant_node.cpp
-                              components/controller_node.cpp components/supervisor_node.cpp components/launcher.cpp
+                              components/controller_node.cpp components/controller_servo.cpp components/supervisor_node.cpp components/launcher.cpp
                               components/verdict.cpp
                               components/security.cpp components/monitor.cpp
                               components/sample_checks.cpp components/foreign_writers.cpp components/foreign_reports.cpp)

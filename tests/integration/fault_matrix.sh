@@ -55,7 +55,18 @@ run_case() {
   case $fault in
     kill) kill -KILL "$victim" ;;
     stop_long) kill -STOP "$victim"; sleep $((STALL + 2)); kill -CONT "$victim" 2> /dev/null || true ;;
-    stop_short) kill -STOP "$victim"; sleep $((STALL / 2)); kill -CONT "$victim" ;;
+    stop_short)
+      local t_stop=$EPOCHREALTIME
+      kill -STOP "$victim"; sleep $((STALL / 2)); kill -CONT "$victim"
+      # The harness itself late on a loaded host (seen once: a 1 s freeze the launcher saw
+      # last 3.0 s): that was no short freeze; say so and let the lane run the case again.
+      local frozen_s; frozen_s="$(awk -v a="$t_stop" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }')"
+      if awk -v f="$frozen_s" -v s="$STALL" 'BEGIN { exit !(f > s - 0.5) }'; then
+        wait "$pid" || true
+        echo "AGAIN: $name: the harness froze the $role for $frozen_s s, not $((STALL / 2)) s"
+        rm -rf "$out.first" && mv "$out" "$out.first" && mv "$log" "$log.first"
+        return 2
+      fi ;;
   esac
   local rc; set +e; wait "$pid"; rc=$?; set -e
   local status; status="$(sed -n 's/^ *"status": "\(.*\)",\{0,1\}$/\1/p' "$out/summary.json" 2> /dev/null | head -1)"
@@ -162,7 +173,10 @@ for lane in $(seq 0 $((LANES - 1))); do
     rc=0
     for c in $(seq "$lane" "$LANES" $((${#cases[@]} - 1))); do
       # shellcheck disable=SC2086
-      run_case ${cases[$c]} $((ITERUM_DOMAIN + lane)) || rc=1
+      r=0; run_case ${cases[$c]} $((ITERUM_DOMAIN + lane)) || r=$?
+      # shellcheck disable=SC2086
+      [ $r -eq 2 ] && { r=0; run_case ${cases[$c]} $((ITERUM_DOMAIN + lane)) || r=$?; }
+      [ $r -eq 0 ] || rc=1
     done
     exit $rc
   ) &
