@@ -148,7 +148,10 @@ add_test(NAME fault_matrix_full
           FAULT_MATRIX=full bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_matrix.sh)
 set_tests_properties(fault_matrix_full PROPERTIES TIMEOUT 900 LABELS "integration;long" SKIP_RETURN_CODE 77)
 # Real time is about the wall clock: measured alone, not beside other tests' processes.
-set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread PROPERTIES RUN_SERIAL TRUE)
+# (plant_node_per_axis: its part (2) at 1 kHz, two axis nodes; beside another test it once
+# held 571 actuations, wake-ups up to 25 ms late.)
+set_tests_properties(realtime_slow_learner realtime_supervisor_death realtime_own_receive_thread plant_node_per_axis
+  PROPERTIES RUN_SERIAL TRUE)
 # Three hosts as network namespaces (integration/netns_hosts.sh, DEPLOY.md): domains 130-139.
 iterum_process_test(multihost_discovery 130)
 iterum_process_test(multihost_lossy 131)

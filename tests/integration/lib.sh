@@ -69,14 +69,17 @@ column() { tail -n +2 "$1" | cut -d, -f"$2"; }
 
 # A real-time run of 0.5 s trials (501 samples at 1 kHz) in results directory $1 with $2
 # trials kept its rate (each trial 0.45-0.60 s) and held fewer than 5 % of its actuations
-# (so one hiccup of the virtual machine does not fail a test). Prints the held count.
+# (so one hiccup of the virtual machine does not fail a test). $3: the plant nodes (default
+# 1); trials.csv sums their held actuations (each node holds on its own clock), so the bound
+# is 5 % of each node's. Prints the held count.
 realtime_rate_kept() {
+  local nodes="${3:-1}"
   [ "$(tail -n +2 "$1/trials.csv" | wc -l)" -eq "$2" ] || fail "expected $2 trials"
   awk -F, 'NR > 1 && ($2 < 0.45 || $2 > 0.60) { print "trial " $1 " took " $2 " s, expected ~0.501"; bad = 1 }
            END { exit bad }' "$1/timing.csv" >&2 || fail "loop rate"
   local held
   held="$(column "$1/trials.csv" 5 | awk '{ s += $1 } END { print s + 0 }')"
-  [ "$held" -lt $(($2 * 501 / 20)) ] || fail "$held held actuations"
+  [ "$held" -lt $(($2 * nodes * 501 / 20)) ] || fail "$held held actuations (of $2 trials x 501 steps x $nodes plant nodes)"
   echo "$held"
 }
 

@@ -37,7 +37,7 @@ pass "lockstep: inprocess == one plant node == a node per axis, bit for bit ($(t
 iterum run "$CFG" --out "$WORK/rt" --set experiment.trials=3 --set trajectory.move_time_s=0.25 \
   --set experiment.sample_time_s=0.001 --set experiment.timing=realtime --set dds.plant_nodes=per_axis \
   --domain "$ITERUM_DOMAIN" > "$WORK/rt.log" 2>&1 || { cat "$WORK/rt.log"; fail "real-time run per axis"; }
-held="$(realtime_rate_kept "$WORK/rt" 3)"
+held="$(realtime_rate_kept "$WORK/rt" 3 2)"  # two plant nodes
 skew="$(grep -o 'axis skew (.*over 1503 steps' "$WORK/rt.log")" || fail "no axis skew line over the run's 1503 steps"
 for n in plant-y1 plant-y2; do
   grep -q "$(said "$n")clock started at the controller's common start time" "$WORK/rt/logs/$n.log" ||
