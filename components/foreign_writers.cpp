@@ -9,14 +9,7 @@ void WriterCensus::expect(const dds::PeerId& p) {
   for (std::size_t i = 0; i < n_expected_; ++i) {
     if (expected_[i] == p) return;
   }
-  for (std::size_t i = 0; i < n_foreign_; ++i) {
-    if (foreign_[i].participant == p && foreign_[i].samples == 0) {
-      std::move(foreign_.begin() + static_cast<std::ptrdiff_t>(i) + 1,
-                foreign_.begin() + static_cast<std::ptrdiff_t>(n_foreign_), foreign_.begin() + static_cast<std::ptrdiff_t>(i));
-      --n_foreign_;
-      break;
-    }
-  }
+  withdraw_matched_only(p);
   if (n_expected_ == kMaxExpected) {  // the oldest replaced peer goes
     std::rotate(expected_.begin(), expected_.begin() + 1, expected_.end());
     --n_expected_;
@@ -24,8 +17,20 @@ void WriterCensus::expect(const dds::PeerId& p) {
   expected_[n_expected_++] = p;
 }
 
+void WriterCensus::withdraw_matched_only(const dds::PeerId& p) {
+  for (std::size_t i = 0; i < n_foreign_; ++i) {
+    if (foreign_[i].participant == p && foreign_[i].samples == 0) {
+      std::move(foreign_.begin() + static_cast<std::ptrdiff_t>(i) + 1,
+                foreign_.begin() + static_cast<std::ptrdiff_t>(n_foreign_), foreign_.begin() + static_cast<std::ptrdiff_t>(i));
+      --n_foreign_;
+      return;
+    }
+  }
+}
+
 void WriterCensus::expect_only(const dds::PeerId& p) {
   std::lock_guard<std::mutex> lock(m_);
+  withdraw_matched_only(p);
   expected_[0] = p;
   n_expected_ = 1;
 }

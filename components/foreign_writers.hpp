@@ -55,6 +55,7 @@ class WriterCensus {
   // sighting of p as matched only is withdrawn: its status came later than the grace.
   void expect(const dds::PeerId& p);
   // p replaces every expected peer (a controller resumed the run): only its samples count.
+  // A matched-only sighting of p is withdrawn, as by expect().
   void expect_only(const dds::PeerId& p);
   bool is_expected(const dds::PeerId& p) const;
   bool knows_expected() const;
@@ -85,6 +86,7 @@ class WriterCensus {
 
  private:
   ForeignSighting* find_or_add(const dds::PeerId& p, int trial);  // with m_ held; nullptr: full
+  void withdraw_matched_only(const dds::PeerId& p);                // with m_ held
 
   const std::string topic_, expected_role_;
   const config::ForeignWriterPolicy policy_;

@@ -136,6 +136,14 @@ TEST(WriterCensus, AMatchedOnlySightingWithdrawnWhenItsStatusComesLate) {
   c.expect(late);
   EXPECT_TRUE(c.sightings().empty());
   EXPECT_TRUE(c.admit(late, 4));
+  // The plant's way (a resumed controller replaces the dead one): the same.
+  const auto resumed = peer(6);
+  c.matched({late, resumed}, 100.0, 5, no_role);
+  c.matched({late, resumed}, 100.0 + WriterCensus::kMatchGraceS + 0.1, 5, no_role);
+  ASSERT_EQ(c.sightings().size(), 1u);
+  c.expect_only(resumed);
+  EXPECT_TRUE(c.sightings().empty());
+  EXPECT_TRUE(c.admit(resumed, 5));
   // One whose samples were dropped stays foreign: its status cannot undo what was dropped.
   EXPECT_FALSE(c.admit(kProbe, 4));
   EXPECT_TRUE(c.dropped_from(kProbe));
